@@ -1,0 +1,89 @@
+"""Point contacts between the object and the hand or support, and the normal wrench matrix."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .conventions import moment
+from .errors import ValidationError
+
+
+def _vector(value: object, field: str, dim: int | None) -> np.ndarray:
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValidationError(field, "is not a vector of numbers", "give [x, y] or [x, y, z]") from exc
+    if v.ndim != 1 or v.shape[0] not in (2, 3):
+        raise ValidationError(field, f"has shape {v.shape}", "give a 2D [x, y] or 3D [x, y, z] vector")
+    if dim is not None and v.shape[0] != dim:
+        raise ValidationError(field, f"has {v.shape[0]} components but the contact is {dim}D", f"give {dim} components")
+    if not np.all(np.isfinite(v)):
+        raise ValidationError(field, "is not finite", "give finite numbers")
+    v = v.copy()
+    v.setflags(write=False)
+    return v
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A point contact on the object.
+
+    ``point`` (m), ``normal`` (unit, pointing *into* the object; normalised on construction),
+    ``mu`` the Coulomb friction coefficient (>= 0; ignored by the frictionless formulations),
+    ``hand_velocity`` (m/s) the velocity of the hand's or support's material point at the
+    contact in the world frame (zeros for a fixed support).
+    """
+
+    name: str
+    point: np.ndarray
+    normal: np.ndarray
+    mu: float = 0.0
+    hand_velocity: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        label = f"contacts[{self.name!r}]" if isinstance(self.name, str) and self.name else "contacts[?]"
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise ValidationError(f"{label}.name", "is empty or not a string", "give every contact a unique name")
+        point = _vector(self.point, f"{label}.point", None)
+        dim = point.shape[0]
+        normal = _vector(self.normal, f"{label}.normal", dim)
+        length = float(np.linalg.norm(normal))
+        if length < 1e-12:
+            raise ValidationError(f"{label}.normal", "is the zero vector", "give the inward normal direction (it is normalised for you)")
+        normal = normal / length
+        normal.setflags(write=False)
+        velocity = np.zeros(dim) if self.hand_velocity is None else self.hand_velocity
+        velocity = _vector(velocity, f"{label}.velocity", dim)
+        try:
+            mu = float(self.mu)
+        except (TypeError, ValueError) as exc:
+            raise ValidationError(f"{label}.mu", "is not a number", "give a friction coefficient >= 0") from exc
+        if not np.isfinite(mu) or mu < 0:
+            raise ValidationError(f"{label}.mu", f"is {mu}", "give a finite friction coefficient >= 0")
+        object.__setattr__(self, "point", point)
+        object.__setattr__(self, "normal", normal)
+        object.__setattr__(self, "hand_velocity", velocity)
+        object.__setattr__(self, "mu", mu)
+
+    @property
+    def dim(self) -> int:
+        return int(self.point.shape[0])
+
+    @property
+    def hand_normal_velocity(self) -> float:
+        """Normal component ``n . v_hand`` (m/s): this contact's entry of ``J_n theta_dot`` (eq. 47)."""
+        return float(np.dot(self.normal, self.hand_velocity))
+
+
+def wrench_normal(contacts: Sequence[Contact], reference: np.ndarray) -> np.ndarray:
+    """Normal wrench matrix ``W_n`` (eq. 43): column ``i`` is ``[n_i; (r_i - ref) x n_i]``.
+
+    Shape (3, n) in 2D, (6, n) in 3D. ``W_n^T q_dot`` is the vector of normal velocities of the
+    object's material points at the contacts when ``q_dot`` is the twist at ``reference``.
+    """
+    ref = np.asarray(reference, dtype=float)
+    cols = [np.concatenate([c.normal, np.atleast_1d(moment(c.point - ref, c.normal))]) for c in contacts]
+    return np.column_stack(cols)

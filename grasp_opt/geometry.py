@@ -1,0 +1,108 @@
+"""Convex polygons: the planar objects of the paper, validated on construction."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .conventions import cross2
+from .errors import ValidationError
+
+
+def _as_points(value: object, field_name: str) -> np.ndarray:
+    try:
+        pts = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValidationError(field_name, "is not a list of [x, y] points", "give numbers, e.g. [[0, 0], [1, 0], [0, 1]]") from exc
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValidationError(field_name, f"has shape {pts.shape}, not (n, 2)", "give a list of [x, y] vertices")
+    if not np.all(np.isfinite(pts)):
+        raise ValidationError(field_name, "contains a non-finite coordinate", "give finite vertex coordinates")
+    return pts
+
+
+@dataclass(frozen=True)
+class ConvexPolygon:
+    """A strictly convex polygon with vertices in counter-clockwise order (metres).
+
+    Edge ``k`` runs from vertex ``k`` to vertex ``k + 1`` (cyclically); its inward normal is the
+    edge direction rotated by +90 degrees.
+    """
+
+    vertices: np.ndarray
+    field_name: str = field(default="object.vertices", compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        pts = _as_points(self.vertices, self.field_name)
+        if len(pts) < 3:
+            raise ValidationError(self.field_name, f"has {len(pts)} vertices", "give at least three vertices")
+        edges = np.roll(pts, -1, axis=0) - pts
+        lengths = np.linalg.norm(edges, axis=1)
+        scale = max(float(np.max(np.abs(pts))), 1e-300)
+        if np.any(lengths <= 1e-12 * scale):
+            raise ValidationError(self.field_name, "has repeated consecutive vertices", "remove duplicate vertices")
+        signed_area = 0.5 * float(np.sum(cross2(pts, np.roll(pts, -1, axis=0))))
+        if signed_area < 0:
+            raise ValidationError(self.field_name, "is in clockwise order", "list the vertices counter-clockwise (reverse them)")
+        turns = cross2(edges, np.roll(edges, -1, axis=0)) / (lengths * np.roll(lengths, -1))
+        if np.any(turns <= 1e-12) or signed_area <= 0:
+            raise ValidationError(self.field_name, "is not strictly convex (a reflex or straight angle)", "give the vertices of a convex polygon, dropping collinear ones")
+        # A star polygon turns left at every vertex yet winds more than once.
+        winding = float(np.sum(np.arctan2(cross2(edges, np.roll(edges, -1, axis=0)), np.sum(edges * np.roll(edges, -1, axis=0), axis=1))))
+        if abs(winding - 2 * np.pi) > 1e-6:
+            raise ValidationError(self.field_name, "winds around more than once (self-intersecting)", "give the vertices of a simple convex polygon")
+        pts.setflags(write=False)
+        object.__setattr__(self, "vertices", pts)
+
+    @property
+    def n_vertices(self) -> int:
+        return len(self.vertices)
+
+    @property
+    def area(self) -> float:
+        """Area (m^2)."""
+        v = self.vertices
+        return 0.5 * float(np.sum(cross2(v, np.roll(v, -1, axis=0))))
+
+    @property
+    def centroid(self) -> np.ndarray:
+        """Area centroid (m): the default centre of mass of a uniform object."""
+        v = self.vertices
+        w = np.roll(v, -1, axis=0)
+        a = cross2(v, w)
+        return np.sum((v + w) * a[:, None], axis=0) / (3.0 * np.sum(a))
+
+    def edge(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Start and end vertex of edge ``k``."""
+        n = self.n_vertices
+        return self.vertices[k % n], self.vertices[(k + 1) % n]
+
+    def edge_point(self, k: int, s: float) -> np.ndarray:
+        """Point at parameter ``s`` in [0, 1] along edge ``k``."""
+        a, b = self.edge(k)
+        return a + s * (b - a)
+
+    def inward_normal(self, k: int) -> np.ndarray:
+        """Unit inward normal of edge ``k``."""
+        a, b = self.edge(k)
+        e = (b - a) / np.linalg.norm(b - a)
+        return np.array([-e[1], e[0]])
+
+    def contains(self, point: np.ndarray, tol: float = 0.0) -> bool:
+        """True when ``point`` lies in the closed polygon (with slack ``tol`` in metres)."""
+        p = np.asarray(point, dtype=float)
+        for k in range(self.n_vertices):
+            a, _ = self.edge(k)
+            if float(np.dot(p - a, self.inward_normal(k))) < -tol:
+                return False
+        return True
+
+    def distance_to_boundary(self, point: np.ndarray) -> float:
+        """Signed distance (m) from ``point`` to the nearest edge line: > 0 inside."""
+        p = np.asarray(point, dtype=float)
+        return min(float(np.dot(p - self.edge(k)[0], self.inward_normal(k))) for k in range(self.n_vertices))
+
+    def transformed(self, rotation: np.ndarray, translation: np.ndarray) -> ConvexPolygon:
+        """The polygon moved rigidly: ``x -> R x + t``."""
+        return ConvexPolygon(self.vertices @ np.asarray(rotation).T + np.asarray(translation))

@@ -1,0 +1,142 @@
+"""The frictionless forward object motion problem's data (paper §2.6, §2.8)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .contacts import Contact, wrench_normal
+from .conventions import default_gravity, twist_size, wrench
+from .errors import ValidationError
+from .geometry import ConvexPolygon
+
+
+@dataclass(frozen=True)
+class MotionProblem:
+    """A grasp: an object, its contacts and the hand velocities imposed at them.
+
+    ``mass`` (kg), ``com`` centre of mass (m; defaults to the polygon's area centroid in 2D),
+    ``gravity`` (m/s^2; default ``(0, -9.81)`` or ``(0, 0, -9.81)``), ``shape`` the object's
+    convex polygon (2D only, optional), ``reference`` the point about which the programs write
+    twists and wrenches (default: the centre of mass). Results are always reported at the centre
+    of mass, so the reference point changes the numerics, never the answer.
+    """
+
+    contacts: tuple[Contact, ...]
+    mass: float = 1.0
+    com: np.ndarray | None = None
+    gravity: np.ndarray | None = None
+    shape: ConvexPolygon | None = None
+    reference: np.ndarray | None = None
+    name: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        contacts = tuple(self.contacts)
+        if not contacts:
+            raise ValidationError("contacts", "is empty", "give at least one [[contacts]] entry")
+        for c in contacts:
+            if not isinstance(c, Contact):
+                raise ValidationError("contacts", f"holds a {type(c).__name__}", "give Contact objects")
+        dim = contacts[0].dim
+        for c in contacts:
+            if c.dim != dim:
+                raise ValidationError(f"contacts[{c.name!r}].point", f"is {c.dim}D but contacts[{contacts[0].name!r}] is {dim}D", "use one dimension for the whole scene")
+        names = [c.name for c in contacts]
+        dupes = sorted({n for n in names if names.count(n) > 1})
+        if dupes:
+            raise ValidationError("contacts.name", f"repeats {dupes}", "give every contact a unique name")
+        try:
+            mass = float(self.mass)
+        except (TypeError, ValueError) as exc:
+            raise ValidationError("object.mass", "is not a number", "give the mass in kg (> 0)") from exc
+        if not np.isfinite(mass) or mass <= 0:
+            raise ValidationError("object.mass", f"is {mass}", "give a finite mass in kg greater than zero")
+        shape = self.shape
+        if shape is not None and not isinstance(shape, ConvexPolygon):
+            shape = ConvexPolygon(shape)
+        if shape is not None and dim != 2:
+            raise ValidationError("object.vertices", "is given for a 3D scene", "omit vertices for 3D objects")
+        com = self.com
+        if com is None:
+            if shape is None:
+                raise ValidationError("object.com", "is missing", "give the centre of mass (or 2D vertices, whose centroid is used)")
+            com = shape.centroid
+        com = self._vector(com, "object.com", dim)
+        if shape is not None and not shape.contains(com, tol=1e-9 * (1 + float(np.max(np.abs(shape.vertices))))):
+            raise ValidationError("object.com", f"{com.tolist()} lies outside the object", "give a centre of mass inside the polygon (or omit it to use the centroid)")
+        gravity = default_gravity(dim) if self.gravity is None else self._vector(self.gravity, "gravity", dim)
+        reference = com if self.reference is None else self._vector(self.reference, "reference", dim)
+        for name, value in (("com", com), ("gravity", gravity), ("reference", reference)):
+            value.setflags(write=False)
+        object.__setattr__(self, "contacts", contacts)
+        object.__setattr__(self, "mass", mass)
+        object.__setattr__(self, "shape", shape)
+        object.__setattr__(self, "com", com)
+        object.__setattr__(self, "gravity", gravity)
+        object.__setattr__(self, "reference", reference)
+
+    @staticmethod
+    def _vector(value: object, field_name: str, dim: int) -> np.ndarray:
+        try:
+            v = np.array(value, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ValidationError(field_name, "is not a vector of numbers", f"give {dim} numbers") from exc
+        if v.shape != (dim,):
+            raise ValidationError(field_name, f"has shape {v.shape}", f"give {dim} numbers (the scene is {dim}D)")
+        if not np.all(np.isfinite(v)):
+            raise ValidationError(field_name, "is not finite", "give finite numbers")
+        return v
+
+    # --- derived data -------------------------------------------------------------------------
+    @property
+    def dim(self) -> int:
+        """2 or 3."""
+        return self.contacts[0].dim
+
+    @property
+    def twist_size(self) -> int:
+        return twist_size(self.dim)
+
+    @property
+    def n_contacts(self) -> int:
+        return len(self.contacts)
+
+    @property
+    def contact_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.contacts)
+
+    @property
+    def wrench_normal(self) -> np.ndarray:
+        """``W_n`` about the reference point (eq. 43), shape (twist_size, n_contacts)."""
+        return wrench_normal(self.contacts, self.reference)
+
+    @property
+    def external_wrench(self) -> np.ndarray:
+        """``g_ext``: the gravity wrench ``[m g; (com - ref) x m g]`` about the reference point (N, N m)."""
+        return wrench(self.mass * self.gravity, self.com, self.reference)
+
+    @property
+    def hand_normal_velocity(self) -> np.ndarray:
+        """``J_n theta_dot`` (eq. 47): the normal components of the hand velocities (m/s)."""
+        return np.array([c.hand_normal_velocity for c in self.contacts])
+
+    @property
+    def length_scale(self) -> float:
+        """A characteristic length (m): the largest contact distance from the reference point.
+        Used to make moments and forces comparable in the duality checker."""
+        d = max(float(np.linalg.norm(c.point - self.reference)) for c in self.contacts)
+        return max(d, float(np.linalg.norm(self.com - self.reference)), 1e-9)
+
+    def with_velocities(self, velocities: Sequence[Sequence[float]] | np.ndarray) -> MotionProblem:
+        """The same grasp with new hand velocities (one row per contact, m/s)."""
+        velocities = np.asarray(velocities, dtype=float)
+        if velocities.shape != (self.n_contacts, self.dim):
+            raise ValidationError("velocities", f"has shape {velocities.shape}", f"give one {self.dim}-vector per contact")
+        contacts = tuple(Contact(c.name, c.point, c.normal, c.mu, v) for c, v in zip(self.contacts, velocities))
+        return MotionProblem(contacts, self.mass, self.com, self.gravity, self.shape, self.reference, self.name)
+
+    def with_reference(self, reference: Sequence[float] | np.ndarray | None) -> MotionProblem:
+        """The same grasp written about another reference point."""
+        return MotionProblem(self.contacts, self.mass, self.com, self.gravity, self.shape, reference, self.name)

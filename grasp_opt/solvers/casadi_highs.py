@@ -1,0 +1,30 @@
+"""HiGHS through CasADi's ``conic`` interface, fed cvxpy's canonical data."""
+
+from ..status import SolverStatus as S
+from .base import Backend
+from .casadi_conic import casadi_raw_status
+
+STATUS = {
+    "Optimal": S.OPTIMAL, "Infeasible": S.INFEASIBLE, "Unbounded": S.UNBOUNDED,
+    "Primal infeasible or unbounded": S.INFEASIBLE_OR_UNBOUNDED,
+    "Iteration limit reached": S.ITERATION_LIMIT, "Time limit reached": S.TIME_LIMIT,
+}
+
+
+def _make():
+    from .casadi_conic import CasadiConicSolver
+
+    return CasadiConicSolver("GRASP_OPT_CASADI_HIGHS", "highs", STATUS)
+
+
+BACKEND = Backend(
+    name="CASADI_HIGHS", module="casadi", extra="casadi", via="casadi",
+    cones=frozenset({"zero", "nonneg"}),
+    presets={
+        "default": {"highs": {"output_flag": False, "presolve": "off"}},
+        "high": {"highs": {"output_flag": False, "presolve": "off", "primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}},
+        "low": {"highs": {"output_flag": False}},
+    },
+    status_map=STATUS, raw_status=casadi_raw_status, make_solver=_make, check_tolerance=1e-7,
+    description="HiGHS via CasADi conic",
+)

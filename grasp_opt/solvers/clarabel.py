@@ -1,0 +1,34 @@
+"""Clarabel (interior point; LP, QP, SOCP, ...) through cvxpy."""
+
+from ..status import SolverStatus as S
+from .base import Backend
+
+
+def _make():
+    from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import CLARABEL
+
+    from ._recording import recording_solver
+
+    return recording_solver(CLARABEL, "GRASP_OPT_CLARABEL", lambda sol: str(sol.status))
+
+
+BACKEND = Backend(
+    name="CLARABEL", module="clarabel", extra="", via="cvxpy",
+    cones=frozenset({"zero", "nonneg", "soc"}),
+    presets={
+        "default": {},  # its defaults (1e-8 gap and feasibility) pass the duality check
+        "high": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10, "tol_ktratio": 1e-8},
+        "low": {"tol_gap_abs": 1e-5, "tol_gap_rel": 1e-5, "tol_feas": 1e-5},
+    },
+    status_map={
+        "Solved": S.OPTIMAL, "AlmostSolved": S.OPTIMAL_INACCURATE,
+        "PrimalInfeasible": S.INFEASIBLE, "AlmostPrimalInfeasible": S.INFEASIBLE_INACCURATE,
+        "DualInfeasible": S.UNBOUNDED, "AlmostDualInfeasible": S.UNBOUNDED_INACCURATE,
+        "MaxIterations": S.ITERATION_LIMIT, "MaxTime": S.TIME_LIMIT,
+        "NumericalError": S.NUMERICAL_ERROR, "InsufficientProgress": S.NUMERICAL_ERROR,
+    },
+    raw_status=lambda sol: str(sol.status),
+    make_solver=_make,
+    check_tolerance=1e-6,
+    description="interior-point conic solver (Rust)",
+)

@@ -1,0 +1,37 @@
+"""ECOS (interior point; LP and SOCP) through cvxpy."""
+
+from ..status import SolverStatus as S
+from .base import Backend
+
+
+def _raw(sol) -> str:
+    return str(sol["info"]["exitFlag"])
+
+
+def _make():
+    from cvxpy.reductions.solvers.conic_solvers.ecos_conif import ECOS
+
+    from ._recording import recording_solver
+
+    return recording_solver(ECOS, "GRASP_OPT_ECOS", _raw)
+
+
+BACKEND = Backend(
+    name="ECOS", module="ecos", extra="solvers", via="cvxpy",
+    cones=frozenset({"zero", "nonneg", "soc"}),
+    presets={
+        "default": {"abstol": 1e-9, "reltol": 1e-9, "feastol": 1e-9},
+        "high": {"abstol": 1e-11, "reltol": 1e-11, "feastol": 1e-11, "max_iters": 500},
+        "low": {"abstol": 1e-5, "reltol": 1e-5, "feastol": 1e-5},
+    },
+    # ECOS exit flags (ecos.h): 0 optimal, 1 primal infeasible, 2 dual infeasible,
+    # +10 the same "close to" (inaccurate), -1 max iterations, -2 numerics, -3 outside cone.
+    status_map={
+        "0": S.OPTIMAL, "10": S.OPTIMAL_INACCURATE,
+        "1": S.INFEASIBLE, "11": S.INFEASIBLE_INACCURATE,
+        "2": S.UNBOUNDED, "12": S.UNBOUNDED_INACCURATE,
+        "-1": S.ITERATION_LIMIT, "-2": S.NUMERICAL_ERROR, "-3": S.NUMERICAL_ERROR, "-7": S.NUMERICAL_ERROR,
+    },
+    raw_status=_raw, make_solver=_make, check_tolerance=1e-6,
+    description="embedded interior-point conic solver",
+)

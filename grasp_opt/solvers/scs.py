@@ -1,0 +1,40 @@
+"""SCS (splitting conic solver; LP, SOCP, SDP) through cvxpy.
+
+At its own defaults (eps 1e-4) SCS misses these LPs' optima by up to 5e-5; the default preset
+asks for 1e-9.
+"""
+
+from ..status import SolverStatus as S
+from .base import Backend
+
+
+def _raw(sol) -> str:
+    return str(sol["info"]["status_val"])
+
+
+def _make():
+    from cvxpy.reductions.solvers.conic_solvers.scs_conif import SCS
+
+    from ._recording import recording_solver
+
+    return recording_solver(SCS, "GRASP_OPT_SCS", _raw)
+
+
+BACKEND = Backend(
+    name="SCS", module="scs", extra="solvers", via="cvxpy",
+    cones=frozenset({"zero", "nonneg", "soc"}),
+    presets={
+        "default": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
+        "high": {"eps_abs": 1e-11, "eps_rel": 1e-11, "max_iters": 1_000_000},
+        "low": {"eps_abs": 1e-4, "eps_rel": 1e-4},
+    },
+    # SCS status values (scs.h): 1 solved, 2 solved inaccurate, -1 unbounded, -2 infeasible,
+    # -6 unbounded inaccurate, -7 infeasible inaccurate, -3 indeterminate, -4 failed, -5 interrupted.
+    status_map={
+        "1": S.OPTIMAL, "2": S.OPTIMAL_INACCURATE, "-1": S.UNBOUNDED, "-6": S.UNBOUNDED_INACCURATE,
+        "-2": S.INFEASIBLE, "-7": S.INFEASIBLE_INACCURATE, "-3": S.NUMERICAL_ERROR, "-4": S.NUMERICAL_ERROR,
+        "-5": S.UNKNOWN, "0": S.ITERATION_LIMIT,
+    },
+    raw_status=_raw, make_solver=_make, check_tolerance=1e-6,
+    description="first-order splitting conic solver",
+)
