@@ -28,6 +28,8 @@ from .status import Interaction, MotionStatus, SolverStatus
 
 #: Relative slack (of the grasp's velocity scale) below which a contact counts as maintained.
 MAINTAINED_TOLERANCE = 1e-6
+#: Floor (m/s) under that velocity scale, so a static grasp's round-off is not "separating".
+VELOCITY_FLOOR = 1e-3
 _CACHE_SIZE = 256
 
 
@@ -163,7 +165,7 @@ def solve(problem: MotionProblem, solver: str | None = None, formulation: str | 
 def _interactions(problem: MotionProblem, twist_ref: np.ndarray) -> tuple[Interaction, ...]:
     velocity = problem.wrench_normal.T @ twist_ref
     b = problem.hand_normal_velocity
-    scale = float(np.max(np.abs(b), initial=0.0) + np.max(np.abs(velocity), initial=0.0)) + 1e-300
+    scale = max(float(np.max(np.abs(b), initial=0.0) + np.max(np.abs(velocity), initial=0.0)), VELOCITY_FLOOR)
     slack = (velocity - b) / scale
     return tuple(Interaction.SEPARATING if s > MAINTAINED_TOLERANCE else Interaction.MAINTAINED for s in slack)
 
