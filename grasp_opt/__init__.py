@@ -2,8 +2,17 @@
 (Trinkle & Paul, IJRR 1990)."""
 
 from .contacts import Contact, wrench_normal
-from .errors import (DualityCheckError, GraspOptError, ScenarioError, SolverCapabilityError, SolverError,
-                     SolverNotInstalledError, UnknownFormulationError, UnknownSolverError, ValidationError)
+from .errors import (
+                     DualityCheckError,
+                     GraspOptError,
+                     ScenarioError,
+                     SolverCapabilityError,
+                     SolverError,
+                     SolverNotInstalledError,
+                     UnknownFormulationError,
+                     UnknownSolverError,
+                     ValidationError,
+)
 from .formulation import formulations, get_formulation
 from .geometry import ConvexPolygon
 from .motion import solve

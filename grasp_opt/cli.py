@@ -65,7 +65,7 @@ def _text(path: str, result: Any) -> str:
     if result.status is MotionStatus.OPTIMAL:
         lines.append(f"  twist at com (v, omega): {[round(float(x), 9) for x in result.twist]}")
         lines.append(f"  power P_xc: {result.power:.9g} W   energy residual (eq. 59): {result.energy_residual:.2e}")
-        for name, force, inter in zip(result.contact_names, result.normal_forces, result.interactions):
+        for name, force, inter in zip(result.contact_names, result.normal_forces, result.interactions, strict=True):
             lines.append(f"  {name:<12} c_n = {force:12.6g} N   {inter.value}")
         if not result.twist_unique:
             lines.append("  note: the loaded contacts do not pin the twist down; other optimal twists may exist")

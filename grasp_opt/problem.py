@@ -68,7 +68,7 @@ class MotionProblem:
             raise ValidationError("object.com", f"{com.tolist()} lies outside the object", "give a centre of mass inside the polygon (or omit it to use the centroid)")
         gravity = default_gravity(dim) if self.gravity is None else self._vector(self.gravity, "gravity", dim)
         reference = com if self.reference is None else self._vector(self.reference, "reference", dim)
-        for name, value in (("com", com), ("gravity", gravity), ("reference", reference)):
+        for value in (com, gravity, reference):
             value.setflags(write=False)
         object.__setattr__(self, "contacts", contacts)
         object.__setattr__(self, "mass", mass)
@@ -134,7 +134,7 @@ class MotionProblem:
         velocities = np.asarray(velocities, dtype=float)
         if velocities.shape != (self.n_contacts, self.dim):
             raise ValidationError("velocities", f"has shape {velocities.shape}", f"give one {self.dim}-vector per contact")
-        contacts = tuple(Contact(c.name, c.point, c.normal, c.mu, v) for c, v in zip(self.contacts, velocities))
+        contacts = tuple(Contact(c.name, c.point, c.normal, c.mu, v) for c, v in zip(self.contacts, velocities, strict=True))
         return MotionProblem(contacts, self.mass, self.com, self.gravity, self.shape, self.reference, self.name)
 
     def with_reference(self, reference: Sequence[float] | np.ndarray | None) -> MotionProblem:

@@ -97,7 +97,7 @@ class MotionResult:
         """Normal force (N) by contact name."""
         if self.normal_forces is None:
             return None
-        return {n: float(f) for n, f in zip(self.contact_names, self.normal_forces)}
+        return {n: float(f) for n, f in zip(self.contact_names, self.normal_forces, strict=True)}
 
     @property
     def energy_residual(self) -> float | None:
@@ -113,7 +113,7 @@ class MotionResult:
             "formulation": self.formulation,
             "twist": None if self.twist is None else [float(x) for x in self.twist],
             "forces": self.forces,
-            "interactions": None if self.interactions is None else {n: i.value for n, i in zip(self.contact_names, self.interactions)},
+            "interactions": None if self.interactions is None else {n: i.value for n, i in zip(self.contact_names, self.interactions, strict=True)},
             "power": self.power,
             "energy_residual": self.energy_residual,
             "twist_unique": self.twist_unique,

@@ -16,12 +16,12 @@ import time
 from collections.abc import Mapping
 from typing import Any
 
+import cvxpy.settings as cps
 import numpy as np
 import scipy.sparse as sp
 from cvxpy.reductions.solution import Solution, failure_solution
 from cvxpy.reductions.solvers import utilities
 from cvxpy.reductions.solvers.conic_solvers.conic_solver import ConicSolver
-import cvxpy.settings as cps
 
 from ..status import SolverStatus
 

@@ -1,7 +1,7 @@
 """SCS (splitting conic solver; LP, SOCP, SDP) through cvxpy.
 
 At its own defaults (eps 1e-4) SCS misses these LPs' optima by up to 5e-5; the default preset
-asks for 1e-9.
+asks for 1e-8 (at 1e-9 it stalls on degenerate static grasps).
 """
 
 from ..status import SolverStatus as S
@@ -24,8 +24,8 @@ BACKEND = Backend(
     name="SCS", module="scs", extra="solvers", via="cvxpy",
     cones=frozenset({"zero", "nonneg", "soc"}),
     presets={
-        "default": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
-        "high": {"eps_abs": 1e-11, "eps_rel": 1e-11, "max_iters": 1_000_000},
+        "default": {"eps_abs": 1e-8, "eps_rel": 1e-8, "max_iters": 100_000},
+        "high": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 1_000_000},
         "low": {"eps_abs": 1e-4, "eps_rel": 1e-4},
     },
     # SCS status values (scs.h): 1 solved, 2 solved inaccurate, -1 unbounded, -2 infeasible,
