@@ -193,7 +193,7 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: MotionResult | None = N
         _arrow(ax, p, p + NORMAL_FRACTION * size * n, _COLORS["normal"], lw=0.9, style="->", mutation=7, zorder=3)
         if np.linalg.norm(c.hand_velocity) > 0 and v_scale > 0:
             tip = p + v_scale * np.asarray(c.hand_velocity, float)
-            _arrow(ax, p, tip, _COLORS["hand"], lw=2.0, zorder=6)
+            _arrow(ax, p, tip, _COLORS["hand"], lw=2.2, zorder=9)
             seen.append(tip)
             legend["hand velocity"] = Line2D([], [], color=_COLORS["hand"], lw=2)
         if separating:
@@ -267,10 +267,13 @@ def save_motion_figure(problem: MotionProblem, result: MotionResult | None, path
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig = Figure(figsize=(8.0, 5.0), dpi=120, layout="constrained")
+    fig = Figure(figsize=(9.0, 5.5), dpi=120, layout="constrained")
     FigureCanvasAgg(fig)
     try:
-        draw_scene(fig.add_subplot(1, 1, 1), problem, result)
+        ax = draw_scene(fig.add_subplot(1, 1, 1), problem, result)
+        # Fit the figure's height to the scene's aspect (the legend takes ~2.4 in on the right).
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        fig.set_size_inches(9.0, float(np.clip(6.2 * (y1 - y0) / (x1 - x0) + 1.3, 3.5, 9.0)))
         fig.savefig(path, format="png")
     finally:
         fig.clear()

@@ -35,3 +35,15 @@ def recording_solver(base: type, name: str, raw_status: Callable[[Any], str]) ->
 
     Recording.__name__ = Recording.__qualname__ = f"Recording{base.__name__}"
     return Recording()
+
+
+def lazy_recording_solver(module: str, cls: str, name: str, raw_status: Callable[[Any], str]) -> Callable[[], Any]:
+    """A factory for :func:`recording_solver` around ``module.cls``, importing cvxpy's solver
+    interface only when a backend is first used."""
+
+    def make() -> Any:
+        import importlib
+
+        return recording_solver(getattr(importlib.import_module(module), cls), name, raw_status)
+
+    return make

@@ -1,8 +1,10 @@
 """HiGHS through CasADi's ``conic`` interface, fed cvxpy's canonical data."""
 
+from functools import partial
+
 from ..status import SolverStatus as S
 from .base import Backend
-from .casadi_conic import casadi_raw_status
+from .casadi_conic import CasadiConicSolver, casadi_raw_status
 
 STATUS = {
     "Optimal": S.OPTIMAL, "Infeasible": S.INFEASIBLE, "Unbounded": S.UNBOUNDED,
@@ -10,11 +12,6 @@ STATUS = {
     "Iteration limit reached": S.ITERATION_LIMIT, "Time limit reached": S.TIME_LIMIT,
 }
 
-
-def _make():
-    from .casadi_conic import CasadiConicSolver
-
-    return CasadiConicSolver("GRASP_OPT_CASADI_HIGHS", "highs", STATUS)
 
 
 BACKEND = Backend(
@@ -25,6 +22,6 @@ BACKEND = Backend(
         "high": {"highs": {"output_flag": False, "presolve": "off", "primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}},
         "low": {"highs": {"output_flag": False}},
     },
-    status_map=STATUS, raw_status=casadi_raw_status, make_solver=_make, check_tolerance=1e-7,
+    status_map=STATUS, raw_status=casadi_raw_status, make_solver=partial(CasadiConicSolver, "GRASP_OPT_CASADI_HIGHS", "highs", STATUS), check_tolerance=1e-7,
     description="HiGHS via CasADi conic",
 )

@@ -4,9 +4,11 @@ CasADi's osqp plugin accepts second-order-cone constraints and silently ignores 
 backend declares the zero and nonnegative cones only and the registry refuses anything else.
 """
 
+from functools import partial
+
 from ..status import SolverStatus as S
 from .base import Backend
-from .casadi_conic import casadi_raw_status
+from .casadi_conic import CasadiConicSolver, casadi_raw_status
 
 STATUS = {
     "solved": S.OPTIMAL, "solved inaccurate": S.OPTIMAL_INACCURATE,
@@ -17,11 +19,6 @@ STATUS = {
 }
 
 
-def _make():
-    from .casadi_conic import CasadiConicSolver
-
-    return CasadiConicSolver("GRASP_OPT_CASADI_OSQP", "osqp", STATUS)
-
 
 BACKEND = Backend(
     name="CASADI_OSQP", module="casadi", extra="casadi", via="casadi",
@@ -31,6 +28,6 @@ BACKEND = Backend(
         "high": {"osqp": {"eps_abs": 1e-11, "eps_rel": 1e-11, "polish": True, "max_iter": 1_000_000, "verbose": False}},
         "low": {"osqp": {"eps_abs": 1e-4, "eps_rel": 1e-4, "verbose": False}},
     },
-    status_map=STATUS, raw_status=casadi_raw_status, make_solver=_make, check_tolerance=1e-6,
+    status_map=STATUS, raw_status=casadi_raw_status, make_solver=partial(CasadiConicSolver, "GRASP_OPT_CASADI_OSQP", "osqp", STATUS), check_tolerance=1e-6,
     description="OSQP via CasADi conic",
 )

@@ -1,15 +1,13 @@
 """Clarabel (interior point; LP, QP, SOCP, ...) through cvxpy."""
 
 from ..status import SolverStatus as S
+from ._recording import lazy_recording_solver
 from .base import Backend
 
 
-def _make():
-    from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import CLARABEL
+def _raw(sol) -> str:
+    return str(sol.status)
 
-    from ._recording import recording_solver
-
-    return recording_solver(CLARABEL, "GRASP_OPT_CLARABEL", lambda sol: str(sol.status))
 
 
 BACKEND = Backend(
@@ -27,8 +25,8 @@ BACKEND = Backend(
         "MaxIterations": S.ITERATION_LIMIT, "MaxTime": S.TIME_LIMIT,
         "NumericalError": S.NUMERICAL_ERROR, "InsufficientProgress": S.NUMERICAL_ERROR,
     },
-    raw_status=lambda sol: str(sol.status),
-    make_solver=_make,
+    raw_status=_raw,
+    make_solver=lazy_recording_solver("cvxpy.reductions.solvers.conic_solvers.clarabel_conif", "CLARABEL", "GRASP_OPT_CLARABEL", _raw),
     check_tolerance=1e-6,
     description="interior-point conic solver (Rust)",
 )

@@ -1,19 +1,13 @@
 """ECOS (interior point; LP and SOCP) through cvxpy."""
 
 from ..status import SolverStatus as S
+from ._recording import lazy_recording_solver
 from .base import Backend
 
 
 def _raw(sol) -> str:
     return str(sol["info"]["exitFlag"])
 
-
-def _make():
-    from cvxpy.reductions.solvers.conic_solvers.ecos_conif import ECOS
-
-    from ._recording import recording_solver
-
-    return recording_solver(ECOS, "GRASP_OPT_ECOS", _raw)
 
 
 BACKEND = Backend(
@@ -32,6 +26,6 @@ BACKEND = Backend(
         "2": S.UNBOUNDED, "12": S.UNBOUNDED_INACCURATE,
         "-1": S.ITERATION_LIMIT, "-2": S.NUMERICAL_ERROR, "-3": S.NUMERICAL_ERROR, "-7": S.NUMERICAL_ERROR,
     },
-    raw_status=_raw, make_solver=_make, check_tolerance=1e-6,
+    raw_status=_raw, make_solver=lazy_recording_solver("cvxpy.reductions.solvers.conic_solvers.ecos_conif", "ECOS", "GRASP_OPT_ECOS", _raw), check_tolerance=1e-6,
     description="embedded interior-point conic solver",
 )

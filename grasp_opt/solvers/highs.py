@@ -5,6 +5,7 @@ Presolve is off by default: on these tiny LPs it saves nothing, and its verdict
 """
 
 from ..status import SolverStatus as S
+from ._recording import lazy_recording_solver
 from .base import Backend
 
 HIGHS_STATUS = {
@@ -19,13 +20,6 @@ def _raw(sol) -> str:
     return str(sol["model_status"])
 
 
-def _make():
-    from cvxpy.reductions.solvers.conic_solvers.highs_conif import HIGHS
-
-    from ._recording import recording_solver
-
-    return recording_solver(HIGHS, "GRASP_OPT_HIGHS", _raw)
-
 
 BACKEND = Backend(
     name="HIGHS", module="highspy", extra="solvers", via="cvxpy",
@@ -35,6 +29,6 @@ BACKEND = Backend(
         "high": {"presolve": "off", "output_flag": False, "primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
         "low": {"output_flag": False},
     },
-    status_map=HIGHS_STATUS, raw_status=_raw, make_solver=_make, check_tolerance=1e-7,
+    status_map=HIGHS_STATUS, raw_status=_raw, make_solver=lazy_recording_solver("cvxpy.reductions.solvers.conic_solvers.highs_conif", "HIGHS", "GRASP_OPT_HIGHS", _raw), check_tolerance=1e-7,
     description="simplex / interior-point LP solver",
 )

@@ -5,19 +5,13 @@ the default preset tightens the tolerances and turns solution polishing on.
 """
 
 from ..status import SolverStatus as S
+from ._recording import lazy_recording_solver
 from .base import Backend
 
 
 def _raw(sol) -> str:
     return str(sol.info.status)
 
-
-def _make():
-    from cvxpy.reductions.solvers.qp_solvers.osqp_qpif import OSQP
-
-    from ._recording import recording_solver
-
-    return recording_solver(OSQP, "GRASP_OPT_OSQP", _raw)
 
 
 BACKEND = Backend(
@@ -35,6 +29,6 @@ BACKEND = Backend(
         "maximum iterations reached": S.ITERATION_LIMIT, "run time limit reached": S.TIME_LIMIT,
         "problem non convex": S.NUMERICAL_ERROR, "unsolved": S.NUMERICAL_ERROR,
     },
-    raw_status=_raw, make_solver=_make, check_tolerance=1e-6,
+    raw_status=_raw, make_solver=lazy_recording_solver("cvxpy.reductions.solvers.qp_solvers.osqp_qpif", "OSQP", "GRASP_OPT_OSQP", _raw), check_tolerance=1e-6,
     description="operator-splitting QP solver",
 )

@@ -5,19 +5,13 @@ asks for 1e-8 (at 1e-9 it stalls on degenerate static grasps).
 """
 
 from ..status import SolverStatus as S
+from ._recording import lazy_recording_solver
 from .base import Backend
 
 
 def _raw(sol) -> str:
     return str(sol["info"]["status_val"])
 
-
-def _make():
-    from cvxpy.reductions.solvers.conic_solvers.scs_conif import SCS
-
-    from ._recording import recording_solver
-
-    return recording_solver(SCS, "GRASP_OPT_SCS", _raw)
 
 
 BACKEND = Backend(
@@ -35,6 +29,6 @@ BACKEND = Backend(
         "-2": S.INFEASIBLE, "-7": S.INFEASIBLE_INACCURATE, "-3": S.NUMERICAL_ERROR, "-4": S.NUMERICAL_ERROR,
         "-5": S.UNKNOWN, "0": S.ITERATION_LIMIT,
     },
-    raw_status=_raw, make_solver=_make, check_tolerance=1e-6,
+    raw_status=_raw, make_solver=lazy_recording_solver("cvxpy.reductions.solvers.conic_solvers.scs_conif", "SCS", "GRASP_OPT_SCS", _raw), check_tolerance=1e-6,
     description="first-order splitting conic solver",
 )
