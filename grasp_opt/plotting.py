@@ -7,7 +7,8 @@ non-interactive Agg canvas and never touches pyplot's global state.
 What is drawn (SI units; arrows are drawn in the scene's own metres):
 
 * the object polygon (when the problem has one) and its centre of mass, with the weight ``m g``;
-* the support line, when contacts with upward normals sit at the scene's lowest height;
+* the support surface: upward-normal contacts at the scene's lowest height (a table), or two or
+  more fixed contacts on one line with the object on its inner side (an incline);
 * each contact point with its inward normal, and the hand velocity imposed there;
 * for an OPTIMAL result: the normal forces ``c_n n`` as arrows pushing on the object (labelled
   with name and value in N; separating contacts hollow and grey), the velocity of the object's
@@ -23,6 +24,7 @@ import numpy as np
 
 from .conventions import point_velocity
 from .errors import ValidationError
+from .motion import MAINTAINED_TOLERANCE, VELOCITY_FLOOR
 from .problem import MotionProblem
 from .result import MotionResult
 from .status import Interaction, MotionStatus
@@ -43,10 +45,13 @@ _COLORS = {
     "icr": "#8e44ad", "support": "#555555", "weight": "#2c3e50",
 }
 
+_KEY_ORDER = ("support", "contact", "maintained", "separating", "centre of mass", "weight", "contact force",
+              "hand velocity", "object point", "instantaneous", "centre of rotation")
+
 _OUTCOME_TEXT = {
-    MotionStatus.JAM: "JAM — the hand motion is kinematically inadmissible (eq. 47 infeasible)",
-    MotionStatus.UNSTABLE: "UNSTABLE — the least-power motion is unbounded: the grasp is losing stability",
-    MotionStatus.SOLVER_FAILED: "SOLVER FAILED — no usable answer",
+    MotionStatus.JAM: "JAM: the hand motion is kinematically inadmissible (47)",
+    MotionStatus.UNSTABLE: "UNSTABLE: the power is unbounded below, the grasp is lost",
+    MotionStatus.SOLVER_FAILED: "SOLVER FAILED: no usable answer",
 }
 
 
@@ -73,16 +78,37 @@ def object_size(problem: MotionProblem) -> float:
     return size if size > 0 else 1.0
 
 
-def _support(problem: MotionProblem, size: float) -> tuple[float, float, float] | None:
-    """(y, x_min, x_max) of the support line: upward-normal contacts at the lowest height."""
+def _supports(problem: MotionProblem, size: float) -> list[tuple[np.ndarray, np.ndarray, float, float]]:
+    """The support surfaces to draw, as (point, inward normal, s_min, s_max) along the tangent.
+
+    A support is a set of contacts sharing one normal, all on one line with the whole scene on
+    its inner side: upward-normal contacts at the lowest height (a table), or two or more fixed
+    contacts (zero hand velocity) on any such line (an incline, a wall)."""
     tol = 1e-6 * size
-    lowest = float(_scene_points(problem)[:, 1].min())
-    xs = [float(c.point[0]) for c in problem.contacts
-          if c.normal[1] > 1 - 1e-6 and abs(float(c.point[1]) - lowest) <= tol]
-    if not xs:
-        return None
     pts = _scene_points(problem)
-    return lowest, min(float(pts[:, 0].min()), *xs), max(float(pts[:, 0].max()), *xs)
+    groups: list[list] = []
+    for c in problem.contacts:
+        for group in groups:
+            if float(np.dot(group[0].normal, c.normal)) > 1 - 1e-9:
+                group.append(c)
+                break
+        else:
+            groups.append([c])
+    out = []
+    for group in groups:
+        n, p0 = np.asarray(group[0].normal, float), np.asarray(group[0].point, float)
+        if any(abs(float(np.dot(c.point - p0, n))) > tol for c in group):
+            continue  # not on one line
+        if np.min((pts - p0) @ n) < -tol:
+            continue  # the scene reaches past the line: not a supporting surface
+        upward = n[1] > 1 - 1e-6
+        fixed = all(float(np.linalg.norm(c.hand_velocity)) == 0.0 for c in group)
+        if not (upward or (fixed and len(group) >= 2)):
+            continue
+        t = np.array([n[1], -n[0]])
+        s = (pts - p0) @ t
+        out.append((p0, n, float(s.min()), float(s.max())))
+    return out
 
 
 def _arrow(ax: Axes, tail: np.ndarray, head: np.ndarray, color: str, lw: float = 1.8, zorder: int = 5,
@@ -103,68 +129,94 @@ def _label(ax: Axes, at: np.ndarray, away: np.ndarray, text: str, color: str, of
     return anchor
 
 
-def _fmt_vec(v: np.ndarray) -> str:
-    return "(" + ", ".join(f"{x:.3g}" for x in v) + ")"
+def _free_direction(preferred: np.ndarray, avoid: np.ndarray) -> np.ndarray:
+    """``preferred`` (unit), or it turned by 70 degrees when an arrow along ``avoid`` would run
+    under a label placed there."""
+    speed = float(np.linalg.norm(avoid))
+    if speed == 0 or float(np.dot(preferred, avoid)) / speed < 0.5:
+        return preferred
+    a = np.deg2rad(70.0)
+    turned = [np.array([[np.cos(s * a), -np.sin(s * a)], [np.sin(s * a), np.cos(s * a)]]) @ preferred for s in (1, -1)]
+    return min(turned, key=lambda d: float(np.dot(d, avoid)))
 
 
-def _title(problem: MotionProblem, result: MotionResult | None) -> str:
+def speed_floor(problem: MotionProblem) -> float:
+    """Speed (m/s) below which a drawn velocity is solver noise: the tolerance the library uses
+    to call a contact maintained (relative to the hand speeds, with its floor for static grasps)."""
+    hand = max((float(np.linalg.norm(c.hand_velocity)) for c in problem.contacts), default=0.0)
+    return MAINTAINED_TOLERANCE * max(hand, VELOCITY_FLOOR)
+
+
+def _clean_twist(twist: np.ndarray, floor: float, size: float) -> np.ndarray:
+    """The twist with components below the noise floor set to zero (omega via its speed at ``size``)."""
+    out = np.array(twist, dtype=float)
+    out[:2][np.abs(out[:2]) <= floor] = 0.0
+    if abs(out[2]) * size <= floor:
+        out[2] = 0.0
+    return out
+
+
+def _title(problem: MotionProblem, result: MotionResult | None, twist: np.ndarray | None) -> str:
     head = problem.name or "grasp"
     if result is None:
         return head
-    if result.status is MotionStatus.OPTIMAL:
-        v, w = result.twist[:2], result.twist[2]
-        line = (f"optimal ({result.formulation} LP, {result.solver}):  v = {_fmt_vec(v)} m/s,  "
-                f"ω = {w:.3g} rad/s,  P = {result.power:.3g} W")
-    else:
-        line = f"{_OUTCOME_TEXT[result.status]}  ({result.formulation} LP, {result.solver})"
-    return f"{head}\n{line}"
+    how = f"{result.formulation} LP, {result.solver}"
+    if result.status is not MotionStatus.OPTIMAL or twist is None:
+        return f"{head}\n{_OUTCOME_TEXT[result.status]}\n({how})"
+    scale = result.duality.power_scale if result.duality is not None else abs(result.power)
+    power = 0.0 if abs(result.power) <= 1e-7 * scale else result.power
+    unique = "" if result.twist_unique else ", twist not unique"
+    return (f"{head}\noptimal ({how}{unique})\n"
+            f"v = ({twist[0]:.3g}, {twist[1]:.3g}) m/s,  ω = {twist[2]:.3g} rad/s,  P = {power:.3g} W")
 
 
 def draw_scene(ax: Axes, problem: MotionProblem, result: MotionResult | None = None,
-               force_scale: float | None = None) -> Axes:
+               force_scale: float | None = None, *, legend: bool = True) -> Axes:
     """Draw the planar grasp ``problem`` (and, if given, its solved ``result``) into ``ax``.
 
     ``force_scale``: arrow length per newton (m/N); by default the largest force arrow (contact
     forces and the weight) is :data:`FORCE_FRACTION` of the object's size. Velocity arrows (hand
     velocities and, for an OPTIMAL result, the velocities of the object's vertices) share one
-    scale, the largest being :data:`VELOCITY_FRACTION` of the size. The title names the outcome
-    (JAM and UNSTABLE say so). Raises :class:`~grasp_opt.ValidationError` for a 3D problem.
-    Returns ``ax``.
+    scale, the largest being :data:`VELOCITY_FRACTION` of the size; speeds below
+    :func:`speed_floor` are drawn as zero. The title names the outcome
+    (JAM and UNSTABLE say so); ``legend`` puts a key to the right of the axes. Returns ``ax``.
+    Raises :class:`~grasp_opt.ValidationError` for a 3D problem.
     """
     _check(problem, result)
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Polygon, Rectangle
+    from matplotlib.patches import Polygon
 
     size = object_size(problem)
     com = np.asarray(problem.com, float)
     optimal = result is not None and result.status is MotionStatus.OPTIMAL
+    twist = _clean_twist(result.twist, speed_floor(problem), size) if optimal else None
     seen: list[np.ndarray] = list(_scene_points(problem))
-    legend: dict[str, object] = {}
+    key: dict[str, object] = {}
 
     # --- object, support ----------------------------------------------------------------------
     if problem.shape is not None:
         ax.add_patch(Polygon(problem.shape.vertices, closed=True, fc=_COLORS["object"], ec=_COLORS["edge"], lw=1.5, zorder=1))
-    support = _support(problem, size)
-    if support is not None:
-        y, x0, x1 = support
-        pad = 0.15 * size
-        ax.plot([x0 - pad, x1 + pad], [y, y], color=_COLORS["support"], lw=1.5, zorder=2)
-        ax.add_patch(Rectangle((x0 - pad, y - 0.05 * size), x1 - x0 + 2 * pad, 0.05 * size, fc="none",
-                               ec=_COLORS["support"], hatch="////", lw=0, zorder=0, alpha=0.6))
-        seen += [np.array([x0 - pad, y - 0.05 * size]), np.array([x1 + pad, y])]
-        legend["support"] = Line2D([], [], color=_COLORS["support"], lw=1.5)
+    for p0, n, s0, s1 in _supports(problem, size):
+        t = np.array([n[1], -n[0]])
+        pad, depth = 0.15 * size, 0.05 * size
+        a, b = p0 + (s0 - pad) * t, p0 + (s1 + pad) * t
+        ax.plot([a[0], b[0]], [a[1], b[1]], color=_COLORS["support"], lw=1.5, zorder=2)
+        ax.add_patch(Polygon([a, b, b - depth * n, a - depth * n], closed=True, fc="none", ec=_COLORS["support"],
+                             hatch="////", lw=0, zorder=0, alpha=0.6))
+        seen += [a, b, a - depth * n, b - depth * n]
+        key["support"] = Line2D([], [], color=_COLORS["support"], lw=1.5)
 
     # --- scales -------------------------------------------------------------------------------
     hand = np.array([c.hand_velocity for c in problem.contacts])
     weight = problem.mass * np.asarray(problem.gravity, float)
     vertex_velocity = None
     if optimal and problem.shape is not None:
-        vertex_velocity = np.array([point_velocity(result.twist, com, p) for p in problem.shape.vertices])
+        vertex_velocity = np.array([point_velocity(twist, com, p) for p in problem.shape.vertices])
     speeds = [float(np.max(np.linalg.norm(hand, axis=1), initial=0.0))]
     if vertex_velocity is not None:
         speeds.append(float(np.max(np.linalg.norm(vertex_velocity, axis=1))))
     elif optimal:
-        speeds.append(float(np.linalg.norm(result.twist[:2])))
+        speeds.append(float(np.linalg.norm(twist[:2])))
     vmax = max(speeds)
     v_scale = VELOCITY_FRACTION * size / vmax if vmax > 0 else 0.0
     forces = np.asarray(result.normal_forces, float) if optimal else None
@@ -175,14 +227,14 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: MotionResult | None = N
     # --- centre of mass and weight ------------------------------------------------------------
     ax.plot(*com, marker="o", ms=7, mfc="white", mec=_COLORS["com"], mew=1.5, zorder=7, ls="none")
     ax.plot(*com, marker="+", ms=7, color=_COLORS["com"], mew=1.2, zorder=7, ls="none")
-    legend["centre of mass"] = Line2D([], [], marker="o", mfc="white", mec=_COLORS["com"], ls="none")
+    key["centre of mass"] = Line2D([], [], marker="o", mfc="white", mec=_COLORS["com"], ls="none")
     if optimal and force_scale > 0 and np.linalg.norm(weight) > 0:
         tip = com + force_scale * weight
         _arrow(ax, com, tip, _COLORS["weight"], lw=1.4, linestyle="--")
         gdir = weight / np.linalg.norm(weight)
         seen.append(_label(ax, tip, gdir, f"mg {np.linalg.norm(weight):.3g} N", _COLORS["weight"], 0.015 * size))
         seen.append(tip)
-        legend["weight m g"] = Line2D([], [], color=_COLORS["weight"], ls="--")
+        key["weight m g"] = Line2D([], [], color=_COLORS["weight"], ls="--")
 
     # --- contacts -----------------------------------------------------------------------------
     positive = forces[forces > 0] if forces is not None else np.array([])
@@ -195,30 +247,30 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: MotionResult | None = N
             tip = p + v_scale * np.asarray(c.hand_velocity, float)
             _arrow(ax, p, tip, _COLORS["hand"], lw=2.2, zorder=9)
             seen.append(tip)
-            legend["hand velocity"] = Line2D([], [], color=_COLORS["hand"], lw=2)
+            key["hand velocity"] = Line2D([], [], color=_COLORS["hand"], lw=2)
         if separating:
             ax.plot(*p, marker="o", ms=7, mfc="white", mec=_COLORS["separating"], mew=1.5, zorder=7, ls="none")
-            legend["separating contact"] = Line2D([], [], marker="o", mfc="white", mec=_COLORS["separating"], ls="none")
+            key["separating contact"] = Line2D([], [], marker="o", mfc="white", mec=_COLORS["separating"], ls="none")
         else:
             ax.plot(*p, marker="o", ms=6, color="black", zorder=7, ls="none")
-            legend["contact" if not optimal else "maintained contact"] = Line2D([], [], marker="o", color="black", ls="none")
+            key["contact" if not optimal else "maintained contact"] = Line2D([], [], marker="o", color="black", ls="none")
+        away = _free_direction(-n, np.asarray(c.hand_velocity, float))
         if not optimal:
-            seen.append(_label(ax, p, -n, c.name, "black", 0.03 * size))
+            seen.append(_label(ax, p, away, c.name, "black", 0.03 * size))
             continue
         f = float(forces[i])
         if f > tiny and force_scale > 0 and not separating:
             tail = p - force_scale * f * n
             _arrow(ax, tail, p, _COLORS["force"], lw=2.2, zorder=6)
             seen += [tail, _label(ax, tail, -n, f"{c.name} {f:.3g} N", _COLORS["force"], 0.015 * size)]
-            legend["contact force c_n n"] = Line2D([], [], color=_COLORS["force"], lw=2.2)
+            key["contact force c_n n"] = Line2D([], [], color=_COLORS["force"], lw=2.2)
         else:
             text = f"{c.name} separating" if separating else f"{c.name} 0 N"
             color = _COLORS["separating"] if separating else "black"
-            seen.append(_label(ax, p, -n, text, color, 0.03 * size))
+            seen.append(_label(ax, p, away, text, color, 0.03 * size))
 
     # --- the object's instantaneous motion ----------------------------------------------------
     if optimal:
-        twist = np.asarray(result.twist, float)
         points = problem.shape.vertices if problem.shape is not None else [com]
         for p in points:
             v = point_velocity(twist, com, p)
@@ -226,32 +278,38 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: MotionResult | None = N
                 tip = np.asarray(p, float) + v_scale * v
                 _arrow(ax, p, tip, _COLORS["motion"], lw=1.6, zorder=6, mutation=9)
                 seen.append(tip)
-                legend["object point velocity"] = Line2D([], [], color=_COLORS["motion"], lw=1.6)
+                key["object point velocity"] = Line2D([], [], color=_COLORS["motion"], lw=1.6)
         v, w = twist[:2], float(twist[2])
-        if abs(w) * size > 1e-6 * (float(np.linalg.norm(v)) + 1e-300) and abs(w) > 0:
+        if w != 0 and abs(w) * size > 1e-6 * float(np.linalg.norm(v)):
             icr = com + np.array([-v[1], v[0]]) / w
             if np.linalg.norm(icr - com) <= 3 * size:
                 ax.plot(*icr, marker="X", ms=9, color=_COLORS["icr"], mec="white", mew=0.8, zorder=8, ls="none")
                 seen.append(icr)
                 turn = "CCW" if w > 0 else "CW"
-                legend[f"instantaneous centre of rotation ({turn})"] = Line2D([], [], marker="X", color=_COLORS["icr"], ls="none")
+                key[f"instantaneous centre of rotation ({turn})"] = Line2D([], [], marker="X", color=_COLORS["icr"], ls="none")
             else:
-                legend["centre of rotation off-scene (near translation)"] = Line2D([], [], color="none")
+                key["centre of rotation off-scene (near translation)"] = Line2D([], [], color="none")
 
     # --- frame --------------------------------------------------------------------------------
     pts = np.array(seen, dtype=float)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
-    pad = 0.08 * size
-    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    pad = 0.08 * size  # labels extend beyond their anchors: more room sideways
+    ax.set_xlim(lo[0] - 2 * pad, hi[0] + 2 * pad)
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.grid(True, lw=0.4, alpha=0.4)
     ax.set_axisbelow(True)
-    ax.set_title(_title(problem, result), fontsize=9)
-    ax.legend(list(legend.values()), list(legend.keys()), fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
-              frameon=False, borderaxespad=0.0)
+    ax.set_title(_title(problem, result, twist), fontsize=9)
+    if legend:
+        def rank(label: str) -> int:  # the longest matching prefix decides
+            hits = [(len(word), i) for i, word in enumerate(_KEY_ORDER) if label.startswith(word)]
+            return max(hits)[1] if hits else len(_KEY_ORDER)
+
+        order = sorted(key, key=rank)
+        ax.legend([key[k] for k in order], order, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                  frameon=False, borderaxespad=0.0)
     return ax
 
 
@@ -273,8 +331,8 @@ def save_motion_figure(problem: MotionProblem, result: MotionResult | None, path
         ax = draw_scene(fig.add_subplot(1, 1, 1), problem, result)
         # Fit the figure's height to the scene's aspect (the legend takes ~2.4 in on the right).
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
-        fig.set_size_inches(9.0, float(np.clip(6.2 * (y1 - y0) / (x1 - x0) + 1.3, 3.5, 9.0)))
-        fig.savefig(path, format="png")
+        fig.set_size_inches(9.0, float(np.clip(6.2 * (y1 - y0) / (x1 - x0) + 1.4, 3.5, 9.0)))
+        fig.savefig(path, format="png", bbox_inches="tight", pad_inches=0.1)
     finally:
         fig.clear()
     return path
