@@ -132,7 +132,8 @@ def solve_resolve(problem: Any, solver: str, formulation: str, options: dict[str
     import grasp_opt
 
     try:
-        return grasp_opt.solve(problem, solver=solver, formulation=formulation, settings=options).status.value
+        # No least-motion tie-break: the other paths solve the one LP only.
+        return grasp_opt.solve(problem, solver=solver, formulation=formulation, settings=options, tie_break=False).status.value
     except grasp_opt.GraspOptError as exc:
         return f"error: {type(exc).__name__}"
 

@@ -47,7 +47,7 @@ class ForceLP(Formulation):
             {"equilibrium": equilibrium, "unilateral": unilateral},
         )
 
-    def load(self, declaration: Declaration, problem: MotionProblem) -> None:
+    def load(self, declaration: Declaration, problem: MotionProblem, **data: float) -> None:
         p = declaration.parameters
         p["wrench_normal"].value = problem.wrench_normal
         p["external_wrench"].value = problem.external_wrench

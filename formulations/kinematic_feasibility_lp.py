@@ -31,7 +31,7 @@ class KinematicFeasibilityLP(Formulation):
         return Declaration(problem, {"wrench_normal_T": wrench_normal_t, "hand_normal_velocity": hand_normal_velocity},
                            {"twist": twist}, {"kinematics": kinematics})
 
-    def load(self, declaration: Declaration, problem: MotionProblem) -> None:
+    def load(self, declaration: Declaration, problem: MotionProblem, **data: float) -> None:
         declaration.parameters["wrench_normal_T"].value = problem.wrench_normal.T
         declaration.parameters["hand_normal_velocity"].value = problem.hand_normal_velocity
 

@@ -43,7 +43,7 @@ class VelocityLP(Formulation):
             {"kinematics": kinematics},
         )
 
-    def load(self, declaration: Declaration, problem: MotionProblem) -> None:
+    def load(self, declaration: Declaration, problem: MotionProblem, **data: float) -> None:
         p = declaration.parameters
         p["wrench_normal_T"].value = problem.wrench_normal.T
         p["external_wrench"].value = problem.external_wrench

@@ -46,7 +46,7 @@ def _solvers(args: argparse.Namespace) -> int:
 
     rows = []
     for backend in backends().values():
-        takes = [f.name for f in formulations().values() if backend.takes(f.cones)]
+        takes = [f.name for f in formulations().values() if backend.takes(f)]
         rows.append({"name": backend.name, "installed": backend.installed(), "via": backend.via,
                      "cones": sorted(backend.cones), "formulations": takes, "install": backend.install_hint,
                      "description": backend.description})
@@ -100,13 +100,19 @@ def _motion(args: argparse.Namespace) -> int:
         else:
             print(_text(path, result), flush=True)
         if args.plot:
-            from .plotting import save_motion_figure
-
-            out = Path(args.plot) / f"{Path(path).stem}.png"
-            save_motion_figure(problem, result, out)
-            if not args.json:
-                print(f"  figure: {out}")
+            _plot(problem, result, Path(args.plot) / f"{Path(path).stem}.png", quiet=args.json)
     return code
+
+
+def _plot(problem: Any, result: Any, out: Path, quiet: bool) -> None:
+    if problem.dim != 2:
+        print(f"grasp-opt: note: {out.stem}: no figure (plotting draws 2D scenes only)", file=sys.stderr)
+        return
+    from .plotting import save_motion_figure
+
+    save_motion_figure(problem, result, out)
+    if not quiet:
+        print(f"  figure: {out}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -46,6 +46,8 @@ class Formulation(ABC):
     equations: str
     math: str
     cones: frozenset[str] = frozenset({"zero", "nonneg"})
+    #: True when the objective is quadratic (a QP solver, or one taking second-order cones, needed).
+    quadratic_objective: bool = False
     #: True when the program's optimal value is the power P_xc, False when it is P_c (the dual's).
     objective_is_primal_power: bool = True
 
@@ -54,8 +56,9 @@ class Formulation(ABC):
         """Build the parametrised cvxpy problem for this shape (done once, then cached)."""
 
     @abstractmethod
-    def load(self, declaration: Declaration, problem: MotionProblem) -> None:
-        """Write ``problem``'s data into the declaration's Parameters."""
+    def load(self, declaration: Declaration, problem: MotionProblem, **data: float) -> None:
+        """Write ``problem``'s data (and any extra scalars the program takes) into the
+        declaration's Parameters."""
 
     @abstractmethod
     def read(self, declaration: Declaration) -> tuple[np.ndarray | None, np.ndarray | None]:

@@ -23,6 +23,7 @@ from .formulation import Declaration, Formulation, get_formulation
 from .problem import MotionProblem
 from .result import MotionResult
 from .solvers.base import Backend
+from .solvers.registry import available, backends
 from .solvers.registry import get as get_backend
 from .status import Interaction, MotionStatus, SolverStatus
 
@@ -60,9 +61,10 @@ class CompiledProgram:
         self.declaration: Declaration = formulation.declare(twist_size, n_contacts)
         self.solver = backend.make_solver()
 
-    def run(self, problem: MotionProblem, settings: Mapping[str, Any]) -> RawSolve:
-        """Load ``problem`` into the Parameters and solve; never raises for a solver's failure."""
-        self.formulation.load(self.declaration, problem)
+    def run(self, problem: MotionProblem, settings: Mapping[str, Any], **data: float) -> RawSolve:
+        """Load ``problem`` (and the formulation's extra ``data``) into the Parameters and
+        solve; never raises for a solver's failure."""
+        self.formulation.load(self.declaration, problem, **data)
         cvx = self.declaration.problem
         self.solver.last_raw_status = ""
         message = ""
@@ -106,21 +108,21 @@ def compiled_program(formulation: Formulation, backend: Backend, twist_size: int
 
 def solve(problem: MotionProblem, solver: str | None = None, formulation: str | Formulation = "velocity",
           preset: str = "default", settings: Mapping[str, Any] | None = None, check: bool = True,
-          tolerance: float | None = None) -> MotionResult:
+          tolerance: float | None = None, tie_break: bool = True) -> MotionResult:
     """Predict the object's quasi-static motion (paper §2.8) with ``solver`` from ``formulation``.
 
     ``formulation``: ``"velocity"`` (eq. 65 s.t. 47) or ``"force"`` (eqs. 66–67); ``solver``:
     a name from :func:`grasp_opt.solvers.available` (default: the first installed);
     ``preset``/``settings``: solver options. The result carries a :class:`DualityReport`;
     with ``check`` a claimed accurate optimum that fails it raises :class:`DualityCheckError`.
+    With ``tie_break``, when the loaded contacts leave the optimal twist undetermined, the twist
+    of least motion on the optimal face is returned (``formulations/least_motion_qp.py``)
+    instead of whichever optimal twist the solver happened to return.
     Friction coefficients are ignored here (the frictionless special case).
     """
     backend = get_backend(solver)
     form = get_formulation(formulation)
-    if not backend.takes(form.cones):
-        raise SolverCapabilityError(
-            f"solver {backend.name} takes the cones {sorted(backend.cones)} but formulation {form.name!r} "
-            f"needs {sorted(form.cones)}; choose another solver")
+    _require(backend, form)
     options = backend.settings(preset, settings)
     program = compiled_program(form, backend, problem.twist_size, problem.n_contacts)
     raw = program.run(problem, options)
@@ -133,11 +135,7 @@ def solve(problem: MotionProblem, solver: str | None = None, formulation: str | 
     kinematic_check = None
     if outcome is None:
         # The status cannot tell JAM from UNSTABLE: ask whether eq. (47) admits any motion.
-        kin = compiled_program(get_formulation("kinematic_feasibility"), backend, problem.twist_size, problem.n_contacts)
-        kraw = kin.run(problem, options)
-        kinematic_check = kraw.status.value
-        verdict = get_formulation("kinematic_feasibility").outcome(kraw.status)
-        outcome = {MotionStatus.OPTIMAL: MotionStatus.UNSTABLE, MotionStatus.JAM: MotionStatus.JAM}.get(verdict, MotionStatus.SOLVER_FAILED)
+        kinematic_check, outcome = _kinematic_verdict(problem, backend, options)
 
     base = dict(solver_status=raw.status, raw_status=raw.raw_status, solver=backend.name, formulation=form.name,
                 contact_names=problem.contact_names, solve_time=raw.solve_time, setup_time=raw.setup_time,
@@ -154,12 +152,62 @@ def solve(problem: MotionProblem, solver: str | None = None, formulation: str | 
         raise DualityCheckError(
             f"{backend.name} claimed an optimum of the {form.name} LP that fails the duality check "
             f"(worst relative residual {report.worst:.2e} > {tol:.0e}): {report.as_dict()}", report)
+
+    unique = _twist_unique(problem, forces)
+    selection = "unique" if unique else "solver"
+    if not unique and tie_break:
+        chosen, note = _least_motion(problem, backend, preset, float(-twist_ref @ problem.external_wrench), report)
+        if chosen is not None:
+            twist_ref, selection = chosen, note
+            report = duality.check(problem, twist_ref, forces, raw.objective, form.objective_is_primal_power, tol)
+        else:
+            notes.append(note)
     twist = shift_twist(twist_ref, problem.reference, problem.com)
     return MotionResult(
         status=MotionStatus.OPTIMAL, twist=twist, normal_forces=forces,
         interactions=_interactions(problem, twist_ref), power=float(-twist_ref @ problem.external_wrench),
-        objective=raw.objective, twist_unique=_twist_unique(problem, forces), duality=report,
+        objective=raw.objective, twist_unique=unique, twist_selection=selection, duality=report,
         message="; ".join(notes), **base)
+
+
+def _require(backend: Backend, form: Formulation) -> None:
+    if not backend.takes(form):
+        needs = sorted(form.cones) + (["a quadratic objective"] if form.quadratic_objective else [])
+        raise SolverCapabilityError(
+            f"solver {backend.name} takes the cones {sorted(backend.cones)}"
+            f"{' and quadratic objectives' if backend.quadratic_objective else ''} but formulation "
+            f"{form.name!r} needs {', '.join(needs)}; choose another solver")
+
+
+def _kinematic_verdict(problem: MotionProblem, backend: Backend, options: Mapping[str, Any]) -> tuple[str, MotionStatus]:
+    form = get_formulation("kinematic_feasibility")
+    raw = compiled_program(form, backend, problem.twist_size, problem.n_contacts).run(problem, options)
+    verdict = form.outcome(raw.status)
+    outcome = {MotionStatus.OPTIMAL: MotionStatus.UNSTABLE, MotionStatus.JAM: MotionStatus.JAM}.get(verdict, MotionStatus.SOLVER_FAILED)
+    return raw.status.value, outcome
+
+
+#: Margin on the optimal power in the least-motion tie-break, relative to the power scale.
+TIE_BREAK_POWER_MARGIN = 1e-9
+
+
+def _least_motion(problem: MotionProblem, backend: Backend, preset: str, power: float,
+                  report: Any) -> tuple[np.ndarray | None, str]:
+    """The least-motion optimal twist (at the reference point), with the backend that found it;
+    or None and why not. A backend that takes no QP hands the tie-break to the first installed
+    one that does."""
+    form = get_formulation("least_motion")
+    chooser = backend if backend.takes(form) else next(
+        (b for name in available() if (b := backends()[name]).takes(form)), None)
+    if chooser is None:
+        return None, "twist not unique and no installed solver takes the least-motion QP"
+    bound = power + TIE_BREAK_POWER_MARGIN * report.power_scale
+    program = compiled_program(form, chooser, problem.twist_size, problem.n_contacts)
+    raw = program.run(problem, chooser.settings(preset), power_bound=bound)
+    twist, _ = form.read(program.declaration)
+    if not raw.status.has_solution or twist is None:
+        return None, f"twist not unique; least-motion tie-break failed ({chooser.name}: {raw.raw_status})"
+    return twist, f"least_motion ({chooser.name})"
 
 
 def _interactions(problem: MotionProblem, twist_ref: np.ndarray) -> tuple[Interaction, ...]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -107,22 +108,29 @@ class MotionProblem:
     def contact_names(self) -> tuple[str, ...]:
         return tuple(c.name for c in self.contacts)
 
-    @property
+    @cached_property
     def wrench_normal(self) -> np.ndarray:
         """``W_n`` about the reference point (eq. 43), shape (twist_size, n_contacts)."""
-        return wrench_normal(self.contacts, self.reference)
+        return _readonly(wrench_normal(self.contacts, self.reference))
 
-    @property
+    @cached_property
     def external_wrench(self) -> np.ndarray:
         """``g_ext``: the gravity wrench ``[m g; (com - ref) x m g]`` about the reference point (N, N m)."""
-        return wrench(self.mass * self.gravity, self.com, self.reference)
+        return _readonly(wrench(self.mass * self.gravity, self.com, self.reference))
 
-    @property
+    @cached_property
     def hand_normal_velocity(self) -> np.ndarray:
         """``J_n theta_dot`` (eq. 47): the normal components of the hand velocities (m/s)."""
-        return np.array([c.hand_normal_velocity for c in self.contacts])
+        return _readonly(np.array([c.hand_normal_velocity for c in self.contacts]))
 
-    @property
+    @cached_property
+    def object_size(self) -> float:
+        """The object's size (m) as the grasp sees it: the largest distance from the centre of
+        mass to a contact or a vertex. Independent of the reference point and of rigid motions."""
+        points = [c.point for c in self.contacts] + ([] if self.shape is None else list(self.shape.vertices))
+        return max(max(float(np.linalg.norm(p - self.com)) for p in points), 1e-9)
+
+    @cached_property
     def length_scale(self) -> float:
         """A characteristic length (m): the largest contact distance from the reference point.
         Used to make moments and forces comparable in the duality checker."""
@@ -140,3 +148,9 @@ class MotionProblem:
     def with_reference(self, reference: Sequence[float] | np.ndarray | None) -> MotionProblem:
         """The same grasp written about another reference point."""
         return MotionProblem(self.contacts, self.mass, self.com, self.gravity, self.shape, reference, self.name)
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    # Derived arrays are cached on the frozen problem; keep callers from editing them in place.
+    a.setflags(write=False)
+    return a

@@ -68,6 +68,9 @@ class MotionResult:
     P_xc = -q_dot^T g_ext (W), the rate of gain of potential energy (eq. 65's optimal value).
     ``twist_unique``: True when the loaded contacts' wrenches span the twist space, which proves
     the optimal twist unique; False when they do not (another optimal twist may exist).
+    ``twist_selection``: how the reported twist was chosen — ``"unique"``, ``"least_motion
+    (SOLVER)"`` (the optimal twist of least motion, see ``formulations/least_motion_qp.py``) or
+    ``"solver"`` (whichever optimal twist the solver returned; tie-break off or failed).
     ``solve_time`` is the solver's own time, ``setup_time`` cvxpy's compilation time, ``wall_time``
     the whole call (s).
     """
@@ -84,6 +87,7 @@ class MotionResult:
     power: float | None = None
     objective: float | None = None
     twist_unique: bool | None = None
+    twist_selection: str | None = None
     duality: DualityReport | None = None
     solve_time: float | None = None
     setup_time: float | None = None
@@ -117,6 +121,7 @@ class MotionResult:
             "power": self.power,
             "energy_residual": self.energy_residual,
             "twist_unique": self.twist_unique,
+            "twist_selection": self.twist_selection,
             "duality": None if self.duality is None else self.duality.as_dict(),
             "solve_time": self.solve_time,
             "setup_time": self.setup_time,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib.util
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import cache
 from typing import Any
 
 from ..status import SolverStatus
@@ -19,7 +20,7 @@ class Backend:
     conic data, as the CasADi backends are).
 
     ``cones``: the cones of cvxpy's canonical form it takes (``zero``, ``nonneg``, ``soc``);
-    the registry refuses programs with others. ``check_tolerance``: the relative tolerance its
+    the registry refuses programs with others. ``quadratic_objective``: takes a QP objective. ``check_tolerance``: the relative tolerance its
     default preset meets in the duality check. ``make_solver`` builds the cvxpy ``Solver``
     instance; ``raw_status`` reads the solver's own status from its native result, and
     ``status_map`` maps that raw status (never cvxpy's folded one) to :class:`SolverStatus`.
@@ -35,12 +36,14 @@ class Backend:
     raw_status: Callable[[Any], str]
     make_solver: Callable[[], Any]
     check_tolerance: float = 1e-6
+    quadratic_objective: bool = False
     description: str = ""
     requires: tuple[str, ...] = field(default=())
 
     def installed(self) -> bool:
-        """True when the solver's package can be imported (checked without importing it)."""
-        return all(importlib.util.find_spec(m) is not None for m in (self.module, *self.requires))
+        """True when the solver's package can be imported (checked once per process, without
+        importing it)."""
+        return _importable((self.module, *self.requires))
 
     @property
     def install_hint(self) -> str:
@@ -59,5 +62,13 @@ class Backend:
     def map_status(self, raw: str) -> SolverStatus:
         return self.status_map.get(raw, SolverStatus.UNKNOWN)
 
-    def takes(self, cones: frozenset[str]) -> bool:
-        return cones <= self.cones
+    def takes(self, formulation: Any) -> bool:
+        """True when this backend can solve ``formulation``'s canonical form: its cones, and a
+        quadratic objective natively or through cvxpy's second-order-cone reformulation."""
+        quadratic_ok = not formulation.quadratic_objective or self.quadratic_objective or "soc" in self.cones
+        return formulation.cones <= self.cones and quadratic_ok
+
+
+@cache
+def _importable(modules: tuple[str, ...]) -> bool:
+    return all(importlib.util.find_spec(m) is not None for m in modules)

@@ -14,8 +14,10 @@ BACKEND = Backend(
     name="CLARABEL", module="clarabel", extra="", via="cvxpy",
     cones=frozenset({"zero", "nonneg", "soc"}),
     presets={
-        "default": {},  # its defaults (1e-8 gap and feasibility) pass the duality check
-        "high": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10, "tol_ktratio": 1e-8},
+        # Its own defaults (1e-8) miss the duality check by 1e-6 on ill-scaled grasps (large forces,
+        # small velocities); 1e-10 passes with a couple of extra iterations.
+        "default": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+        "high": {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "tol_ktratio": 1e-10},
         "low": {"tol_gap_abs": 1e-5, "tol_gap_rel": 1e-5, "tol_feas": 1e-5},
     },
     status_map={
@@ -27,6 +29,6 @@ BACKEND = Backend(
     },
     raw_status=_raw,
     make_solver=lazy_recording_solver("cvxpy.reductions.solvers.conic_solvers.clarabel_conif", "CLARABEL", "GRASP_OPT_CLARABEL", _raw),
-    check_tolerance=1e-6,
+    check_tolerance=1e-6, quadratic_objective=True,
     description="interior-point conic solver (Rust)",
 )

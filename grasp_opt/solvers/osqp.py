@@ -29,6 +29,8 @@ BACKEND = Backend(
         "maximum iterations reached": S.ITERATION_LIMIT, "run time limit reached": S.TIME_LIMIT,
         "problem non convex": S.NUMERICAL_ERROR, "unsolved": S.NUMERICAL_ERROR,
     },
-    raw_status=_raw, make_solver=lazy_recording_solver("cvxpy.reductions.solvers.qp_solvers.osqp_qpif", "OSQP", "GRASP_OPT_OSQP", _raw), check_tolerance=1e-6,
+    raw_status=_raw,
+    make_solver=lazy_recording_solver("cvxpy.reductions.solvers.qp_solvers.osqp_qpif", "OSQP", "GRASP_OPT_OSQP", _raw),
+    check_tolerance=1e-6, quadratic_objective=True,
     description="operator-splitting QP solver",
 )

@@ -29,17 +29,16 @@ def available() -> list[str]:
 
 def get(name: str | None = None) -> Backend:
     """The backend called ``name`` (case-insensitive); ``None`` picks the first installed one."""
-    installed = available()
+    table = backends()
     if name is None:
+        installed = available()
         if not installed:
             raise SolverNotInstalledError("no solver is installed — pip install 'grasp-opt[all]'")
-        return backends()[installed[0]]
-    key = str(name).strip().upper()
-    table = backends()
-    if key not in table:
-        raise UnknownSolverError(f"unknown solver {name!r}; installed: {', '.join(installed) or 'none'}")
-    backend = table[key]
+        return table[installed[0]]
+    backend = table.get(str(name).strip().upper())
+    if backend is None:
+        raise UnknownSolverError(f"unknown solver {name!r}; installed: {', '.join(available()) or 'none'}")
     if not backend.installed():
         raise SolverNotInstalledError(
-            f"solver {backend.name} is not installed ({backend.install_hint}); installed: {', '.join(installed) or 'none'}")
+            f"solver {backend.name} is not installed ({backend.install_hint}); installed: {', '.join(available()) or 'none'}")
     return backend

@@ -29,6 +29,8 @@ BACKEND = Backend(
         "-2": S.INFEASIBLE, "-7": S.INFEASIBLE_INACCURATE, "-3": S.NUMERICAL_ERROR, "-4": S.NUMERICAL_ERROR,
         "-5": S.UNKNOWN, "0": S.ITERATION_LIMIT,
     },
-    raw_status=_raw, make_solver=lazy_recording_solver("cvxpy.reductions.solvers.conic_solvers.scs_conif", "SCS", "GRASP_OPT_SCS", _raw), check_tolerance=1e-6,
+    raw_status=_raw,
+    make_solver=lazy_recording_solver("cvxpy.reductions.solvers.conic_solvers.scs_conif", "SCS", "GRASP_OPT_SCS", _raw),
+    check_tolerance=1e-6, quadratic_objective=True,
     description="first-order splitting conic solver",
 )

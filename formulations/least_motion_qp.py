@@ -1,0 +1,82 @@
+"""Least-motion selection among the optimal twists of the velocity LP (a tie-break).
+
+Frictionless quasi-static mechanics can leave the twist undetermined: a finger pushing a box on
+a frictionless table moves it at *any* speed at least the finger's, all at zero power (eq. 65
+is flat along that face). Following Trinkle's (1987) assumption that a manipulated frictionless
+object moves "as little as possible", grasp-opt picks the optimal twist of least motion:
+
+    minimise    |v_com|^2 + L^2 |omega|^2                 (a metric on twists at the com)
+    subject to  W_n^T q_dot >= J_n theta_dot               (47)
+                -q_dot^T g_ext <= P_xc* + slack            (stay on the optimal face of (65))
+
+``L`` is the object's size, so the metric is invariant under rigid motions and independent of
+the reference point; ``P_xc*`` is the velocity LP's optimum and ``slack`` a round-off margin.
+The objective is strictly convex, so the selected twist is unique. ``M`` below maps a twist at
+the reference point to the scaled twist at the com.
+"""
+
+from __future__ import annotations
+
+import cvxpy as cp
+import numpy as np
+
+from grasp_opt.formulation import Declaration, Formulation
+from grasp_opt.problem import MotionProblem
+from grasp_opt.status import MotionStatus, SolverStatus
+
+
+def least_motion_metric(problem: MotionProblem) -> np.ndarray:
+    """``M`` with ``|M q_dot|^2 = |v_com|^2 + L^2 |omega|^2`` for ``q_dot`` at the reference point."""
+    d = problem.com - problem.reference
+    size = problem.object_size
+    if problem.dim == 2:
+        to_com = np.array([[1.0, 0.0, -d[1]], [0.0, 1.0, d[0]], [0.0, 0.0, 1.0]])
+        scale = np.diag([1.0, 1.0, size])
+    else:
+        skew = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+        to_com = np.block([[np.eye(3), -skew], [np.zeros((3, 3)), np.eye(3)]])  # v + omega x d
+        scale = np.diag([1.0, 1.0, 1.0, size, size, size])
+    return scale @ to_com
+
+
+class LeastMotionQP(Formulation):
+    name = "least_motion"
+    title = "Least-motion twist on the optimal face of the velocity LP"
+    equations = "(47), (65)"
+    math = "minimise |M q_dot|^2  s.t.  W_n' q_dot >= J_n theta_dot,  -q_dot' g_ext <= P_xc* + slack"
+    quadratic_objective = True
+
+    def declare(self, twist_size: int, n_contacts: int) -> Declaration:
+        wrench_normal_t = cp.Parameter((n_contacts, twist_size), name="wrench_normal_T")  # W_n^T
+        external_wrench = cp.Parameter(twist_size, name="external_wrench")  # g_ext
+        hand_normal_velocity = cp.Parameter(n_contacts, name="hand_normal_velocity")  # J_n theta_dot
+        power_bound = cp.Parameter(name="power_bound")  # P_xc* + slack
+        metric = cp.Parameter((twist_size, twist_size), name="metric")  # M
+        twist = cp.Variable(twist_size, name="twist")
+        kinematics = wrench_normal_t @ twist >= hand_normal_velocity  # (47)
+        optimal_face = -external_wrench @ twist <= power_bound  # (65) at its optimum
+        problem = cp.Problem(cp.Minimize(cp.sum_squares(metric @ twist)), [kinematics, optimal_face])
+        return Declaration(
+            problem,
+            {"wrench_normal_T": wrench_normal_t, "external_wrench": external_wrench,
+             "hand_normal_velocity": hand_normal_velocity, "power_bound": power_bound, "metric": metric},
+            {"twist": twist}, {"kinematics": kinematics, "optimal_face": optimal_face},
+        )
+
+    def load(self, declaration: Declaration, problem: MotionProblem, power_bound: float = 0.0) -> None:
+        p = declaration.parameters
+        p["wrench_normal_T"].value = problem.wrench_normal.T
+        p["external_wrench"].value = problem.external_wrench
+        p["hand_normal_velocity"].value = problem.hand_normal_velocity
+        p["power_bound"].value = float(power_bound)
+        p["metric"].value = least_motion_metric(problem)
+
+    def read(self, declaration: Declaration) -> tuple[np.ndarray | None, np.ndarray | None]:
+        twist = declaration.variables["twist"].value
+        return (None if twist is None else np.asarray(twist, float).ravel(), None)
+
+    def outcome(self, status: SolverStatus) -> MotionStatus | None:
+        return MotionStatus.OPTIMAL if status.has_solution else MotionStatus.SOLVER_FAILED
+
+
+FORMULATION = LeastMotionQP()
