@@ -1,0 +1,223 @@
+"""Hypothesis strategies for grasp-opt: every generated grasp is valid *by construction*.
+
+Nothing here filters with ``assume``: each strategy builds its object so that the property it
+promises holds exactly.
+
+* :func:`convex_polygons` — strictly convex, counter-clockwise polygons: points on an ellipse
+  in increasing parameter order (any points in cyclic order on a strictly convex curve are the
+  vertices of a strictly convex polygon), 3–7 vertices, semi-major axis 0.05–2 m.
+* :func:`grasps_2d` — force-closed frictionless grasps of such a polygon, with feasible hand
+  velocities (so the velocity LP is feasible and bounded, see below).
+* :func:`grasps_3d` — the same on a (possibly rotated) box: three contacts per face, 6D twist.
+* :func:`rigid_motions_2d`, :func:`rotations_3d` — rigid motions of the whole scene.
+
+**Force closure by construction (2D).** For a closed polygon the length-weighted wrenches
+``[n_k; (m_k - ref) x n_k]`` at the edge midpoints ``m_k`` sum to zero: ``sum L_k n_k = 0``
+(the edges close up) and ``L_k m_k x n_k = m_k . e_k = (|b|^2 - |a|^2)/2`` telescopes. A contact
+wrench is affine in the edge parameter ``s``, so with one contact at ``s < 1/2`` and one at
+``s > 1/2`` on every edge, each midpoint wrench is a *strictly* positive combination of the two;
+hence a strictly positive combination of all contact wrenches is zero. The columns also span R^3
+(the normals span R^2, and the two contacts of one edge differ only in moment). A spanning set
+with a strictly positive null combination positively spans R^3: the force LP is feasible for
+any gravity, and W_n^T q >= 0 has only q = 0, so the velocity LP's feasible set is bounded.
+
+**Force closure by construction (3D box).** The wrenches at the six face centres sum to zero
+(opposite faces cancel). On every face the three contacts form a triangle that strictly contains
+the face centre (their angles about the centre have consecutive gaps < pi), so the centre wrench
+is a strictly positive combination of the three; three non-collinear contacts per face give the
+moment rank, so the columns span R^6 and positively span it.
+
+**Feasible hand velocities.** A random twist ``q0`` (at the centre of mass) and separations
+``s_i >= 0`` (some exactly zero) give the hand velocity
+``v_i = (n_i . v_point(q0, r_i) - s_i) n_i + t_i`` with ``t_i`` tangential, so that
+``W_n^T q0 - J_n theta_dot = s >= 0``: ``q0`` is feasible. The tangential part must not matter.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from hypothesis import strategies as st
+
+from grasp_opt import Contact, ConvexPolygon, MotionProblem
+from grasp_opt.conventions import STANDARD_GRAVITY, point_velocity
+
+__all__ = [
+    "Grasp", "convex_polygons", "grasps", "grasps_2d", "grasps_3d", "rigid_motions_2d", "rotation_2d",
+    "rotation_3d", "rotations_3d", "separations",
+]
+
+
+def _f(lo: float, hi: float) -> st.SearchStrategy[float]:
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """A generated grasp and how it was built."""
+
+    problem: MotionProblem
+    feasible_twist: np.ndarray  # q0 at the centre of mass: W_n^T q0 - J_n theta_dot = separations
+    separations: np.ndarray  # s >= 0 (m/s), some exactly 0
+    tangential: np.ndarray  # the tangential hand-velocity components (m/s), one row per contact
+    size: float  # characteristic length of the object (m)
+
+
+# --- rotations and rigid motions ------------------------------------------------------------
+def rotation_2d(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+def rotation_3d(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues' formula; ``axis`` a unit vector."""
+    k = np.asarray(axis, dtype=float)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+
+
+@st.composite
+def unit_vectors_3d(draw) -> np.ndarray:
+    """Uniform on the sphere by Archimedes: z uniform in [-1, 1], azimuth uniform."""
+    z = draw(_f(-1.0, 1.0))
+    phi = draw(_f(0.0, 2 * np.pi))
+    r = np.sqrt(max(0.0, 1.0 - z * z))
+    return np.array([r * np.cos(phi), r * np.sin(phi), z])
+
+
+@st.composite
+def rigid_motions_2d(draw, max_translation: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """``(R, t)``: a planar rotation (any angle) and a translation (m)."""
+    angle = draw(_f(-np.pi, np.pi))
+    t = np.array([draw(_f(-max_translation, max_translation)) for _ in range(2)])
+    return rotation_2d(angle), t
+
+
+@st.composite
+def rotations_3d(draw) -> np.ndarray:
+    """A rotation matrix of SO(3) (axis on the sphere, angle in [-pi, pi])."""
+    return rotation_3d(draw(unit_vectors_3d()), draw(_f(-np.pi, np.pi)))
+
+
+@st.composite
+def rigid_motions_3d(draw, max_translation: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    t = np.array([draw(_f(-max_translation, max_translation)) for _ in range(3)])
+    return draw(rotations_3d()), t
+
+
+# --- polygons -------------------------------------------------------------------------------
+@st.composite
+def convex_polygons(draw, min_vertices: int = 3, max_vertices: int = 7,
+                    min_size: float = 0.05, max_size: float = 2.0) -> ConvexPolygon:
+    """A strictly convex CCW polygon inscribed in a random ellipse (semi-axes a >= b >= 0.4 a,
+    a in [min_size, max_size] m), rotated and translated."""
+    n = draw(st.integers(min_vertices, max_vertices))
+    gaps = np.array(draw(st.lists(_f(0.6, 1.0), min_size=n, max_size=n)))
+    offset = draw(_f(0.0, 2 * np.pi))
+    theta = offset + 2 * np.pi * np.concatenate([[0.0], np.cumsum(gaps)[:-1]]) / gaps.sum()
+    a = draw(_f(min_size, max_size))
+    b = a * draw(_f(0.4, 1.0))
+    tilt = draw(_f(0.0, np.pi))
+    centre = np.array([draw(_f(-1.0, 1.0)) for _ in range(2)])
+    local = np.column_stack([a * np.cos(theta), b * np.sin(theta)])
+    return ConvexPolygon(local @ rotation_2d(tilt).T + centre)
+
+
+def separations(n: int) -> st.SearchStrategy[list[float]]:
+    """``n`` separation speeds s_i >= 0 (m/s), each exactly zero about half of the time."""
+    return st.lists(st.one_of(st.just(0.0), _f(0.0, 1.0)), min_size=n, max_size=n)
+
+
+@st.composite
+def _gravity(draw, dim: int) -> np.ndarray:
+    magnitude = draw(st.one_of(st.just(STANDARD_GRAVITY), _f(1.0, 20.0)))
+    if dim == 2:
+        angle = draw(_f(-np.pi, np.pi))
+        return magnitude * np.array([np.cos(angle), np.sin(angle)])
+    return magnitude * draw(unit_vectors_3d())
+
+
+def _hand_velocities(draw, contacts: list[tuple[str, np.ndarray, np.ndarray]], com: np.ndarray, size: float,
+                     dim: int) -> tuple[list[Contact], np.ndarray, np.ndarray, np.ndarray]:
+    """Contacts with hand velocities that make a random twist q0 feasible with separations s."""
+    linear = [draw(_f(-1.0, 1.0)) for _ in range(dim)]
+    angular = [draw(_f(-1.0, 1.0)) / size for _ in range(1 if dim == 2 else 3)]
+    q0 = np.array(linear + angular)
+    s = np.array(draw(separations(len(contacts))))
+    out, tangential = [], []
+    for (name, point, normal), s_i in zip(contacts, s, strict=True):
+        raw = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
+        t = raw - np.dot(raw, normal) * normal  # tangential: orthogonal to the normal
+        normal_speed = float(np.dot(normal, point_velocity(q0, com, point))) - s_i
+        out.append(Contact(name, point, normal, 0.0, normal_speed * normal + t))
+        tangential.append(t)
+    return out, q0, s, np.array(tangential)
+
+
+@st.composite
+def grasps_2d(draw, min_vertices: int = 3, max_vertices: int = 7) -> Grasp:
+    """A force-closed frictionless planar grasp (two contacts per edge) with feasible hand
+    velocities, random mass, gravity, centre of mass and (optionally) reference point."""
+    polygon = draw(convex_polygons(min_vertices, max_vertices))
+    verts = polygon.vertices
+    size = float(np.max(np.linalg.norm(verts - polygon.centroid, axis=1)))
+    # Centre of mass: the centroid, or a point between the centroid and a vertex (convexity).
+    if draw(st.booleans()):
+        com = None
+        com_point = polygon.centroid
+    else:
+        k = draw(st.integers(0, polygon.n_vertices - 1))
+        com_point = polygon.centroid + draw(_f(0.0, 0.8)) * (verts[k] - polygon.centroid)
+        com = com_point
+    raw = []
+    for k in range(polygon.n_vertices):
+        for j, (lo, hi) in enumerate(((0.05, 0.45), (0.55, 0.95))):
+            s = draw(_f(lo, hi))
+            raw.append((f"e{k}{'ab'[j]}", polygon.edge_point(k, s), polygon.inward_normal(k)))
+    contacts, q0, sep, tangential = _hand_velocities(draw, raw, com_point, size, 2)
+    reference = None
+    if draw(st.booleans()):
+        reference = polygon.centroid + np.array([draw(_f(-2.0, 2.0)) * size for _ in range(2)])
+    problem = MotionProblem(tuple(contacts), mass=draw(_f(0.05, 20.0)), com=com, gravity=draw(_gravity(2)),
+                            shape=polygon, reference=reference)
+    return Grasp(problem, q0, sep, tangential, size)
+
+
+@st.composite
+def grasps_3d(draw) -> Grasp:
+    """A force-closed frictionless grasp of a box (half-extents 0.05–1 m, any orientation): three
+    contacts per face whose triangle strictly contains the face centre; 6D twist."""
+    half = np.array([draw(_f(0.05, 1.0)) for _ in range(3)])
+    R = draw(rotations_3d())
+    centre = np.array([draw(_f(-1.0, 1.0)) for _ in range(3)])
+    size = float(np.linalg.norm(half))
+    com_local = np.array([draw(_f(-0.8, 0.8)) for _ in range(3)]) * half
+    raw = []
+    for axis in range(3):
+        u_axis, w_axis = [a for a in range(3) if a != axis]
+        for sign in (-1.0, 1.0):
+            phase = draw(_f(0.0, 2 * np.pi))
+            for j in range(3):
+                angle = phase + 2 * np.pi * j / 3 + draw(_f(-0.5, 0.5))  # consecutive gaps in (1.09, 3.09) < pi
+                radius = draw(_f(0.2, 0.9))
+                local = np.zeros(3)
+                local[axis] = sign * half[axis]
+                local[u_axis] = radius * half[u_axis] * np.cos(angle)
+                local[w_axis] = radius * half[w_axis] * np.sin(angle)
+                normal = np.zeros(3)
+                normal[axis] = -sign  # inward
+                raw.append((f"{'xyz'[axis]}{'-+'[sign > 0]}{j}", R @ local + centre, R @ normal))
+    com = R @ com_local + centre
+    contacts, q0, sep, tangential = _hand_velocities(draw, raw, com, size, 3)
+    reference = None
+    if draw(st.booleans()):
+        reference = centre + np.array([draw(_f(-2.0, 2.0)) * size for _ in range(3)])
+    problem = MotionProblem(tuple(contacts), mass=draw(_f(0.05, 20.0)), com=com, gravity=draw(_gravity(3)),
+                            reference=reference)
+    return Grasp(problem, q0, sep, tangential, size)
+
+
+def grasps(dim: int) -> st.SearchStrategy[Grasp]:
+    """:func:`grasps_2d` or :func:`grasps_3d`."""
+    return grasps_2d() if dim == 2 else grasps_3d()
