@@ -1,5 +1,8 @@
 """grasp-opt: convex-optimization models of dexterous manipulation with sliding contacts
-(Trinkle & Paul, IJRR 1990)."""
+(Trinkle & Paul, IJRR 1990).
+
+The formulation registry is exported as ``available_formulations`` (not ``formulations``: that
+name is the subpackage ``grasp_opt.formulations``, which importing would shadow)."""
 
 from .contacts import Contact, wrench_normal
 from .errors import (
@@ -13,7 +16,8 @@ from .errors import (
                      UnknownSolverError,
                      ValidationError,
 )
-from .formulation import formulations, get_formulation
+from .formulation import formulations as available_formulations
+from .formulation import get_formulation
 from .geometry import ConvexPolygon
 from .motion import solve
 from .problem import MotionProblem
@@ -26,5 +30,5 @@ __all__ = [
     "Contact", "ConvexPolygon", "DualityCheckError", "DualityReport", "GraspOptError", "Interaction",
     "MotionProblem", "MotionResult", "MotionStatus", "ScenarioError", "SolverCapabilityError", "SolverError",
     "SolverNotInstalledError", "SolverStatus", "UnknownFormulationError", "UnknownSolverError",
-    "ValidationError", "formulations", "get_formulation", "solve", "wrench_normal",
+    "ValidationError", "available_formulations", "get_formulation", "solve", "wrench_normal",
 ]

@@ -69,11 +69,15 @@ class CompiledProgram:
         self.solver.last_raw_status = ""
         message = ""
         start = time.perf_counter()
+        options = dict(settings)
+        # No warm start unless asked: a result must not depend on which grasp was solved before
+        # (warm-started from an unrelated grasp, HiGHS ends "unknown" and OSQP fails far more often).
+        warm_start = bool(options.pop("warm_start", False))
         try:
             with warnings.catch_warnings():
                 # cvxpy's "may be inaccurate" warning: the status says so, visibly.
                 warnings.simplefilter("ignore", UserWarning)
-                cvx.solve(solver=self.solver, **settings)
+                cvx.solve(solver=self.solver, warm_start=warm_start, **options)
         except Exception as exc:  # a solver crash is a status, not a crash of the caller
             message = f"{type(exc).__name__}: {exc}"
         wall = time.perf_counter() - start
@@ -158,8 +162,12 @@ def solve(problem: MotionProblem, solver: str | None = None, formulation: str | 
     if not unique and tie_break:
         chosen, note = _least_motion(problem, backend, preset, float(-twist_ref @ problem.external_wrench), report)
         if chosen is not None:
-            twist_ref, selection = chosen, note
-            report = duality.check(problem, twist_ref, forces, raw.objective, form.objective_is_primal_power, tol)
+            chosen_report = duality.check(problem, chosen, forces, raw.objective, form.objective_is_primal_power, tol)
+            if chosen_report.passed or not report.passed:
+                twist_ref, selection, report = chosen, note, chosen_report
+            else:  # never trade a checked twist for one that fails the check
+                notes.append(f"least-motion tie-break discarded: its twist fails the duality check "
+                             f"(worst {chosen_report.worst:.1e}); the solver's optimal twist is returned")
         else:
             notes.append(note)
     twist = shift_twist(twist_ref, problem.reference, problem.com)

@@ -78,6 +78,15 @@ def parse_scenario(data: Any, default_name: str = "") -> MotionProblem:
     raw_contacts = data.get("contacts")
     if not isinstance(raw_contacts, list) or not raw_contacts:
         raise ScenarioError("contacts", "is missing or empty", "add at least one [[contacts]] entry")
+    try:
+        return _build(data, obj, raw_contacts, default_name)
+    except ScenarioError:
+        raise
+    except ValidationError as exc:  # from Contact, ConvexPolygon or MotionProblem: same fields
+        raise ScenarioError(exc.field, exc.problem, exc.fix) from exc
+
+
+def _build(data: dict, obj: dict, raw_contacts: list, default_name: str) -> MotionProblem:
     contacts = []
     for i, entry in enumerate(raw_contacts):
         if not isinstance(entry, dict):
@@ -88,10 +97,5 @@ def parse_scenario(data: Any, default_name: str = "") -> MotionProblem:
                 raise ScenarioError(f"contacts[{i}].{key}", "is missing", f"give the contact's {key}")
         contacts.append(Contact(entry["name"], entry["point"], entry["normal"], entry.get("mu", 0.0), entry.get("velocity")))
     shape = ConvexPolygon(obj["vertices"]) if "vertices" in obj else None
-    try:
-        return MotionProblem(tuple(contacts), mass=obj["mass"], com=obj.get("com"), gravity=data.get("gravity"),
-                             shape=shape, reference=data.get("reference"), name=str(data.get("name", default_name)))
-    except ScenarioError:
-        raise
-    except ValidationError as exc:
-        raise ScenarioError(exc.field, exc.problem, exc.fix) from exc
+    return MotionProblem(tuple(contacts), mass=obj["mass"], com=obj.get("com"), gravity=data.get("gravity"),
+                         shape=shape, reference=data.get("reference"), name=str(data.get("name", default_name)))

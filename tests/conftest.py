@@ -85,12 +85,12 @@ class Tolerance:
 #: test_solvers.py (so a fix is noticed), except where the issue needs a history of other solves:
 #: * OSQP (through cvxpy): hits its 200 000-iteration limit on some force-closed grasps, calls some
 #:   feasible grasps primal infeasible, and claims "solved" for answers that fail the duality check;
-#:   all far more often once cvxpy warm-starts it from the previous, unrelated grasp of the same
-#:   shape (e.g. 187 of 400 random 3D velocity LPs in a row vs 42 solved from scratch); rarely
-#:   "problem non convex" (NUMERICAL_ERROR).
+#:   all far more often when cvxpy warm-starts it from the previous, unrelated grasp of the same
+#:   shape (e.g. 187 of 400 random 3D velocity LPs in a row vs 42 solved from scratch; solve()
+#:   now never warm-starts unless asked); rarely "problem non convex" (NUMERICAL_ERROR).
 #: * CASADI_OSQP: the same iteration limit (no warm start) and false infeasibility.
-#: * HIGHS and CASADI_HIGHS: end with status kUnknown / Unknown on some force LPs (from scratch),
-#:   and HIGHS more often when cvxpy warm-starts it from the previous grasp's solution.
+#: * (fixed) HIGHS and CASADI_HIGHS ended "unknown" on some force LPs with presolve off; the
+#:   presets now keep presolve on (regression test in test_solvers.py).
 #: * ECOS: stops with a numerical error (exit flag -2) on some 3D velocity LPs.
 #: * CLARABEL: with the default preset's 1e-10 tolerances, hits its 200-iteration limit on some
 #:   badly scaled near-static grasps (hand speeds 1 m/s and 1e-5 m/s) that it solves in a dozen
@@ -105,8 +105,6 @@ _KNOWN = {
     "OSQP": dict(tolerated_failures=frozenset({SolverStatus.ITERATION_LIMIT, SolverStatus.NUMERICAL_ERROR}),
                  false_verdicts=True, unchecked_optima=True, inexact_tie_break=True),
     "CASADI_OSQP": dict(tolerated_failures=frozenset({SolverStatus.ITERATION_LIMIT}), false_verdicts=True),
-    "HIGHS": dict(tolerated_failures=frozenset({SolverStatus.UNKNOWN})),
-    "CASADI_HIGHS": dict(tolerated_failures=frozenset({SolverStatus.UNKNOWN})),
     "ECOS": dict(tolerated_failures=frozenset({SolverStatus.NUMERICAL_ERROR})),
     "SCS": dict(unchecked_optima=True, inexact_tie_break=True),
     "CLARABEL": dict(tolerated_failures=frozenset({SolverStatus.ITERATION_LIMIT}), unchecked_optima=True),

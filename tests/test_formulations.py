@@ -63,3 +63,22 @@ def test_a_shape_is_canonicalized_once_and_resolved_with_new_data(monkeypatch):
     assert first.forces["a"] == pytest.approx(0.5 * g, rel=1e-7)
     assert second.forces["a"] == pytest.approx(0.75 * g, rel=1e-7)  # the new data took effect
     assert np.allclose(second.twist, 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "name, status, outcome",
+    [
+        ("velocity", "INFEASIBLE", "JAM"), ("velocity", "UNBOUNDED", None), ("velocity", "INFEASIBLE_OR_UNBOUNDED", None),
+        ("force", "UNBOUNDED", "JAM"), ("force", "INFEASIBLE", None), ("force", "INFEASIBLE_OR_UNBOUNDED", None),
+        ("velocity", "OPTIMAL_INACCURATE", "OPTIMAL"), ("force", "ITERATION_LIMIT", "SOLVER_FAILED"),
+        ("kinematic_feasibility", "INFEASIBLE", "JAM"), ("kinematic_feasibility", "OPTIMAL", "OPTIMAL"),
+    ],
+)
+def test_each_formulation_maps_solver_statuses_itself(name, status, outcome):
+    """A certificate of primal infeasibility of (47) is JAM; "unbounded" on the velocity side (and
+    "infeasible" on the force side) only says no equilibrium exists, which also happens when (47)
+    is infeasible: None sends the decision to the kinematic feasibility LP."""
+    from grasp_opt import MotionStatus, SolverStatus
+
+    got = get_formulation(name).outcome(SolverStatus[status])
+    assert got is (None if outcome is None else MotionStatus[outcome])

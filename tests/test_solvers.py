@@ -103,10 +103,10 @@ ONE_ITERATION = {
     "CLARABEL": {"max_iter": 1},
     "HIGHS": {"simplex_iteration_limit": 0, "ipm_iteration_limit": 0},
     "ECOS": {"max_iters": 1},
-    "OSQP": {"max_iter": 1, "polish": False},
+    "OSQP": {"max_iter": 1, "polishing": False},
     "SCS": {"max_iters": 1},
     "CASADI_HIGHS": {"highs": {"simplex_iteration_limit": 0, "output_flag": False}},
-    "CASADI_OSQP": {"osqp": {"max_iter": 1, "polish": False, "verbose": False}},
+    "CASADI_OSQP": {"osqp": {"max_iter": 1, "polishing": False, "verbose": False}},
 }
 
 
@@ -234,13 +234,36 @@ KNOWN_ISSUES = [
     _issue("CASADI_OSQP", "casadi_osqp_false_infeasible", "velocity", "CasADi's OSQP reports 'primal infeasible' (JAM) on this feasible 3D grasp"),
     _issue("OSQP", "osqp_iteration_limit", "velocity", "OSQP hits its 200000-iteration limit on this locked enveloping grasp (only q = 0 is feasible)"),
     _issue("CASADI_OSQP", "casadi_osqp_iteration_limit", "velocity", "CasADi's OSQP hits its 200000-iteration limit on this grasp"),
-    _issue("HIGHS", "highs_force_unknown", "force", "HiGHS (presolve off) ends with model status kUnknown on this force LP as cvxpy canonicalizes it"),
-    _issue("CASADI_HIGHS", "highs_force_unknown", "force", "HiGHS through CasADi ends with status Unknown on this force LP"),
-    _issue("CLARABEL", "clarabel_iteration_limit", "force", "Clarabel at the default preset's 1e-10 tolerances hits MaxIterations "
-           "(200) on this near-static force LP, which it solves in 11 iterations at its own 1e-8 defaults"),
     _issue("ECOS", "ecos_numerical_error", "velocity", "ECOS stops with exit flag -2 (numerical problems) on this 3D velocity LP"),
 ]
-ISSUE_SCENES = sorted({p.values[1] for p in KNOWN_ISSUES} | {"highs_warm_start_first", "highs_warm_start_second"})
+ISSUE_SCENES = sorted({p.values[1] for p in KNOWN_ISSUES}
+                      | {"highs_warm_start_first", "highs_warm_start_second", "clarabel_iteration_limit", "highs_force_unknown"})
+
+
+@pytest.mark.usefixtures("fresh_programs")
+@pytest.mark.parametrize("solver_name", ["HIGHS", "CASADI_HIGHS"])
+def test_highs_with_presolve_solves_the_force_lp_it_left_unknown_without(solver_name):
+    """Regression: with presolve off, HiGHS ended with status Unknown on this force LP."""
+    _require(solver_name)
+    problem = load_scenario(DATA / "highs_force_unknown.json")
+    power = _feasible_and_bounded(problem)
+    r = grasp_opt.solve(problem, solver=solver_name, formulation="force")
+    assert r.status is MotionStatus.OPTIMAL, (r.raw_status, r.message)
+    assert r.power == pytest.approx(power, abs=1e-6 * max(1.0, r.duality.power_scale))
+
+
+@pytest.mark.usefixtures("fresh_programs")
+def test_clarabel_default_preset_solves_the_near_static_force_lp():
+    """Regression: at 1e-10 tolerances Clarabel stalled at its iteration limit on this scene;
+    the default preset (1e-9) must solve it and pass the duality check."""
+    _require("CLARABEL")
+    problem = load_scenario(DATA / "clarabel_iteration_limit.json")
+    power = _feasible_and_bounded(problem)
+    for formulation in ("velocity", "force"):
+        r = grasp_opt.solve(problem, solver="CLARABEL", formulation=formulation)
+        assert r.status is MotionStatus.OPTIMAL, (r.raw_status, r.iterations)
+        assert r.duality.passed
+        assert r.power == pytest.approx(power, abs=1e-6 * max(1.0, r.duality.power_scale))
 
 
 @pytest.mark.usefixtures("fresh_programs")
@@ -286,9 +309,6 @@ def test_highs_without_warm_start_solves_the_second_scene_after_the_first():
 
 
 @pytest.mark.usefixtures("fresh_programs")
-@pytest.mark.xfail(strict=True, reason="library issue: CompiledProgram.run leaves cvxpy's warm_start=True, so HiGHS starts "
-                   "from the previous grasp's solution and ends with model status kUnknown on a grasp it solves from scratch: "
-                   "a result depends on what was solved before")
 def test_highs_result_does_not_depend_on_the_previous_solve():
     _require("HIGHS")
     first, second = (load_scenario(DATA / f"highs_warm_start_{k}.json") for k in ("first", "second"))
@@ -298,9 +318,6 @@ def test_highs_result_does_not_depend_on_the_previous_solve():
 
 
 @pytest.mark.usefixtures("fresh_programs")
-@pytest.mark.xfail(strict=True, reason="library bug: solve() recomputes the duality report for the least-motion "
-                   "tie-break twist but never enforces it, so a claimed accurate optimum whose reported twist violates "
-                   "(47) is returned (seen with OSQP's and SCS's QP answers) instead of raising DualityCheckError")
 def test_a_tie_break_twist_that_fails_the_check_is_not_returned_as_accurate(monkeypatch):
     _require("CLARABEL")
     problem = resting_box()  # the twist is undetermined (v_x free): the tie-break runs
@@ -315,7 +332,9 @@ def test_a_tie_break_twist_that_fails_the_check_is_not_returned_as_accurate(monk
     try:
         r = grasp_opt.solve(problem, solver="CLARABEL")
     except DualityCheckError:
-        return  # the contract: a claimed accurate optimum that fails the check raises
-    assert r.twist_selection.startswith("least_motion")
+        return  # one acceptable contract: a claimed accurate optimum that fails the check raises
+    # The other: the failing tie-break twist is discarded, visibly, for the solver's checked one.
     assert r.solver_status is SolverStatus.OPTIMAL
     assert r.duality.passed, r.duality.as_dict()
+    assert r.twist_selection == "solver" and "tie-break discarded" in r.message
+    assert (problem.wrench_normal.T @ r.twist >= problem.hand_normal_velocity - 1e-9).all()  # no sinking

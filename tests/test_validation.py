@@ -108,13 +108,12 @@ def test_unknown_formulation_lists_the_known_ones():
     assert {"velocity", "force"} <= set(grasp_opt.formulation.formulations())
 
 
-@pytest.mark.xfail(strict=True, reason="library bug: the registry imports the subpackage grasp_opt.formulations, and "
-                   "importing a subpackage sets it as an attribute of its parent, replacing the exported function "
-                   "grasp_opt.formulations (in __all__) by a module: 'module' object is not callable")
 def test_the_exported_formulations_function_survives_discovery():
-    grasp_opt.get_formulation("velocity")  # discovery imports grasp_opt.formulations
-    assert callable(grasp_opt.formulations)
-    assert "velocity" in grasp_opt.formulations()
+    # Discovery imports the subpackage grasp_opt.formulations, which becomes an attribute of
+    # grasp_opt; the registry function is exported under another name so nothing is shadowed.
+    grasp_opt.get_formulation("velocity")
+    assert callable(grasp_opt.available_formulations)
+    assert "velocity" in grasp_opt.available_formulations()
 
 
 # --- solver capabilities ----------------------------------------------------------------------
@@ -331,9 +330,6 @@ def test_invalid_geometry_in_a_scenario_names_the_field(case):
     assert info.value.field == field and info.value.fix
 
 
-@pytest.mark.xfail(strict=True, reason="library bug: parse_scenario converts MotionProblem's ValidationErrors into "
-                   "ScenarioError but lets those raised by Contact(...) and ConvexPolygon(...) escape as plain "
-                   "ValidationError, so `except ScenarioError` misses a bad normal or clockwise vertices in a file")
 @pytest.mark.parametrize("case", list(INVALID_GEOMETRY), ids=list(INVALID_GEOMETRY))
 def test_invalid_geometry_in_a_scenario_is_a_scenario_error(case):
     data, _ = INVALID_GEOMETRY[case]

@@ -18,9 +18,10 @@ BACKEND = Backend(
     name="CASADI_HIGHS", module="casadi", extra="casadi", via="casadi",
     cones=frozenset({"zero", "nonneg"}),
     presets={
-        "default": {"highs": {"output_flag": False, "presolve": "off"}},
-        "high": {"highs": {"output_flag": False, "presolve": "off", "primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}},
-        "low": {"highs": {"output_flag": False}},
+        # Presolve on, as in highs.py (off, HiGHS ends "Unknown" on some force LPs).
+        "default": {"highs": {"output_flag": False}},
+        "high": {"highs": {"output_flag": False, "primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}},
+        "low": {"highs": {"output_flag": False, "primal_feasibility_tolerance": 1e-5, "dual_feasibility_tolerance": 1e-5}},
     },
     status_map=STATUS, raw_status=casadi_raw_status, make_solver=partial(CasadiConicSolver, "GRASP_OPT_CASADI_HIGHS", "highs", STATUS), check_tolerance=1e-7,
     description="HiGHS via CasADi conic",

@@ -15,8 +15,9 @@ BACKEND = Backend(
     cones=frozenset({"zero", "nonneg", "soc"}),
     presets={
         # Its own defaults (1e-8) miss the duality check by 1e-6 on ill-scaled grasps (large forces,
-        # small velocities); 1e-10 passes with a couple of extra iterations.
-        "default": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+        # small velocities); at 1e-10 it stalls at its iteration limit on near-static force LPs
+        # (tests/data/clarabel_iteration_limit.json); 1e-9 passes both.
+        "default": {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9},
         "high": {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "tol_ktratio": 1e-10},
         "low": {"tol_gap_abs": 1e-5, "tol_gap_rel": 1e-5, "tol_feas": 1e-5},
     },

@@ -1,7 +1,8 @@
 """HiGHS (simplex and interior point; LP) through cvxpy.
 
-Presolve is off by default: on these tiny LPs it saves nothing, and its verdict
-"infeasible or unbounded" would leave JAM and UNSTABLE apart only after a second solve.
+Presolve stays on (HiGHS's default): with it off, HiGHS ends with status kUnknown on some force
+LPs (tests/data/highs_force_unknown.json). Presolve's verdict "infeasible or unbounded" is
+mapped to INFEASIBLE_OR_UNBOUNDED, and the kinematic feasibility LP then tells JAM from UNSTABLE.
 """
 
 from ..status import SolverStatus as S
@@ -25,9 +26,9 @@ BACKEND = Backend(
     name="HIGHS", module="highspy", extra="solvers", via="cvxpy",
     cones=frozenset({"zero", "nonneg"}),
     presets={
-        "default": {"presolve": "off", "output_flag": False},
-        "high": {"presolve": "off", "output_flag": False, "primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
-        "low": {"output_flag": False},
+        "default": {"output_flag": False},
+        "high": {"output_flag": False, "primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
+        "low": {"output_flag": False, "primal_feasibility_tolerance": 1e-5, "dual_feasibility_tolerance": 1e-5},
     },
     status_map=HIGHS_STATUS, raw_status=_raw, make_solver=lazy_recording_solver("cvxpy.reductions.solvers.conic_solvers.highs_conif", "HIGHS", "GRASP_OPT_HIGHS", _raw), check_tolerance=1e-7,
     description="simplex / interior-point LP solver",

@@ -18,9 +18,9 @@ BACKEND = Backend(
     name="OSQP", module="osqp", extra="", via="cvxpy",
     cones=frozenset({"zero", "nonneg"}),
     presets={
-        "default": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polish": True, "max_iter": 200_000},
-        "high": {"eps_abs": 1e-11, "eps_rel": 1e-11, "polish": True, "max_iter": 1_000_000},
-        "low": {"eps_abs": 1e-4, "eps_rel": 1e-4, "polish": False},
+        "default": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": True, "max_iter": 200_000},
+        "high": {"eps_abs": 1e-11, "eps_rel": 1e-11, "polishing": True, "max_iter": 1_000_000},
+        "low": {"eps_abs": 1e-4, "eps_rel": 1e-4, "polishing": False},
     },
     status_map={
         "solved": S.OPTIMAL, "solved inaccurate": S.OPTIMAL_INACCURATE,
