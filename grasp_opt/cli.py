@@ -61,6 +61,8 @@ def _solvers(args: argparse.Namespace) -> int:
 
 
 def _text(path: str, result: Any) -> str:
+    if hasattr(result, "optimal_modes"):
+        return _friction_text(path, result)
     lines = [f"{path}: {result.status.value} (solver {result.solver}, {result.formulation} LP, status {result.raw_status})"]
     if result.status is MotionStatus.OPTIMAL:
         lines.append(f"  twist at com (v, omega): {[round(float(x), 9) for x in result.twist]}")
@@ -69,6 +71,21 @@ def _text(path: str, result: Any) -> str:
             lines.append(f"  {name:<12} c_n = {force:12.6g} N   {inter.value}")
         if not result.twist_unique:
             lines.append("  note: the loaded contacts do not pin the twist down; other optimal twists may exist")
+    if result.message:
+        lines.append(f"  note: {result.message}")
+    return "\n".join(lines)
+
+
+def _friction_text(path: str, result: Any) -> str:
+    lines = [f"{path}: {result.status.value} (solver {result.solver}, Coulomb friction by mode enumeration: "
+             f"{result.subproblems} programs solved, brute force {result.brute_force_subproblems})"]
+    if result.status is MotionStatus.OPTIMAL:
+        lines.append(f"  twist at com (v, omega): {[round(float(x), 9) for x in result.twist]}")
+        lines.append(f"  least power P_xc (eq. 46): {result.power:.9g} W   energy residual: {result.energy_residual:.2e}")
+        for name, fn, ft, mode in zip(result.contact_names, result.normal_forces, result.tangential_forces, result.modes, strict=True):
+            lines.append(f"  {name:<12} c_n = {fn:12.6g} N   c_t = {ft:12.6g} N   {mode}")
+        if result.ambiguous:
+            lines.append(f"  AMBIGUOUS: {len(result.optimal_modes)} mode assignments attain the least power with different motions")
     if result.message:
         lines.append(f"  note: {result.message}")
     return "\n".join(lines)
@@ -85,7 +102,12 @@ def _motion(args: argparse.Namespace) -> int:
         try:
             problem = load_scenario(path)
             with native_stdout_to_stderr():
-                result = solve(problem, solver=args.solver, formulation=args.formulation, preset=args.preset)
+                if problem.dim == 2 and any(c.mu > 0 for c in problem.contacts):
+                    from .friction import solve_with_friction
+
+                    result = solve_with_friction(problem, solver=args.solver, preset=args.preset)
+                else:
+                    result = solve(problem, solver=args.solver, formulation=args.formulation, preset=args.preset)
         except GraspOptError as exc:
             code = EXIT_USAGE
             if args.json:

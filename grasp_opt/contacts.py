@@ -78,6 +78,19 @@ class Contact:
         return float(np.dot(self.normal, self.hand_velocity))
 
 
+def wrench_tangent(contacts: Sequence[Contact], reference: np.ndarray) -> np.ndarray:
+    """Tangential wrench matrix ``W_t`` (eq. 43) in 2D: column ``i`` is ``[t_i; (r_i - ref) x t_i]``
+    with ``t_i = tangent_2d(n_i)``; shape (3, n)."""
+    from .conventions import tangent_2d
+
+    ref = np.asarray(reference, dtype=float)
+    cols = []
+    for c in contacts:
+        t = tangent_2d(c.normal)
+        cols.append(np.concatenate([t, np.atleast_1d(moment(c.point - ref, t))]))
+    return np.column_stack(cols)
+
+
 def wrench_normal(contacts: Sequence[Contact], reference: np.ndarray) -> np.ndarray:
     """Normal wrench matrix ``W_n`` (eq. 43): column ``i`` is ``[n_i; (r_i - ref) x n_i]``.
 

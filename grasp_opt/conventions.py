@@ -15,6 +15,9 @@ Every other module follows these conventions; the README repeats them.
 * **Hand velocity** of a contact: the velocity of the hand's (or support's) material point at
   the contact, in the world frame. Its normal component is the contact's entry of
   ``J_n theta_dot`` in eq. (47); a later hand model computes it from joint rates.
+* **Contact tangent** (2D): ``t = (n_y, -n_x)``, the normal turned by -90 degrees (``t x n = 1``;
+  +x for an upward normal). Tangential forces and relative velocities are measured along ``t``.
+* **Relative velocity** at a contact: object's material point minus hand's, ``v_obj - v_hand``.
 * **Gravity** defaults to ``(0, -9.81)`` in 2D and ``(0, 0, -9.81)`` in 3D (m/s^2).
 """
 
@@ -77,3 +80,12 @@ def shift_twist(twist: np.ndarray, from_point: np.ndarray, to_point: np.ndarray)
     out = twist.copy()
     out[:dim] = point_velocity(twist, from_point, to_point)
     return out
+
+
+def tangent_2d(normal: np.ndarray) -> np.ndarray:
+    """The contact tangent ``t`` in 2D: the normal rotated by -90 degrees, ``t = (n_y, -n_x)``,
+    so that ``t x n = +1``. For an upward table normal, ``t`` points along +x. A tangential
+    force ``c_t`` acts along ``t`` and a tangential relative velocity ``v_t`` is measured along
+    ``t``; sliding "+" means ``v_t > 0``."""
+    n = np.asarray(normal, dtype=float)
+    return np.array([n[1], -n[0]])

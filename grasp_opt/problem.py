@@ -8,7 +8,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .contacts import Contact, wrench_normal
+from .contacts import Contact, wrench_normal, wrench_tangent
 from .conventions import default_gravity, twist_size, wrench
 from .errors import ValidationError
 from .geometry import ConvexPolygon
@@ -112,6 +112,25 @@ class MotionProblem:
     def wrench_normal(self) -> np.ndarray:
         """``W_n`` about the reference point (eq. 43), shape (twist_size, n_contacts)."""
         return _readonly(wrench_normal(self.contacts, self.reference))
+
+    @cached_property
+    def wrench_tangent(self) -> np.ndarray:
+        """``W_t`` about the reference point (eq. 43; 2D), shape (3, n_contacts)."""
+        if self.dim != 2:
+            raise ValidationError("contacts", "have no single tangent in 3D", "use the 3D friction formulations")
+        return _readonly(wrench_tangent(self.contacts, self.reference))
+
+    @cached_property
+    def hand_tangent_velocity(self) -> np.ndarray:
+        """Tangential components ``t . v_hand`` of the hand velocities (m/s; 2D)."""
+        from .conventions import tangent_2d
+
+        return _readonly(np.array([float(tangent_2d(c.normal) @ c.hand_velocity) for c in self.contacts]))
+
+    @cached_property
+    def friction(self) -> np.ndarray:
+        """The contacts' friction coefficients."""
+        return _readonly(np.array([c.mu for c in self.contacts]))
 
     @cached_property
     def external_wrench(self) -> np.ndarray:

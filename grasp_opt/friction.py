@@ -1,0 +1,322 @@
+"""The forward object motion problem with Coulomb friction, 2D, by contact-mode enumeration
+(paper §2.6–2.7).
+
+For each mode assignment (which contacts are maintained — Omega — and which of those slide, and
+which way — Psi) the per-mode program ``formulations/contact_mode_lp.py`` gives the least power
+``P_xc`` (eq. 46) of that mode, or says that the mode is impossible. The object moves in the mode
+of least power. The enumeration is a depth-first search over contacts that cuts a partial
+assignment as soon as its velocity constraints are infeasible (``mode_kinematics_lp``): every
+mode of an unassigned contact implies (47), so no completion of a cut assignment is feasible.
+
+Outcomes (§2.7): JAM when no motion satisfies (47) (then no mode is kinematically feasible);
+UNSTABLE when the least power is unbounded, or when admissible motions exist but no mode admits
+equilibrium forces inside the friction cones — the paper's primal (46)–(50) omits equilibrium,
+and an infeasible dual makes it unbounded, as in the frictionless case (a block on a too-steep
+incline). Every assignment that attains the minimum is reported; ``ambiguous`` says whether they
+predict different motions.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .conventions import shift_twist
+from .errors import ValidationError
+from .formulation import get_formulation
+from .modes import ContactMode, Mode, candidate_modes, mode_selectors
+from .motion import compiled_program
+from .problem import MotionProblem
+from .solvers.base import Backend
+from .solvers.registry import available, backends
+from .solvers.registry import get as get_backend
+from .status import MotionStatus, SolverStatus
+
+#: Relative power margin within which two modes count as attaining the same minimum.
+POWER_TIE_TOLERANCE = 1e-7
+#: Relative velocity (of the grasp's velocity scale, floored at 1e-3 m/s) below which a normal or
+#: tangential relative velocity counts as zero when modes are read back from a motion.
+VELOCITY_TOLERANCE = 1e-6
+_VELOCITY_FLOOR = 1e-3
+
+
+@dataclass(frozen=True)
+class EnergyReport:
+    """The power balance of a frictional solution, recomputed from the data (W, and relative).
+
+    ``hand_power``: power the hand delivers through the contact forces, normal and tangential
+    parts, ``sum_i c_n,i (n.v_hand)_i + c_t,i (t.v_hand)_i``. ``potential_rate``: the rate of gain
+    of potential energy, ``-q_dot^T g_ext``. ``dissipation``: per contact, ``-c_t,i v_t,i`` (must be
+    >= 0: friction opposes sliding). Full balance: hand power = potential rate + total
+    dissipation. The paper's identity (59), ``theta_dot^T J_n^T c_n = -q_dot^T g_ext -
+    q_dot^T W_t c_t``, holds too, but its last term is the dissipation *plus the tangential hand
+    power* ``sum c_t (t.v_hand)``: the two readings differ where a hand moves tangentially at a
+    sticking contact (that power is transmitted, not dissipated).
+    """
+
+    hand_power: float
+    hand_normal_power: float  # theta_dot^T J_n^T c_n, the left side of (59)
+    potential_rate: float
+    dissipation: tuple[float, ...]
+    paper_friction_term: float  # -q_dot^T W_t c_t, (59)'s last term
+    balance_residual: float
+    paper_identity_residual: float
+    min_dissipation: float
+    scale: float
+    tolerance: float
+
+    @property
+    def passed(self) -> bool:
+        return (self.balance_residual <= self.tolerance and self.paper_identity_residual <= self.tolerance
+                and self.min_dissipation >= -self.tolerance * self.scale)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"hand_power": self.hand_power, "hand_normal_power": self.hand_normal_power,
+                "potential_rate": self.potential_rate, "dissipation": list(self.dissipation),
+                "paper_friction_term": self.paper_friction_term, "balance_residual": self.balance_residual,
+                "paper_identity_residual": self.paper_identity_residual, "passed": self.passed}
+
+
+def energy_check(problem: MotionProblem, twist_at_reference: np.ndarray, normal_forces: np.ndarray,
+                 tangential_forces: np.ndarray, tolerance: float = 1e-6) -> EnergyReport:
+    """The energy identity (59) and the full power balance with friction, 2D."""
+    q = np.asarray(twist_at_reference, float)
+    c_n, c_t = np.asarray(normal_forces, float), np.asarray(tangential_forces, float)
+    b_n, b_t = problem.hand_normal_velocity, problem.hand_tangent_velocity
+    g = problem.external_wrench
+    v_t = problem.wrench_tangent.T @ q - b_t
+    hand_normal = float(c_n @ b_n)
+    hand = hand_normal + float(c_t @ b_t)
+    potential = float(-q @ g)
+    dissipation = -c_t * v_t
+    paper_term = float(-q @ (problem.wrench_tangent @ c_t))
+    scale = max(float(np.sum(np.abs(c_n * b_n)) + np.sum(np.abs(c_t * b_t)) + np.sum(np.abs(q * g))
+                      + np.sum(np.abs(dissipation))), 1.0)
+    return EnergyReport(
+        hand_power=hand, hand_normal_power=hand_normal, potential_rate=potential,
+        dissipation=tuple(float(d) for d in dissipation), paper_friction_term=paper_term,
+        balance_residual=abs(hand - potential - float(np.sum(dissipation))) / scale,
+        paper_identity_residual=abs(hand_normal - potential - paper_term) / scale,
+        min_dissipation=float(np.min(dissipation)), scale=scale, tolerance=tolerance)
+
+
+@dataclass(frozen=True)
+class ModeSolution:
+    """One mode assignment that attains the least power, with its representative motion."""
+
+    modes: tuple[Mode, ...]
+    power: float
+    twist: np.ndarray  # least-motion twist of the mode, at the com (world frame)
+    normal_forces: np.ndarray
+    tangential_forces: np.ndarray
+
+
+@dataclass(frozen=True)
+class FrictionResult:
+    """The predicted motion with Coulomb friction.
+
+    ``modes``: per contact, the mode of the reported solution read back from its motion
+    (separating / sticking / sliding with direction +1 along t, -1 against); ``power``: the
+    least P_xc (eq. 46, W); ``optimal_modes``: every assignment attaining it; ``ambiguous``: the
+    optimal assignments predict different motions; ``subproblems``: programs solved (velocity
+    checks of partial assignments plus per-mode programs) against ``brute_force_subproblems``
+    (one per-mode program for each of the prod_i |modes_i| assignments).
+    """
+
+    status: MotionStatus
+    solver: str
+    contact_names: tuple[str, ...]
+    twist: np.ndarray | None = None
+    normal_forces: np.ndarray | None = None
+    tangential_forces: np.ndarray | None = None
+    modes: tuple[Mode, ...] | None = None
+    power: float | None = None
+    optimal_modes: tuple[tuple[Mode, ...], ...] = ()
+    ambiguous: bool = False
+    subproblems: int = 0
+    mode_programs: int = 0
+    brute_force_subproblems: int = 0
+    energy: EnergyReport | None = None
+    twist_solver: str | None = None
+    wall_time: float | None = None
+    message: str = ""
+    solutions: tuple[ModeSolution, ...] = field(default=(), repr=False)
+
+    @property
+    def forces(self) -> dict[str, float] | None:
+        if self.normal_forces is None:
+            return None
+        return {n: float(f) for n, f in zip(self.contact_names, self.normal_forces, strict=True)}
+
+    @property
+    def energy_residual(self) -> float | None:
+        return None if self.energy is None else max(self.energy.balance_residual, self.energy.paper_identity_residual)
+
+    def as_dict(self) -> dict[str, Any]:
+        names = self.contact_names
+
+        def mode_dict(modes: tuple[Mode, ...]) -> dict[str, str]:
+            return {n: str(m) for n, m in zip(names, modes, strict=True)}
+
+        return {
+            "status": self.status.value, "solver": self.solver, "formulation": "contact_mode",
+            "twist": None if self.twist is None else [float(x) for x in self.twist],
+            "forces": self.forces,
+            "tangential_forces": None if self.tangential_forces is None else {n: float(f) for n, f in zip(names, self.tangential_forces, strict=True)},
+            "modes": None if self.modes is None else mode_dict(self.modes),
+            "power": self.power, "energy_residual": self.energy_residual,
+            "energy": None if self.energy is None else self.energy.as_dict(),
+            "ambiguous": self.ambiguous, "optimal_modes": [mode_dict(m) for m in self.optimal_modes],
+            "subproblems": self.subproblems, "mode_programs": self.mode_programs,
+            "brute_force_subproblems": self.brute_force_subproblems,
+            "twist_solver": self.twist_solver, "message": self.message,
+        }
+
+
+def solve_with_friction(problem: MotionProblem, solver: str | None = None, preset: str = "default",
+                        settings: Mapping[str, Any] | None = None, brute_force: bool = False) -> FrictionResult:
+    """Predict the motion with Coulomb friction (2D) by pruned mode enumeration (§2.7).
+
+    ``brute_force`` solves the per-mode program for every assignment (for checking the pruning).
+    The per-mode programs are LPs solved by ``solver``; the representative least-motion twists
+    are QPs, solved by ``solver`` when it takes them, else by the first installed backend that
+    does (named in ``twist_solver``).
+    """
+    if problem.dim != 2:
+        raise ValidationError("contacts", "are 3D", "friction by mode enumeration is 2D in this release")
+    start = time.perf_counter()
+    backend = get_backend(solver)
+    options = backend.settings(preset, settings)
+    n = problem.n_contacts
+    mu = problem.friction
+    candidates = [candidate_modes(float(m)) for m in mu]
+    brute_count = math.prod(len(c) for c in candidates)
+    kinematics = compiled_program(get_formulation("mode_kinematics"), backend, 3, n)
+    per_mode = compiled_program(get_formulation("contact_mode"), backend, 3, n)
+    solved = 0
+    leaves: list[tuple[tuple[Mode, ...], SolverStatus, float | None, np.ndarray | None, np.ndarray | None]] = []
+    failures: list[str] = []
+
+    def solve_leaf(modes: tuple[Mode, ...]) -> None:
+        nonlocal solved
+        raw = per_mode.run(problem, options, selectors=mode_selectors(modes, mu))
+        solved += 1
+        c_n = c_t = None
+        status = raw.status
+        if status.is_unbounded or status is SolverStatus.INFEASIBLE_OR_UNBOUNDED:
+            # "Unbounded" certifies only that the dual is infeasible; unbounded power needs the
+            # mode itself to be feasible too.
+            check = per_mode.run(problem, options, selectors=mode_selectors(modes, mu), feasibility_only=True)
+            solved += 1
+            status = SolverStatus.UNBOUNDED if check.status.has_solution else (
+                SolverStatus.INFEASIBLE if check.status.is_infeasible else check.status)
+            if not (status.is_unbounded or status.is_infeasible):
+                failures.append(f"{'/'.join(map(str, modes))}: {check.raw_status}")
+            leaves.append((modes, status, None, None, None))
+            return
+        if raw.status.has_solution:
+            _, c_n = per_mode.formulation.read(per_mode.declaration)
+            c_t = per_mode.formulation.read_tangential(per_mode.declaration)
+        elif not (raw.status.is_infeasible or raw.status.is_unbounded):
+            failures.append(f"{'/'.join(map(str, modes))}: {raw.raw_status}")
+        leaves.append((modes, raw.status, raw.objective, c_n, c_t))
+
+    def visit(prefix: tuple[Mode, ...]) -> None:
+        nonlocal solved
+        if prefix and len(prefix) < n:  # a full assignment's own program checks its velocities
+            raw = kinematics.run(problem, options, selectors=mode_selectors(prefix + (None,) * (n - len(prefix)), mu))
+            solved += 1
+            if raw.status.is_infeasible:
+                return  # no completion of this partial assignment can move
+        if len(prefix) == n:
+            solve_leaf(prefix)
+            return
+        for mode in candidates[len(prefix)]:
+            visit(prefix + (mode,))
+
+    # Every mode implies (47), and any motion satisfying (47) fits some mode: (47) infeasible is JAM.
+    root = kinematics.run(problem, options, selectors=mode_selectors((None,) * n, mu))
+    solved += 1
+    if brute_force:
+        for modes in itertools.product(*candidates):
+            solve_leaf(tuple(modes))
+    elif not root.status.is_infeasible:
+        visit(())
+    if root.status.is_infeasible:
+        return FrictionResult(MotionStatus.JAM, backend.name, problem.contact_names, subproblems=solved,
+                              mode_programs=len(leaves), brute_force_subproblems=brute_count,
+                              wall_time=time.perf_counter() - start,
+                              message="no motion satisfies (47): the hand motion is kinematically inadmissible")
+
+    base = dict(solver=backend.name, contact_names=problem.contact_names, subproblems=solved,
+                mode_programs=len(leaves), brute_force_subproblems=brute_count)
+    note = ("; solver failures in some modes: " + ", ".join(failures[:5])) if failures else ""
+    if any(status.is_unbounded for _, status, *_ in leaves):
+        return FrictionResult(MotionStatus.UNSTABLE, message="the least power is unbounded in some mode" + note,
+                              wall_time=time.perf_counter() - start, **base)
+    feasible = [leaf for leaf in leaves if leaf[1].has_solution and leaf[2] is not None]
+    if not feasible:
+        status = MotionStatus.SOLVER_FAILED if failures else MotionStatus.UNSTABLE
+        return FrictionResult(status, message="no mode admits equilibrium forces inside the friction cones" + note,
+                              wall_time=time.perf_counter() - start, **base)
+    least = min(leaf[2] for leaf in feasible)
+    scale = max(max(abs(leaf[2]) for leaf in feasible), 1.0)
+    optimal = [leaf for leaf in feasible if leaf[2] <= least + POWER_TIE_TOLERANCE * scale]
+
+    chooser = backend if backend.takes(get_formulation("mode_least_motion")) else next(
+        (b for name in available() if (b := backends()[name]).takes(get_formulation("mode_least_motion"))), None)
+    solutions = []
+    for modes, _, power, c_n, c_t in optimal:
+        twist_ref = _representative_twist(problem, chooser, preset, modes) if chooser is not None else None
+        if twist_ref is None:
+            continue
+        solutions.append((modes, power, twist_ref, c_n, c_t))
+    if not solutions:
+        return FrictionResult(MotionStatus.SOLVER_FAILED, message="no representative twist could be computed" + note,
+                              wall_time=time.perf_counter() - start, **base)
+    solutions.sort(key=lambda s: (s[1], float(np.sum(s[2] ** 2))))
+    modes, power, twist_ref, c_n, c_t = solutions[0]
+    twists = [s[2] for s in solutions]
+    v_scale = max(float(np.max(np.abs(np.concatenate([problem.hand_normal_velocity, problem.hand_tangent_velocity])), initial=0.0)), _VELOCITY_FLOOR)
+    ambiguous = any(float(np.max(np.abs(t - twist_ref))) > 1e-5 * v_scale * max(1.0, problem.object_size) for t in twists[1:])
+    energy = energy_check(problem, twist_ref, c_n, c_t, tolerance=max(backend.check_tolerance, 1e-6) * 10)
+    return FrictionResult(
+        MotionStatus.OPTIMAL, twist=shift_twist(twist_ref, problem.reference, problem.com), normal_forces=c_n,
+        tangential_forces=c_t, modes=observed_modes(problem, twist_ref, c_n), power=float(power),
+        optimal_modes=tuple(s[0] for s in solutions), ambiguous=ambiguous, energy=energy,
+        twist_solver=chooser.name, wall_time=time.perf_counter() - start,
+        solutions=tuple(ModeSolution(s[0], float(s[1]), shift_twist(s[2], problem.reference, problem.com), s[3], s[4]) for s in solutions),
+        message=("several modes attain the least power with different motions" if ambiguous else "") + note, **base)
+
+
+def _representative_twist(problem: MotionProblem, chooser: Backend, preset: str, modes: tuple[Mode, ...]) -> np.ndarray | None:
+    form = get_formulation("mode_least_motion")
+    program = compiled_program(form, chooser, 3, problem.n_contacts)
+    raw = program.run(problem, chooser.settings(preset), selectors=mode_selectors(modes, problem.friction))
+    twist, _ = form.read(program.declaration)
+    return twist if raw.status.has_solution else None
+
+
+def observed_modes(problem: MotionProblem, twist_at_reference: np.ndarray, normal_forces: np.ndarray) -> tuple[Mode, ...]:
+    """Each contact's mode read back from a motion: separating when its gap opens, else sliding
+    (with the sign of ``v_t``) when it slips, else sticking (frictionless contacts: sliding)."""
+    q = np.asarray(twist_at_reference, float)
+    v_n = problem.wrench_normal.T @ q - problem.hand_normal_velocity
+    v_t = problem.wrench_tangent.T @ q - problem.hand_tangent_velocity
+    scale = max(float(np.max(np.abs(problem.hand_normal_velocity), initial=0.0) + np.max(np.abs(problem.hand_tangent_velocity), initial=0.0)
+                      + np.max(np.abs(problem.wrench_normal.T @ q), initial=0.0)), _VELOCITY_FLOOR)
+    out = []
+    for i, mu in enumerate(problem.friction):
+        if v_n[i] > VELOCITY_TOLERANCE * scale:
+            out.append(Mode(ContactMode.SEPARATING))
+        elif abs(v_t[i]) > VELOCITY_TOLERANCE * scale:
+            out.append(Mode(ContactMode.SLIDING, 1 if v_t[i] > 0 else -1))
+        else:
+            out.append(Mode(ContactMode.STICKING) if mu > 0 else Mode(ContactMode.SLIDING, 0))
+    return tuple(out)

@@ -1,0 +1,264 @@
+"""Coulomb friction in 2D by contact-mode enumeration (paper §2.6–2.7): closed-form mechanics,
+the frictionless limit, brute force, the energy balance and rigid-motion invariance."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers import G, moved, moved_twist
+
+import grasp_opt
+from grasp_opt import Contact, ConvexPolygon, MotionProblem, MotionStatus
+from grasp_opt.friction import solve_with_friction
+from grasp_opt.modes import ContactMode
+
+ROOT = Path(__file__).resolve().parents[1]
+# ECOS reports numerical errors (exit -2) on some infeasible modes near mu = tan(alpha): visible as
+# SOLVER_FAILED, not a wrong verdict; the exact solvers are held to the closed forms here.
+SOLVERS = [s for s in ("CLARABEL", "HIGHS", "CASADI_HIGHS") if s in grasp_opt.solvers.available()]
+
+
+def rotation(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+def incline(alpha: float, mu: float, belt_speed: float = 0.0, mass: float = 1.0) -> MotionProblem:
+    """A 0.2 x 0.1 m block on an incline of ``alpha`` rad; the incline surface may move along
+    itself at ``belt_speed`` (m/s, up-slope positive): a conveyor belt."""
+    R = rotation(alpha)
+    up_slope = R @ [1.0, 0.0]
+    contacts = tuple(Contact(name, R @ [x, 0.0], R @ [0.0, 1.0], mu, belt_speed * up_slope)
+                     for name, x in (("lower", -0.1), ("upper", 0.1)))
+    shape = ConvexPolygon([R @ p for p in ([-0.1, 0], [0.1, 0], [0.1, 0.1], [-0.1, 0.1])])
+    return MotionProblem(contacts, mass=mass, shape=shape)
+
+
+def pushed_box(h: float, mu: float, width: float = 0.2, height: float = 0.3, speed: float = 0.01, mass: float = 1.0) -> MotionProblem:
+    """A box on a table (support friction ``mu`` at both bottom corners) pushed along +x by a
+    frictionless finger at height ``h`` on its left face."""
+    w = width
+    contacts = (Contact("trailing", (-w / 2, 0.0), (0, 1), mu), Contact("leading", (w / 2, 0.0), (0, 1), mu),
+                Contact("finger", (-w / 2, h), (1, 0), 0.0, (speed, 0.0)))
+    shape = ConvexPolygon([[-w / 2, 0], [w / 2, 0], [w / 2, height], [-w / 2, height]])
+    return MotionProblem(contacts, mass=mass, shape=shape)
+
+
+# --- an incline sticks iff mu >= tan(alpha) --------------------------------------------------
+@pytest.mark.parametrize("solver", SOLVERS)
+@pytest.mark.parametrize("alpha", [0.2, 0.5])
+@pytest.mark.parametrize("ratio", [0.8, 0.97, 1.03, 1.5])
+def test_block_on_incline_sticks_iff_mu_at_least_tan_alpha(solver, alpha, ratio):
+    mu = ratio * math.tan(alpha)
+    r = solve_with_friction(incline(alpha, mu), solver=solver)
+    if ratio >= 1:
+        assert r.status is MotionStatus.OPTIMAL
+        np.testing.assert_allclose(r.twist, 0.0, atol=1e-7)
+        assert [m.kind for m in r.modes] == [ContactMode.STICKING, ContactMode.STICKING]
+        # Statics across and along the slope: total normal force m g cos(alpha), total friction
+        # m g sin(alpha) (its sign depends on the tangent convention, so only its size is asserted).
+        assert sum(r.normal_forces) == pytest.approx(G * math.cos(alpha), rel=1e-6)
+        assert abs(sum(r.tangential_forces)) == pytest.approx(G * math.sin(alpha), rel=1e-6)
+        assert r.power == pytest.approx(0.0, abs=1e-8)
+    else:
+        assert r.status is MotionStatus.UNSTABLE
+
+
+# --- a pushed box translates below h = w / (2 mu) and tips above it -------------------------
+@pytest.mark.parametrize("solver", SOLVERS)
+@pytest.mark.parametrize("mu", [0.3, 0.6])
+@pytest.mark.parametrize("side", [0.8, 1.25])
+def test_pushed_box_translates_below_and_tips_above_w_over_2mu(solver, mu, side):
+    """Translating: both supports slide, friction mu m g balances the push, power mu m g v.
+    Tipping about the leading corner (trailing corner lifts, leading corner sticks): moment
+    balance about that corner gives a push F = m g (w/2) / h and power F v. The least power
+    picks tipping iff w/(2h) < mu, i.e. h > w/(2 mu) — the threshold derived from statics."""
+    width, speed, mass = 0.2, 0.01, 1.0
+    threshold = width / (2 * mu)
+    h = side * threshold
+    height = max(0.3, 1.2 * h)
+    r = solve_with_friction(pushed_box(h, mu, width=width, height=height, speed=speed, mass=mass), solver=solver)
+    assert r.status is MotionStatus.OPTIMAL
+    assert not r.ambiguous
+    kinds = {n: m for n, m in zip(r.contact_names, r.modes, strict=True)}
+    if h < threshold:
+        np.testing.assert_allclose(r.twist, [speed, 0.0, 0.0], atol=1e-7)
+        assert str(kinds["trailing"]) == str(kinds["leading"]) == "sliding+"
+        assert r.power == pytest.approx(mu * mass * G * speed, rel=1e-6)
+        assert r.normal_forces[2] == pytest.approx(mu * mass * G, rel=1e-6)
+    else:
+        assert kinds["trailing"].kind is ContactMode.SEPARATING
+        assert kinds["leading"].kind is ContactMode.STICKING
+        assert r.twist[2] < 0  # clockwise about the leading corner
+        assert r.power == pytest.approx(mass * G * width / (2 * h) * speed, rel=1e-6)
+        # The leading corner is the instantaneous centre: its velocity is zero.
+        lead = np.array([width / 2, 0.0])
+        com = pushed_box(h, mu, width=width, height=height).com
+        v_lead = r.twist[:2] + r.twist[2] * np.array([-(lead - com)[1], (lead - com)[0]])
+        np.testing.assert_allclose(v_lead, 0.0, atol=1e-7)
+
+
+def test_at_the_threshold_both_motions_attain_the_least_power_and_it_says_so():
+    mu, width = 0.5, 0.2
+    r = solve_with_friction(pushed_box(width / (2 * mu), mu, width=width))
+    assert r.status is MotionStatus.OPTIMAL
+    assert r.ambiguous and len(r.optimal_modes) >= 2
+    kinds = {tuple(m.kind for m in modes[:2]) for modes in r.optimal_modes}
+    assert (ContactMode.SLIDING, ContactMode.SLIDING) in kinds
+    assert (ContactMode.SEPARATING, ContactMode.STICKING) in kinds
+
+
+# --- mu -> 0 is the frictionless LP ------------------------------------------------------------
+def _frictionless_scenes():
+    yield pushed_box(0.1, 0.0)
+    yield grasp_opt.scenario.load_scenario(ROOT / "examples" / "two_finger_lift.toml")
+    yield grasp_opt.scenario.load_scenario(ROOT / "examples" / "box_on_table.json")
+
+
+def _with_mu(problem: MotionProblem, mu: float) -> MotionProblem:
+    contacts = tuple(Contact(c.name, c.point, c.normal, mu, c.hand_velocity) for c in problem.contacts)
+    return MotionProblem(contacts, problem.mass, problem.com, problem.gravity, problem.shape, problem.reference)
+
+
+@pytest.mark.parametrize("index", range(3))
+@pytest.mark.parametrize("mu", [0.0, 1e-7])
+def test_friction_to_zero_reproduces_the_frictionless_lp(index, mu):
+    import grasp_opt.scenario  # noqa: F401
+
+    base = list(_frictionless_scenes())[index]
+    problem = _with_mu(base, mu)
+    reference = grasp_opt.solve(base, solver="CLARABEL")
+    r = solve_with_friction(problem, solver="CLARABEL")
+    assert r.status is reference.status is MotionStatus.OPTIMAL
+    scale = max(1.0, reference.duality.power_scale)
+    assert r.power == pytest.approx(reference.power, abs=1e-6 * scale)
+    # Unique, or else both report the least-motion twist among the optimal ones.
+    np.testing.assert_allclose(r.twist, reference.twist, atol=1e-5)
+
+
+def test_jam_and_unstable_with_friction():
+    squeeze = grasp_opt.scenario.load_scenario(ROOT / "examples" / "squeeze_jam.toml")
+    assert solve_with_friction(_with_mu(squeeze, 0.4)).status is MotionStatus.JAM
+    assert solve_with_friction(incline(0.4, 0.1)).status is MotionStatus.UNSTABLE
+
+
+# --- pruning equals brute force -------------------------------------------------------------------
+def _random_pushes(seed: int, count: int):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        width, height = rng.uniform(0.1, 0.4), rng.uniform(0.1, 0.4)
+        mu_table, mu_finger = rng.uniform(0.05, 1.0), (0.0 if rng.random() < 0.5 else rng.uniform(0.0, 0.8))
+        h = rng.uniform(0.05, 0.95) * height
+        v = rng.normal(0.0, 0.01, 2) + np.array([0.01, 0.0])
+        contacts = [Contact("trailing", (0.0, 0.0), (0, 1), mu_table), Contact("leading", (width, 0.0), (0, 1), mu_table),
+                    Contact("finger", (0.0, h), (1, 0), mu_finger, v)]
+        if rng.random() < 0.5:
+            contacts.append(Contact("top", (rng.uniform(0.1, 0.9) * width, height), (0, -1), rng.uniform(0.0, 0.5),
+                                    (0.0, rng.uniform(-0.01, 0.0))))
+        shape = ConvexPolygon([[0, 0], [width, 0], [width, height], [0, height]])
+        yield MotionProblem(tuple(contacts), mass=rng.uniform(0.1, 2.0), shape=shape)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_pruned_enumeration_equals_brute_force(seed):
+    for problem in _random_pushes(seed, 5):
+        pruned = solve_with_friction(problem)
+        brute = solve_with_friction(problem, brute_force=True)
+        assert pruned.status is brute.status
+        assert brute.mode_programs == brute.brute_force_subproblems
+        assert pruned.mode_programs <= brute.mode_programs
+        if pruned.status is MotionStatus.OPTIMAL:
+            assert pruned.power == pytest.approx(brute.power, abs=1e-7 * max(1.0, abs(brute.power)))
+            assert set(pruned.optimal_modes) == set(brute.optimal_modes)
+            np.testing.assert_allclose(pruned.twist, brute.twist, atol=1e-7)
+
+
+def test_pruning_cuts_most_assignments_and_a_moving_pinch_carries_the_box():
+    """Six contacts, 4^6 = 4096 assignments by brute force; the velocity checks cut most.
+
+    Two fingers with friction pinch a box on a table, under two fixed top contacts, and move
+    together along +x. Horizontal balance reads c_left - c_right = (friction at the sliding
+    table and top contacts, all opposing +x) >= 0, so the power 0.01 (c_left - c_right) >= 0;
+    it is 0 when the fingers carry the weight by friction and nothing else is loaded: the least
+    power is 0, with both fingers sticking."""
+    box = ConvexPolygon([[0, 0], [0.2, 0], [0.2, 0.2], [0, 0.2]])
+    contacts = (Contact("a", (0, 0), (0, 1), 0.5), Contact("b", (0.2, 0), (0, 1), 0.5),
+                Contact("left", (0, 0.1), (1, 0), 0.3, (0.01, 0.0)), Contact("right", (0.2, 0.15), (-1, 0), 0.3, (0.01, 0.0)),
+                Contact("top1", (0.05, 0.2), (0, -1), 0.2), Contact("top2", (0.15, 0.2), (0, -1), 0.2))
+    r = solve_with_friction(MotionProblem(contacts, mass=1.0, shape=box))
+    assert r.status is MotionStatus.OPTIMAL
+    assert r.brute_force_subproblems == 4**6
+    assert r.mode_programs < r.brute_force_subproblems / 4
+    assert r.subproblems < r.brute_force_subproblems / 2
+    assert r.power == pytest.approx(0.0, abs=1e-7)
+    np.testing.assert_allclose(r.twist, [0.01, 0.0, 0.0], atol=1e-7)
+    modes = dict(zip(r.contact_names, map(str, r.modes), strict=True))
+    assert modes["left"] == modes["right"] == "sticking"
+
+
+# --- energy -----------------------------------------------------------------------------------
+@pytest.mark.parametrize("seed", range(3))
+def test_energy_balance_holds_and_friction_dissipates(seed):
+    for problem in _random_pushes(100 + seed, 6):
+        r = solve_with_friction(problem)
+        if r.status is not MotionStatus.OPTIMAL:
+            continue
+        e = r.energy
+        assert e.passed, e.as_dict()
+        assert min(e.dissipation) >= -1e-7 * e.scale
+        assert e.hand_power == pytest.approx(e.potential_rate + sum(e.dissipation), abs=1e-6 * e.scale)
+        assert r.power == pytest.approx(e.hand_normal_power, abs=1e-6 * e.scale)  # P_xc = theta_dot' J_n' c_n
+
+
+def test_paper_friction_term_is_not_dissipation_when_a_hand_moves_tangentially_at_a_sticking_contact():
+    """A block on a conveyor belt running up an incline (mu > tan alpha): it sticks and rides
+    up with the belt. Nothing slips, so the true dissipation is zero and the belt's tangential
+    power m g sin(alpha) u all goes into potential energy. The paper's (59) still holds as an
+    identity, but its last term -q_dot' W_t c_t equals -m g sin(alpha) u here: read as
+    "dissipation" it would be negative."""
+    alpha, u, mass = 0.3, 0.02, 1.5
+    r = solve_with_friction(incline(alpha, 1.2 * math.tan(alpha), belt_speed=u, mass=mass))
+    assert r.status is MotionStatus.OPTIMAL
+    assert all(m.kind is ContactMode.STICKING for m in r.modes)
+    e = r.energy
+    rise = mass * G * math.sin(alpha) * u
+    assert e.potential_rate == pytest.approx(rise, rel=1e-6)
+    assert e.hand_power == pytest.approx(rise, rel=1e-6)
+    assert sum(e.dissipation) == pytest.approx(0.0, abs=1e-8)
+    assert e.paper_friction_term == pytest.approx(-rise, rel=1e-6)
+    assert e.paper_identity_residual < 1e-7 and e.balance_residual < 1e-7
+
+
+# --- invariance ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("angle", [0.7, -2.0])
+@pytest.mark.parametrize("h", [0.1, 0.25])
+def test_friction_results_are_invariant_under_rigid_motions(angle, h):
+    problem = pushed_box(h, 0.5)
+    R = rotation(angle)
+    base, turned = solve_with_friction(problem), solve_with_friction(moved(problem, R, np.array([0.3, -1.2])))
+    assert turned.status is base.status is MotionStatus.OPTIMAL
+    assert turned.power == pytest.approx(base.power, rel=1e-6)
+    assert [str(m) for m in turned.modes] == [str(m) for m in base.modes]
+    np.testing.assert_allclose(turned.twist, moved_twist(base.twist, R), atol=1e-7)
+    np.testing.assert_allclose(turned.normal_forces, base.normal_forces, atol=1e-6)
+
+
+# --- CLI ------------------------------------------------------------------------------------------
+def test_cli_uses_friction_when_a_contact_has_mu():
+    out = subprocess.run([sys.executable, "-m", "grasp_opt", "motion", str(ROOT / "examples" / "pushed_box_friction.toml"), "--json"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    for key in ("file", "status", "twist", "forces", "power", "energy_residual", "solver", "modes", "tangential_forces",
+                "ambiguous", "subproblems", "brute_force_subproblems"):
+        assert key in data
+    assert data["modes"] == {"trailing": "separating", "leading": "sticking", "finger": "sliding-"}
+    width, mu, h, v = 0.2, 0.5, 0.25, 0.01
+    assert h > width / (2 * mu)  # the example is on the tipping side
+    assert data["power"] == pytest.approx(G * width / (2 * h) * v, rel=1e-6)
