@@ -18,6 +18,7 @@ from .errors import (
 )
 from .formulation import formulations as available_formulations
 from .formulation import get_formulation
+from .friction import FrictionResult, solve_with_friction
 from .geometry import ConvexPolygon
 from .motion import solve
 from .problem import MotionProblem
@@ -27,7 +28,7 @@ from .status import Interaction, MotionStatus, SolverStatus
 __version__ = "0.1.0"
 
 __all__ = [
-    "Contact", "ConvexPolygon", "DualityCheckError", "DualityReport", "GraspOptError", "Interaction",
+    "Contact", "ConvexPolygon", "FrictionResult", "solve_with_friction", "DualityCheckError", "DualityReport", "GraspOptError", "Interaction",
     "MotionProblem", "MotionResult", "MotionStatus", "ScenarioError", "SolverCapabilityError", "SolverError",
     "SolverNotInstalledError", "SolverStatus", "UnknownFormulationError", "UnknownSolverError",
     "ValidationError", "available_formulations", "get_formulation", "solve", "wrench_normal",
