@@ -13,15 +13,17 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
-from grasp_opt.formulation import Declaration, Formulation
+from grasp_opt.formulation import Declaration
 from grasp_opt.modes import mode_rows
 from grasp_opt.problem import MotionProblem
-from grasp_opt.status import MotionStatus, SolverStatus
 
 from .contact_mode_lp import _mode_velocity_constraints, _selected_rows
+from .kinematic_feasibility_lp import KinematicFeasibilityLP
 
 
-class ModeKinematicsLP(Formulation):
+class ModeKinematicsLP(KinematicFeasibilityLP):
+    """Reads and maps statuses as the kinematic feasibility LP does (feasible, or JAM)."""
+
     name = "mode_kinematics"
     title = "Kinematic feasibility of a partial contact-mode assignment (2D)"
     equations = "(47), (60)–(62)"
@@ -49,17 +51,5 @@ class ModeKinematicsLP(Formulation):
         p["hand_normal_velocity"].value = problem.hand_normal_velocity
         for key, value in mode_rows(problem, selectors).items():
             p[key].value = value
-
-    def read(self, declaration: Declaration) -> tuple[np.ndarray | None, np.ndarray | None]:
-        twist = declaration.variables["twist"].value
-        return (None if twist is None else np.asarray(twist, float).ravel(), None)
-
-    def outcome(self, status: SolverStatus) -> MotionStatus | None:
-        if status.has_solution:
-            return MotionStatus.OPTIMAL
-        if status.is_infeasible:
-            return MotionStatus.JAM
-        return MotionStatus.SOLVER_FAILED
-
 
 FORMULATION = ModeKinematicsLP()

@@ -13,16 +13,14 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
-from grasp_opt.formulation import Declaration, Formulation
-from grasp_opt.modes import mode_rows
+from grasp_opt.formulation import Declaration
 from grasp_opt.problem import MotionProblem
-from grasp_opt.status import MotionStatus, SolverStatus
 
-from .contact_mode_lp import _mode_velocity_constraints, _selected_rows
 from .least_motion_qp import least_motion_metric
+from .mode_kinematics_lp import ModeKinematicsLP
 
 
-class ModeLeastMotionQP(Formulation):
+class ModeLeastMotionQP(ModeKinematicsLP):
     name = "mode_least_motion"
     title = "Least-motion twist of a contact mode (2D)"
     equations = "(47), (60)–(62)"
@@ -30,37 +28,15 @@ class ModeLeastMotionQP(Formulation):
     quadratic_objective = True
 
     def declare(self, twist_size: int, n_contacts: int) -> Declaration:
-        n = n_contacts
-        P = {
-            "wrench_normal_T": cp.Parameter((n, twist_size), name="wrench_normal_T"),
-            "hand_normal_velocity": cp.Parameter(n, name="hand_normal_velocity"),
-            "metric": cp.Parameter((twist_size, twist_size), name="metric"),
-            **_selected_rows(twist_size, n),
-        }
-        twist = cp.Variable(twist_size, name="twist")
-        constraints = {
-            "kinematics": P["wrench_normal_T"] @ twist >= P["hand_normal_velocity"],  # (47)
-            **_mode_velocity_constraints(P, twist),
-        }
-        problem = cp.Problem(cp.Minimize(cp.sum_squares(P["metric"] @ twist)), list(constraints.values()))
-        return Declaration(problem, P, {"twist": twist}, constraints)
+        feasibility = super().declare(twist_size, n_contacts)
+        metric = cp.Parameter((twist_size, twist_size), name="metric")  # M
+        objective = cp.Minimize(cp.sum_squares(metric @ feasibility.variables["twist"]))
+        return Declaration(cp.Problem(objective, feasibility.problem.constraints), {**feasibility.parameters, "metric": metric},
+                           feasibility.variables, feasibility.constraints)
 
     def load(self, declaration: Declaration, problem: MotionProblem, selectors: dict[str, np.ndarray] | None = None) -> None:
-        if selectors is None:
-            raise TypeError("mode_least_motion needs a mode: load(declaration, problem, selectors=mode_selectors(...))")
-        p = declaration.parameters
-        p["wrench_normal_T"].value = problem.wrench_normal.T
-        p["hand_normal_velocity"].value = problem.hand_normal_velocity
-        p["metric"].value = least_motion_metric(problem)
-        for key, value in mode_rows(problem, selectors).items():
-            p[key].value = value
-
-    def read(self, declaration: Declaration) -> tuple[np.ndarray | None, np.ndarray | None]:
-        twist = declaration.variables["twist"].value
-        return (None if twist is None else np.asarray(twist, float).ravel(), None)
-
-    def outcome(self, status: SolverStatus) -> MotionStatus | None:
-        return MotionStatus.OPTIMAL if status.has_solution else MotionStatus.SOLVER_FAILED
+        super().load(declaration, problem, selectors)
+        declaration.parameters["metric"].value = least_motion_metric(problem)
 
 
 FORMULATION = ModeLeastMotionQP()

@@ -33,6 +33,7 @@ from .formulation import get_formulation
 from .modes import ContactMode, Mode, candidate_modes, mode_selectors
 from .motion import compiled_program
 from .problem import MotionProblem
+from .result import named
 from .solvers.base import Backend
 from .solvers.registry import available, backends
 from .solvers.registry import get as get_backend
@@ -150,9 +151,7 @@ class FrictionResult:
 
     @property
     def forces(self) -> dict[str, float] | None:
-        if self.normal_forces is None:
-            return None
-        return {n: float(f) for n, f in zip(self.contact_names, self.normal_forces, strict=True)}
+        return named(self.contact_names, self.normal_forces)
 
     @property
     def energy_residual(self) -> float | None:
@@ -168,7 +167,7 @@ class FrictionResult:
             "status": self.status.value, "solver": self.solver, "formulation": "contact_mode",
             "twist": None if self.twist is None else [float(x) for x in self.twist],
             "forces": self.forces,
-            "tangential_forces": None if self.tangential_forces is None else {n: float(f) for n, f in zip(names, self.tangential_forces, strict=True)},
+            "tangential_forces": named(names, self.tangential_forces),
             "modes": None if self.modes is None else mode_dict(self.modes),
             "power": self.power, "energy_residual": self.energy_residual,
             "energy": None if self.energy is None else self.energy.as_dict(),

@@ -10,6 +10,13 @@ import numpy as np
 from .status import Interaction, MotionStatus, SolverStatus
 
 
+def named(names: tuple[str, ...], values: np.ndarray | None) -> dict[str, float] | None:
+    """Per-contact values by contact name (None stays None)."""
+    if values is None:
+        return None
+    return {n: float(v) for n, v in zip(names, values, strict=True)}
+
+
 @dataclass(frozen=True)
 class DualityReport:
     """grasp-opt's own check of a primal–dual pair, recomputed from the problem data.
@@ -99,9 +106,7 @@ class MotionResult:
     @property
     def forces(self) -> dict[str, float] | None:
         """Normal force (N) by contact name."""
-        if self.normal_forces is None:
-            return None
-        return {n: float(f) for n, f in zip(self.contact_names, self.normal_forces, strict=True)}
+        return named(self.contact_names, self.normal_forces)
 
     @property
     def energy_residual(self) -> float | None:
