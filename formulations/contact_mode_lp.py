@@ -41,52 +41,67 @@ from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus
 
 
-def friction_cone(normal_force: cp.Expression, tangential_force: cp.Expression, mu: cp.Expression) -> list[cp.Constraint]:
-    """``||c_tangential|| <= mu c_n`` per contact (eq. 48). In 2D (one tangential component per
-    contact, a vector ``tangential_force`` of length n) the second-order cone is the interval
-    ``-mu c_n <= c_t <= mu c_n``: two linear inequalities, so LP solvers take it."""
+def friction_cone(normal_force: cp.Expression, tangential_forces: list[cp.Expression], mu: cp.Expression) -> list[cp.Constraint]:
+    """``||c_tangential|| <= mu c_n`` per contact (eq. 48), the same cone in 2D and 3D. In 2D
+    (one tangential component) the second-order cone is the interval ``-mu c_n <= c_t <= mu c_n``,
+    written as two linear inequalities so that LP solvers take it; in 3D it is ``cp.SOC``."""
     bound = cp.multiply(mu, normal_force)
-    return [tangential_force <= bound, -tangential_force <= bound]
+    if len(tangential_forces) == 1:
+        (c_t,) = tangential_forces
+        return [c_t <= bound, -c_t <= bound]
+    return [cp.SOC(bound, cp.vstack(tangential_forces), axis=0)]
+
+
+def tangent_axes(twist_size: int) -> int:
+    """Tangent axes per contact: 1 in 2D (twist size 3), 2 in 3D (twist size 6)."""
+    return 1 if twist_size == 3 else 2
 
 
 def _selected_rows(twist_size: int, n: int) -> dict[str, cp.Parameter]:
     """Parameters holding the mode-selected rows of the velocity constraints
     (:func:`grasp_opt.modes.mode_rows`): selector x data in one Parameter keeps the program DPP."""
+    kinds = ["maintained_normal", *(f"sticking_tangent{a}" for a in range(tangent_axes(twist_size))), "sliding_forward"]
+    if tangent_axes(twist_size) == 2:
+        kinds.append("sliding_across")
     out = {}
-    for kind in ("maintained_normal", "sticking_tangent", "sliding_tangent"):
+    for kind in kinds:
         out[f"{kind}_T"] = cp.Parameter((n, twist_size), name=f"{kind}_T")
         out[f"{kind}_velocity"] = cp.Parameter(n, name=f"{kind}_velocity")
     return out
 
 
 def _mode_velocity_constraints(P: dict[str, cp.Parameter], twist: cp.Variable) -> dict[str, cp.Constraint]:
-    """maintained: v_n <= 0 (so = 0 with (47)); sticking: v_t = 0; sliding along s: s v_t >= 0."""
-    return {
-        "maintained": P["maintained_normal_T"] @ twist <= P["maintained_normal_velocity"],
-        "sticking": P["sticking_tangent_T"] @ twist == P["sticking_tangent_velocity"],
-        "sliding_velocity": P["sliding_tangent_T"] @ twist >= P["sliding_tangent_velocity"],  # (61) with (60)
-    }
+    """maintained: v_n <= 0 (so = 0 with (47)); sticking: v_tangential = 0; sliding along d:
+    d . v_tangential >= 0 and, in 3D, no component across d."""
+    out = {"maintained": P["maintained_normal_T"] @ twist <= P["maintained_normal_velocity"]}
+    for key in P:
+        if key.startswith("sticking_tangent") and key.endswith("_T"):
+            out[key[:-2]] = P[key] @ twist == P[key[:-2] + "_velocity"]
+    out["sliding_velocity"] = P["sliding_forward_T"] @ twist >= P["sliding_forward_velocity"]  # (61) with (60)
+    if "sliding_across_T" in P:
+        out["sliding_across"] = P["sliding_across_T"] @ twist == P["sliding_across_velocity"]  # (60)
+    return out
 
 
 class ContactModeLP(Formulation):
     name = "contact_mode"
-    title = "Per-mode program of the forward object motion problem with Coulomb friction (2D)"
+    title = "Per-mode program of the forward object motion problem with Coulomb friction (2D LP)"
     equations = "(46)–(50), (60)–(64)"
-    math = ("minimise (J_n theta_dot)' c_n  s.t.  W_n c_n + W_t c_t = -g_ext, v_n >= 0, |c_t| <= mu c_n, "
-            "and per mode: v_n = 0 | c_n = 0 | v_t = 0 | s v_t >= 0, c_t = -s mu c_n")
+    math = ("minimise (J_n theta_dot)' c_n  s.t.  W_n c_n + sum_a W_a c_a = -g_ext, v_n >= 0, ||c_tan|| <= mu c_n, "
+            "and per mode: v_n = 0 | c_n = 0 | v_tan = 0 | v_tan along d, c_tan = -mu c_n d")
+    dims = (2,)
 
     def declare(self, twist_size: int, n_contacts: int) -> Declaration:
-        n = n_contacts
+        n, axes = n_contacts, tangent_axes(twist_size)
         P = {
             "wrench_normal": cp.Parameter((twist_size, n), name="wrench_normal"),  # W_n
-            "wrench_tangent": cp.Parameter((twist_size, n), name="wrench_tangent"),  # W_t
+            **{f"wrench_tangent{a}": cp.Parameter((twist_size, n), name=f"wrench_tangent{a}") for a in range(axes)},  # W_t, W_o
             "external_wrench": cp.Parameter(twist_size, name="external_wrench"),  # g_ext
             "hand_normal_velocity": cp.Parameter(n, name="hand_normal_velocity"),  # J_n theta_dot
-            "hand_tangent_velocity": cp.Parameter(n, name="hand_tangent_velocity"),  # J_t theta_dot
             "mu": cp.Parameter(n, nonneg=True, name="mu"),
             "separating": cp.Parameter(n, nonneg=True, name="separating"),  # 1 off Omega
             "sliding": cp.Parameter(n, nonneg=True, name="sliding"),  # 1 for i in Psi (with mu > 0)
-            "slide_direction_mu": cp.Parameter(n, name="slide_direction_mu"),  # s mu
+            **{f"slide_mu{a}": cp.Parameter(n, name=f"slide_mu{a}") for a in range(axes)},  # mu d_a
             # The objective's weights: J_n theta_dot, or zero to ask only whether the mode is
             # feasible (a solver's "unbounded" certifies dual infeasibility, not feasibility).
             "power_weights": cp.Parameter(n, name="power_weights"),
@@ -94,18 +109,20 @@ class ContactModeLP(Formulation):
         }
         twist = cp.Variable(twist_size, name="twist")
         c_n = cp.Variable(n, name="normal_force")
-        c_t = cp.Variable(n, name="tangential_force")
+        c_tan = [cp.Variable(n, name=f"tangential_force{a}") for a in range(axes)]
         constraints = {
-            "equilibrium": P["wrench_normal"] @ c_n + P["wrench_tangent"] @ c_t == -P["external_wrench"],
+            "equilibrium": P["wrench_normal"] @ c_n + sum(P[f"wrench_tangent{a}"] @ c_tan[a] for a in range(axes)) == -P["external_wrench"],
             "kinematics": P["wrench_normal"].T @ twist >= P["hand_normal_velocity"],  # (47)
             **_mode_velocity_constraints(P, twist),
             "separating": cp.multiply(P["separating"], c_n) <= 0,
-            "sliding_force": cp.multiply(P["sliding"], c_t) + cp.multiply(P["slide_direction_mu"], c_n) == 0,
         }
-        cone = friction_cone(c_n, c_t, P["mu"])
-        constraints["cone_upper"], constraints["cone_lower"] = cone
+        for a in range(axes):  # on the cone's boundary, opposing the sliding direction (60, 61)
+            constraints[f"sliding_force{a}"] = cp.multiply(P["sliding"], c_tan[a]) + cp.multiply(P[f"slide_mu{a}"], c_n) == 0
+        for k, cone in enumerate(friction_cone(c_n, c_tan, P["mu"])):
+            constraints[f"cone{k}"] = cone
         problem = cp.Problem(cp.Minimize(P["power_weights"] @ c_n), list(constraints.values()))
-        return Declaration(problem, P, {"twist": twist, "normal_force": c_n, "tangential_force": c_t}, constraints)
+        variables = {"twist": twist, "normal_force": c_n, **{f"tangential_force{a}": c for a, c in enumerate(c_tan)}}
+        return Declaration(problem, P, variables, constraints)
 
     def load(self, declaration: Declaration, problem: MotionProblem, selectors: dict[str, np.ndarray] | None = None,
              feasibility_only: bool = False) -> None:
@@ -113,16 +130,17 @@ class ContactModeLP(Formulation):
         :func:`grasp_opt.modes.mode_selectors`) into the Parameters; ``feasibility_only`` drops
         the objective."""
         if selectors is None:
-            raise TypeError("contact_mode needs a mode: load(declaration, problem, selectors=mode_selectors(...))")
+            raise TypeError(f"{self.name} needs a mode: load(declaration, problem, selectors=mode_selectors(...))")
         p = declaration.parameters
         p["wrench_normal"].value = problem.wrench_normal
-        p["wrench_tangent"].value = problem.wrench_tangent
+        for a, w in enumerate(problem.tangent_wrenches):
+            p[f"wrench_tangent{a}"].value = w
+            p[f"slide_mu{a}"].value = selectors["slide_mu"][:, a]
         p["external_wrench"].value = problem.external_wrench
         p["hand_normal_velocity"].value = problem.hand_normal_velocity
-        p["hand_tangent_velocity"].value = problem.hand_tangent_velocity
         p["mu"].value = problem.friction
         p["power_weights"].value = np.zeros(problem.n_contacts) if feasibility_only else problem.hand_normal_velocity
-        for key in ("separating", "sliding", "slide_direction_mu"):
+        for key in ("separating", "sliding"):
             p[key].value = selectors[key]
         for key, value in mode_rows(problem, selectors).items():
             p[key].value = value
@@ -134,8 +152,11 @@ class ContactModeLP(Formulation):
         return np.asarray(v["twist"].value, float).ravel(), np.asarray(v["normal_force"].value, float).ravel()
 
     def read_tangential(self, declaration: Declaration) -> np.ndarray | None:
-        value = declaration.variables["tangential_force"].value
-        return None if value is None else np.asarray(value, float).ravel()
+        """Tangential force intensities, shape (n, axes): along ``t`` (and ``o`` in 3D)."""
+        values = [v.value for k, v in sorted(declaration.variables.items()) if k.startswith("tangential_force")]
+        if any(v is None for v in values):
+            return None
+        return np.column_stack([np.asarray(v, float).ravel() for v in values])
 
     def outcome(self, status: SolverStatus) -> MotionStatus | None:
         # Per mode: optimal = a feasible mode; infeasible = this mode is impossible (kinematically

@@ -102,7 +102,7 @@ def _motion(args: argparse.Namespace) -> int:
         try:
             problem = load_scenario(path)
             with native_stdout_to_stderr():
-                if problem.dim == 2 and any(c.mu > 0 for c in problem.contacts):
+                if any(c.mu > 0 for c in problem.contacts):
                     from .friction import solve_with_friction
 
                     result = solve_with_friction(problem, solver=args.solver, preset=args.preset)

@@ -78,17 +78,17 @@ class Contact:
         return float(np.dot(self.normal, self.hand_velocity))
 
 
-def wrench_tangent(contacts: Sequence[Contact], reference: np.ndarray) -> np.ndarray:
-    """Tangential wrench matrix ``W_t`` (eq. 43) in 2D: column ``i`` is ``[t_i; (r_i - ref) x t_i]``
-    with ``t_i = tangent_2d(n_i)``; shape (3, n)."""
-    from .conventions import tangent_2d
+def wrench_tangents(contacts: Sequence[Contact], reference: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Tangential wrench matrices (eq. 43): ``(W_t,)`` in 2D, ``(W_t, W_o)`` in 3D; column ``i``
+    of ``W_a`` is ``[a_i; (r_i - ref) x a_i]`` for the tangent axes of
+    :func:`grasp_opt.conventions.tangent_basis`."""
+    from .conventions import tangent_basis
 
     ref = np.asarray(reference, dtype=float)
-    cols = []
-    for c in contacts:
-        t = tangent_2d(c.normal)
-        cols.append(np.concatenate([t, np.atleast_1d(moment(c.point - ref, t))]))
-    return np.column_stack(cols)
+    axes = [tangent_basis(c.normal) for c in contacts]
+    return tuple(
+        np.column_stack([np.concatenate([ax[k], np.atleast_1d(moment(c.point - ref, ax[k]))]) for c, ax in zip(contacts, axes, strict=True)])
+        for k in range(len(axes[0])))
 
 
 def wrench_normal(contacts: Sequence[Contact], reference: np.ndarray) -> np.ndarray:

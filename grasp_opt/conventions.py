@@ -15,8 +15,9 @@ Every other module follows these conventions; the README repeats them.
 * **Hand velocity** of a contact: the velocity of the hand's (or support's) material point at
   the contact, in the world frame. Its normal component is the contact's entry of
   ``J_n theta_dot`` in eq. (47); a later hand model computes it from joint rates.
-* **Contact tangent** (2D): ``t = (n_y, -n_x)``, the normal turned by -90 degrees (``t x n = 1``;
-  +x for an upward normal). Tangential forces and relative velocities are measured along ``t``.
+* **Contact tangents**: 2D ``t = (n_y, -n_x)``, the normal turned by -90 degrees (``t x n = 1``;
+  +x for an upward normal); 3D ``(t, o)`` from :func:`tangent_basis` (``t = +x``, ``o = +y`` for
+  an upward normal). Tangential forces and relative velocities are measured along them.
 * **Relative velocity** at a contact: object's material point minus hand's, ``v_obj - v_hand``.
 * **Gravity** defaults to ``(0, -9.81)`` in 2D and ``(0, 0, -9.81)`` in 3D (m/s^2).
 """
@@ -89,3 +90,19 @@ def tangent_2d(normal: np.ndarray) -> np.ndarray:
     ``t``; sliding "+" means ``v_t > 0``."""
     n = np.asarray(normal, dtype=float)
     return np.array([n[1], -n[0]])
+
+
+def tangent_basis(normal: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The contact's tangent axes: ``(t,)`` in 2D (:func:`tangent_2d`); ``(t, o)`` in 3D with
+    ``t`` the unit projection onto the tangent plane of the coordinate axis least aligned with
+    ``n`` (the first such axis on ties) and ``o = n x t``, so ``(t, o, n)`` is right-handed.
+    For an upward normal ``t = +x`` and ``o = +y``. Tangential forces and relative velocities
+    are measured along these axes."""
+    n = np.asarray(normal, dtype=float)
+    if n.shape[0] == 2:
+        return (tangent_2d(n),)
+    axis = np.zeros(3)
+    axis[int(np.argmin(np.abs(n)))] = 1.0
+    t = axis - float(axis @ n) * n
+    t = t / np.linalg.norm(t)
+    return (t, np.cross(n, t))

@@ -1,5 +1,5 @@
-"""The forward object motion problem with Coulomb friction, 2D, by contact-mode enumeration
-(paper §2.6–2.7).
+"""The forward object motion problem with Coulomb friction, 2D and 3D, by contact-mode
+enumeration (paper §2.6–2.7).
 
 For each mode assignment (which contacts are maintained — Omega — and which of those slide, and
 which way — Psi) the per-mode program ``formulations/contact_mode_lp.py`` gives the least power
@@ -27,10 +27,10 @@ from typing import Any
 
 import numpy as np
 
-from .conventions import shift_twist
-from .errors import ValidationError
+from .conventions import shift_twist, tangent_basis
+from .errors import SolverCapabilityError, ValidationError
 from .formulation import get_formulation
-from .modes import ContactMode, Mode, candidate_modes, mode_selectors
+from .modes import DEFAULT_DIRECTIONS, ContactMode, Mode, candidate_modes, mode_selectors
 from .motion import compiled_program
 from .problem import MotionProblem
 from .result import named
@@ -86,18 +86,22 @@ class EnergyReport:
 
 def energy_check(problem: MotionProblem, twist_at_reference: np.ndarray, normal_forces: np.ndarray,
                  tangential_forces: np.ndarray, tolerance: float = 1e-6) -> EnergyReport:
-    """The energy identity (59) and the full power balance with friction, 2D."""
+    """The energy identity (59) and the full power balance with friction (2D and 3D);
+    ``tangential_forces`` has one column per tangent axis."""
     q = np.asarray(twist_at_reference, float)
-    c_n, c_t = np.asarray(normal_forces, float), np.asarray(tangential_forces, float)
-    b_n, b_t = problem.hand_normal_velocity, problem.hand_tangent_velocity
+    c_n = np.asarray(normal_forces, float)
+    c_a = np.asarray(tangential_forces, float).reshape(problem.n_contacts, -1)
+    b_n = problem.hand_normal_velocity
+    b_a = np.column_stack(problem.hand_tangent_velocities)
+    w_a = problem.tangent_wrenches
     g = problem.external_wrench
-    v_t = problem.wrench_tangent.T @ q - b_t
+    v_a = np.column_stack([w.T @ q for w in w_a]) - b_a
     hand_normal = float(c_n @ b_n)
-    hand = hand_normal + float(c_t @ b_t)
+    hand = hand_normal + float(np.sum(c_a * b_a))
     potential = float(-q @ g)
-    dissipation = -c_t * v_t
-    paper_term = float(-q @ (problem.wrench_tangent @ c_t))
-    scale = max(float(np.sum(np.abs(c_n * b_n)) + np.sum(np.abs(c_t * b_t)) + np.sum(np.abs(q * g))
+    dissipation = -np.sum(c_a * v_a, axis=1)
+    paper_term = float(-q @ sum(w @ c_a[:, a] for a, w in enumerate(w_a)))
+    scale = max(float(np.sum(np.abs(c_n * b_n)) + np.sum(np.abs(c_a * b_a)) + np.sum(np.abs(q * g))
                       + np.sum(np.abs(dissipation))), 1.0)
     return EnergyReport(
         hand_power=hand, hand_normal_power=hand_normal, potential_rate=potential,
@@ -123,7 +127,9 @@ class FrictionResult:
     """The predicted motion with Coulomb friction.
 
     ``modes``: per contact, the mode of the reported solution read back from its motion
-    (separating / sticking / sliding with direction +1 along t, -1 against); ``power``: the
+    (separating / sticking / sliding with direction +1 along t, -1 against in 2D, an angle in the
+    tangent plane in 3D), ``sliding_directions`` the world-frame unit sliding directions;
+    ``tangential_forces``: 2D, intensities along ``t`` (N); 3D, world-frame vectors; ``power``: the
     least P_xc (eq. 46, W); ``optimal_modes``: every assignment attaining it; ``ambiguous``: the
     optimal assignments predict different motions; ``subproblems``: programs solved (velocity
     checks of partial assignments plus per-mode programs) against ``brute_force_subproblems``
@@ -137,6 +143,7 @@ class FrictionResult:
     normal_forces: np.ndarray | None = None
     tangential_forces: np.ndarray | None = None
     modes: tuple[Mode, ...] | None = None
+    sliding_directions: tuple[np.ndarray | None, ...] | None = None
     power: float | None = None
     optimal_modes: tuple[tuple[Mode, ...], ...] = ()
     ambiguous: bool = False
@@ -167,7 +174,10 @@ class FrictionResult:
             "status": self.status.value, "solver": self.solver, "formulation": "contact_mode",
             "twist": None if self.twist is None else [float(x) for x in self.twist],
             "forces": self.forces,
-            "tangential_forces": named(names, self.tangential_forces),
+            "tangential_forces": (named(names, self.tangential_forces) if self.tangential_forces is None or self.tangential_forces.ndim == 1
+                                  else {n: [float(x) for x in f] for n, f in zip(names, self.tangential_forces, strict=True)}),
+            "sliding_directions": None if self.sliding_directions is None else {
+                n: [float(x) for x in d] for n, d in zip(names, self.sliding_directions, strict=True) if d is not None},
             "modes": None if self.modes is None else mode_dict(self.modes),
             "power": self.power, "energy_residual": self.energy_residual,
             "energy": None if self.energy is None else self.energy.as_dict(),
@@ -179,39 +189,47 @@ class FrictionResult:
 
 
 def solve_with_friction(problem: MotionProblem, solver: str | None = None, preset: str = "default",
-                        settings: Mapping[str, Any] | None = None, brute_force: bool = False) -> FrictionResult:
-    """Predict the motion with Coulomb friction (2D) by pruned mode enumeration (§2.7).
+                        settings: Mapping[str, Any] | None = None, brute_force: bool = False,
+                        directions: int = DEFAULT_DIRECTIONS) -> FrictionResult:
+    """Predict the motion with Coulomb friction by pruned mode enumeration (§2.7), 2D or 3D.
 
     ``brute_force`` solves the per-mode program for every assignment (for checking the pruning).
-    The per-mode programs are LPs solved by ``solver``; the representative least-motion twists
-    are QPs, solved by ``solver`` when it takes them, else by the first installed backend that
-    does (named in ``twist_solver``).
+    In 3D each sliding contact takes one of ``directions`` sliding directions (the polyhedral
+    approximation; sticking uses the exact second-order cone). The per-mode programs are LPs
+    (2D) or SOCPs (3D) solved by ``solver``; the representative least-motion twists are QPs,
+    solved by ``solver`` when it takes them, else by the first installed backend that does
+    (named in ``twist_solver``).
     """
-    if problem.dim != 2:
-        raise ValidationError("contacts", "are 3D", "friction by mode enumeration is 2D in this release")
+    if directions < 3:
+        raise ValidationError("directions", f"is {directions}", "give at least 3 sliding directions per 3D contact")
     start = time.perf_counter()
     backend = get_backend(solver)
     options = backend.settings(preset, settings)
-    n = problem.n_contacts
+    n, dim, size = problem.n_contacts, problem.dim, problem.twist_size
     mu = problem.friction
-    candidates = [candidate_modes(float(m)) for m in mu]
+    axes = dim - 1
+    candidates = [candidate_modes(float(m), dim, directions) for m in mu]
     brute_count = math.prod(len(c) for c in candidates)
-    kinematics = compiled_program(get_formulation("mode_kinematics"), backend, 3, n)
-    per_mode = compiled_program(get_formulation("contact_mode"), backend, 3, n)
+    per_mode_form = get_formulation("contact_mode" if dim == 2 else "contact_mode_3d")
+    if not backend.takes(per_mode_form):
+        raise SolverCapabilityError(f"solver {backend.name} takes no second-order cones; 3D friction needs one "
+                                    f"(installed that do: {', '.join(b for b in available() if backends()[b].takes(per_mode_form))})")
+    kinematics = compiled_program(get_formulation("mode_kinematics"), backend, size, n)
+    per_mode = compiled_program(per_mode_form, backend, size, n)
     solved = 0
     leaves: list[tuple[tuple[Mode, ...], SolverStatus, float | None, np.ndarray | None, np.ndarray | None]] = []
     failures: list[str] = []
 
     def solve_leaf(modes: tuple[Mode, ...]) -> None:
         nonlocal solved
-        raw = per_mode.run(problem, options, selectors=mode_selectors(modes, mu))
+        raw = per_mode.run(problem, options, selectors=mode_selectors(modes, mu, axes))
         solved += 1
         c_n = c_t = None
         status = raw.status
         if status.is_unbounded or status is SolverStatus.INFEASIBLE_OR_UNBOUNDED:
             # "Unbounded" certifies only that the dual is infeasible; unbounded power needs the
             # mode itself to be feasible too.
-            check = per_mode.run(problem, options, selectors=mode_selectors(modes, mu), feasibility_only=True)
+            check = per_mode.run(problem, options, selectors=mode_selectors(modes, mu, axes), feasibility_only=True)
             solved += 1
             status = SolverStatus.UNBOUNDED if check.status.has_solution else (
                 SolverStatus.INFEASIBLE if check.status.is_infeasible else check.status)
@@ -229,7 +247,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     def visit(prefix: tuple[Mode, ...]) -> None:
         nonlocal solved
         if prefix and len(prefix) < n:  # a full assignment's own program checks its velocities
-            raw = kinematics.run(problem, options, selectors=mode_selectors(prefix + (None,) * (n - len(prefix)), mu))
+            raw = kinematics.run(problem, options, selectors=mode_selectors(prefix + (None,) * (n - len(prefix)), mu, axes))
             solved += 1
             if raw.status.is_infeasible:
                 return  # no completion of this partial assignment can move
@@ -240,7 +258,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             visit(prefix + (mode,))
 
     # Every mode implies (47), and any motion satisfying (47) fits some mode: (47) infeasible is JAM.
-    root = kinematics.run(problem, options, selectors=mode_selectors((None,) * n, mu))
+    root = kinematics.run(problem, options, selectors=mode_selectors((None,) * n, mu, axes))
     solved += 1
     if brute_force:
         for modes in itertools.product(*candidates):
@@ -282,22 +300,44 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     solutions.sort(key=lambda s: (s[1], float(np.sum(s[2] ** 2))))
     modes, power, twist_ref, c_n, c_t = solutions[0]
     twists = [s[2] for s in solutions]
-    v_scale = max(float(np.max(np.abs(np.concatenate([problem.hand_normal_velocity, problem.hand_tangent_velocity])), initial=0.0)), _VELOCITY_FLOOR)
+    v_scale = max(float(np.max(np.abs(np.concatenate([problem.hand_normal_velocity, *problem.hand_tangent_velocities])), initial=0.0)), _VELOCITY_FLOOR)
     ambiguous = any(float(np.max(np.abs(t - twist_ref))) > 1e-5 * v_scale * max(1.0, problem.object_size) for t in twists[1:])
     energy = energy_check(problem, twist_ref, c_n, c_t, tolerance=max(backend.check_tolerance, 1e-6) * 10)
+    observed = observed_modes(problem, twist_ref, c_n)
     return FrictionResult(
         MotionStatus.OPTIMAL, twist=shift_twist(twist_ref, problem.reference, problem.com), normal_forces=c_n,
-        tangential_forces=c_t, modes=observed_modes(problem, twist_ref, c_n), power=float(power),
+        tangential_forces=tangential_report(problem, c_t), modes=observed, power=float(power),
+        sliding_directions=sliding_directions(problem, observed),
         optimal_modes=tuple(s[0] for s in solutions), ambiguous=ambiguous, energy=energy,
         twist_solver=chooser.name, wall_time=time.perf_counter() - start,
-        solutions=tuple(ModeSolution(s[0], float(s[1]), shift_twist(s[2], problem.reference, problem.com), s[3], s[4]) for s in solutions),
+        solutions=tuple(ModeSolution(s[0], float(s[1]), shift_twist(s[2], problem.reference, problem.com), s[3],
+                                     tangential_report(problem, s[4])) for s in solutions),
         message=("several modes attain the least power with different motions" if ambiguous else "") + note, **base)
+
+
+def tangential_report(problem: MotionProblem, tangential: np.ndarray) -> np.ndarray:
+    """Tangential forces as reported: 2D, the intensity along ``t`` per contact (N); 3D, the
+    tangential force vector in the world frame per contact (n x 3, N)."""
+    tangential = np.asarray(tangential, float).reshape(problem.n_contacts, -1)
+    if problem.dim == 2:
+        return tangential[:, 0]
+    axes = [tangent_basis(c.normal) for c in problem.contacts]
+    return np.array([tangential[i, 0] * ax[0] + tangential[i, 1] * ax[1] for i, ax in enumerate(axes)])
+
+
+def sliding_directions(problem: MotionProblem, modes: tuple[Mode, ...]) -> tuple[np.ndarray | None, ...]:
+    """Unit direction (world frame) of each sliding contact's relative velocity; None otherwise."""
+    out = []
+    for c, m in zip(problem.contacts, modes, strict=True):
+        d = m.tangent_direction
+        out.append(None if d is None else sum(di * ai for di, ai in zip(d, tangent_basis(c.normal), strict=True)))
+    return tuple(out)
 
 
 def _representative_twist(problem: MotionProblem, chooser: Backend, preset: str, modes: tuple[Mode, ...]) -> np.ndarray | None:
     form = get_formulation("mode_least_motion")
-    program = compiled_program(form, chooser, 3, problem.n_contacts)
-    raw = program.run(problem, chooser.settings(preset), selectors=mode_selectors(modes, problem.friction))
+    program = compiled_program(form, chooser, problem.twist_size, problem.n_contacts)
+    raw = program.run(problem, chooser.settings(preset), selectors=mode_selectors(modes, problem.friction, problem.dim - 1))
     twist, _ = form.read(program.declaration)
     return twist if raw.status.has_solution else None
 
@@ -307,15 +347,19 @@ def observed_modes(problem: MotionProblem, twist_at_reference: np.ndarray, norma
     (with the sign of ``v_t``) when it slips, else sticking (frictionless contacts: sliding)."""
     q = np.asarray(twist_at_reference, float)
     v_n = problem.wrench_normal.T @ q - problem.hand_normal_velocity
-    v_t = problem.wrench_tangent.T @ q - problem.hand_tangent_velocity
-    scale = max(float(np.max(np.abs(problem.hand_normal_velocity), initial=0.0) + np.max(np.abs(problem.hand_tangent_velocity), initial=0.0)
+    v_a = np.column_stack([w.T @ q - b for w, b in zip(problem.tangent_wrenches, problem.hand_tangent_velocities, strict=True)])
+    scale = max(float(np.max(np.abs(problem.hand_normal_velocity), initial=0.0)
+                      + max(np.max(np.abs(b), initial=0.0) for b in problem.hand_tangent_velocities)
                       + np.max(np.abs(problem.wrench_normal.T @ q), initial=0.0)), _VELOCITY_FLOOR)
     out = []
     for i, mu in enumerate(problem.friction):
         if v_n[i] > VELOCITY_TOLERANCE * scale:
             out.append(Mode(ContactMode.SEPARATING))
-        elif abs(v_t[i]) > VELOCITY_TOLERANCE * scale:
-            out.append(Mode(ContactMode.SLIDING, 1 if v_t[i] > 0 else -1))
+        elif float(np.linalg.norm(v_a[i])) > VELOCITY_TOLERANCE * scale:
+            if problem.dim == 2:
+                out.append(Mode(ContactMode.SLIDING, 1 if v_a[i, 0] > 0 else -1))
+            else:
+                out.append(Mode(ContactMode.SLIDING, angle=float(np.arctan2(v_a[i, 1], v_a[i, 0]))))
         else:
             out.append(Mode(ContactMode.STICKING) if mu > 0 else Mode(ContactMode.SLIDING, 0))
     return tuple(out)

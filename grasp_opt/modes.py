@@ -1,13 +1,16 @@
 """Contact modes (paper §2.7): which contacts are maintained (Omega), which of those slide (Psi),
 and in which direction.
 
-2D modes per contact: separating; sticking; sliding along +t or -t (``t = (n_y, -n_x)``). A
-frictionless contact (mu = 0) has two: separating, or maintained with free tangential motion
-(reported as sliding, its direction read from the velocity).
+2D modes per contact: separating; sticking; sliding along +t or -t (``t = (n_y, -n_x)``). In 3D
+sliding has a direction in the tangent plane; the enumeration takes ``k`` of them, at angles
+``2 pi j / k`` from ``t`` towards ``o`` (the polyhedral approximation of the sliding direction).
+A frictionless contact (mu = 0) has two modes: separating, or maintained with free tangential
+motion (reported as sliding, its direction read from the velocity).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import Enum
 
@@ -24,13 +27,26 @@ class ContactMode(str, Enum):
 
 @dataclass(frozen=True)
 class Mode:
-    """One contact's mode; ``direction`` is +1 / -1 for sliding along +t / -t, and 0 otherwise
-    (or for a frictionless maintained contact, whose sliding direction is free)."""
+    """One contact's mode. 2D: ``direction`` is +1 / -1 for sliding along +t / -t. 3D: ``angle``
+    (rad) is the sliding direction in the tangent plane, measured from ``t`` towards ``o``.
+    Neither is set for a frictionless maintained contact, whose sliding direction is free."""
 
     kind: ContactMode
     direction: int = 0
+    angle: float | None = None
+
+    @property
+    def tangent_direction(self) -> tuple[float, ...] | None:
+        """The sliding direction in tangent coordinates: ``(s,)`` in 2D, ``(cos, sin)`` in 3D."""
+        if self.kind is not ContactMode.SLIDING:
+            return None
+        if self.angle is not None:
+            return (math.cos(self.angle), math.sin(self.angle))
+        return (float(self.direction),) if self.direction else None
 
     def __str__(self) -> str:
+        if self.kind is ContactMode.SLIDING and self.angle is not None:
+            return f"sliding@{math.degrees(self.angle) % 360:.0f}deg"
         if self.kind is ContactMode.SLIDING and self.direction:
             return f"sliding{'+' if self.direction > 0 else '-'}"
         return self.kind.value
@@ -43,17 +59,26 @@ SLIDING_NEGATIVE = Mode(ContactMode.SLIDING, -1)
 MAINTAINED_FRICTIONLESS = Mode(ContactMode.SLIDING, 0)
 
 
-def candidate_modes(mu: float) -> tuple[Mode, ...]:
-    """The modes a contact of friction ``mu`` can take, most common first."""
-    if mu > 0:
+#: Default number of sliding directions per 3D contact (the polyhedral approximation).
+DEFAULT_DIRECTIONS = 8
+
+
+def candidate_modes(mu: float, dim: int = 2, directions: int = DEFAULT_DIRECTIONS) -> tuple[Mode, ...]:
+    """The modes a contact of friction ``mu`` can take, most common first (3D: ``directions``
+    sliding directions)."""
+    if mu <= 0:
+        return (MAINTAINED_FRICTIONLESS, SEPARATING)
+    if dim == 2:
         return (STICKING, SEPARATING, SLIDING_POSITIVE, SLIDING_NEGATIVE)
-    return (MAINTAINED_FRICTIONLESS, SEPARATING)
+    return (STICKING, SEPARATING, *(Mode(ContactMode.SLIDING, angle=2 * math.pi * j / directions) for j in range(directions)))
 
 
-def mode_selectors(modes: tuple[Mode | None, ...], mu: np.ndarray) -> dict[str, np.ndarray]:
-    """0/1 selectors of a (partial: ``None`` = unassigned) mode assignment, per contact."""
+def mode_selectors(modes: tuple[Mode | None, ...], mu: np.ndarray, axes: int = 1) -> dict[str, np.ndarray]:
+    """0/1 selectors of a (partial: ``None`` = unassigned) mode assignment, per contact, and the
+    sliding directions ``slide`` (n x axes, tangent coordinates; ``axes`` = 1 in 2D, 2 in 3D)."""
     n = len(modes)
-    out = {k: np.zeros(n) for k in ("maintained", "separating", "sticking", "sliding", "slide_direction", "slide_direction_mu")}
+    out = {k: np.zeros(n) for k in ("maintained", "separating", "sticking", "sliding")}
+    out["slide"] = np.zeros((n, axes))
     for i, mode in enumerate(modes):
         if mode is None:
             continue
@@ -63,10 +88,10 @@ def mode_selectors(modes: tuple[Mode | None, ...], mu: np.ndarray) -> dict[str, 
         out["maintained"][i] = 1.0
         if mode.kind is ContactMode.STICKING:
             out["sticking"][i] = 1.0
-        elif mode.direction:
+        elif (d := mode.tangent_direction) is not None:
             out["sliding"][i] = 1.0
-            out["slide_direction"][i] = float(mode.direction)
-            out["slide_direction_mu"][i] = float(mode.direction) * float(mu[i])
+            out["slide"][i] = d
+    out["slide_mu"] = out["slide"] * np.asarray(mu, float)[:, None]
     return out
 
 
@@ -75,11 +100,18 @@ def mode_rows(problem: MotionProblem, selectors: dict[str, np.ndarray]) -> dict[
 
     The selectors multiply data that is itself a Parameter (``W_n^T``, ``J_n theta_dot``);
     baking their product into one Parameter keeps the programs DPP."""
-    wn_t, wt_t = problem.wrench_normal.T, problem.wrench_tangent.T
-    bn, bt = problem.hand_normal_velocity, problem.hand_tangent_velocity
-    m, st, s = selectors["maintained"], selectors["sticking"], selectors["slide_direction"]
-    return {
-        "maintained_normal_T": m[:, None] * wn_t, "maintained_normal_velocity": m * bn,
-        "sticking_tangent_T": st[:, None] * wt_t, "sticking_tangent_velocity": st * bt,
-        "sliding_tangent_T": s[:, None] * wt_t, "sliding_tangent_velocity": s * bt,
-    }
+    wn_t, bn = problem.wrench_normal.T, problem.hand_normal_velocity
+    wa_t = [w.T for w in problem.tangent_wrenches]
+    ba = problem.hand_tangent_velocities
+    m, st, d = selectors["maintained"], selectors["sticking"], selectors["slide"]
+    rows = {"maintained_normal_T": m[:, None] * wn_t, "maintained_normal_velocity": m * bn}
+    for a, (w, b) in enumerate(zip(wa_t, ba, strict=True)):
+        rows[f"sticking_tangent{a}_T"] = st[:, None] * w
+        rows[f"sticking_tangent{a}_velocity"] = st * b
+    # Sliding along d: the tangential velocity has a nonnegative component along d ...
+    rows["sliding_forward_T"] = sum(d[:, [a]] * w for a, w in enumerate(wa_t))
+    rows["sliding_forward_velocity"] = sum(d[:, a] * b for a, b in enumerate(ba))
+    if len(wa_t) == 2:  # ... and, in 3D, none across it (parallel to d).
+        rows["sliding_across_T"] = d[:, [1]] * wa_t[0] - d[:, [0]] * wa_t[1]
+        rows["sliding_across_velocity"] = d[:, 1] * ba[0] - d[:, 0] * ba[1]
+    return rows

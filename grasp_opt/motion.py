@@ -133,7 +133,7 @@ def solve(problem: MotionProblem, solver: str | None = None, formulation: str | 
     tol = backend.check_tolerance if tolerance is None else tolerance
     notes = [raw.message] if raw.message else []
     if any(c.mu > 0 for c in problem.contacts):
-        notes.append("friction coefficients ignored: frictionless formulation")
+        notes.append("friction coefficients ignored: frictionless formulation (see grasp_opt.solve_with_friction)")
 
     outcome = form.outcome(raw.status)
     kinematic_check = None

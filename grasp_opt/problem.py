@@ -8,7 +8,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .contacts import Contact, wrench_normal, wrench_tangent
+from .contacts import Contact, wrench_normal, wrench_tangents
 from .conventions import default_gravity, twist_size, wrench
 from .errors import ValidationError
 from .geometry import ConvexPolygon
@@ -114,18 +114,29 @@ class MotionProblem:
         return _readonly(wrench_normal(self.contacts, self.reference))
 
     @cached_property
-    def wrench_tangent(self) -> np.ndarray:
-        """``W_t`` about the reference point (eq. 43; 2D), shape (3, n_contacts)."""
-        if self.dim != 2:
-            raise ValidationError("contacts", "have no single tangent in 3D", "use the 3D friction formulations")
-        return _readonly(wrench_tangent(self.contacts, self.reference))
+    def tangent_wrenches(self) -> tuple[np.ndarray, ...]:
+        """``(W_t,)`` in 2D, ``(W_t, W_o)`` in 3D, about the reference point (eq. 43)."""
+        return tuple(_readonly(w) for w in wrench_tangents(self.contacts, self.reference))
 
     @cached_property
-    def hand_tangent_velocity(self) -> np.ndarray:
-        """Tangential components ``t . v_hand`` of the hand velocities (m/s; 2D)."""
-        from .conventions import tangent_2d
+    def hand_tangent_velocities(self) -> tuple[np.ndarray, ...]:
+        """The hand velocities' components along each tangent axis (m/s): ``J_t theta_dot`` (and
+        ``J_o theta_dot`` in 3D)."""
+        from .conventions import tangent_basis
 
-        return _readonly(np.array([float(tangent_2d(c.normal) @ c.hand_velocity) for c in self.contacts]))
+        axes = [tangent_basis(c.normal) for c in self.contacts]
+        return tuple(_readonly(np.array([float(ax[k] @ c.hand_velocity) for c, ax in zip(self.contacts, axes, strict=True)]))
+                     for k in range(self.dim - 1))
+
+    @property
+    def wrench_tangent(self) -> np.ndarray:
+        """``W_t`` (2D: the only tangent axis)."""
+        return self.tangent_wrenches[0]
+
+    @property
+    def hand_tangent_velocity(self) -> np.ndarray:
+        """``J_t theta_dot`` (2D: the only tangent axis)."""
+        return self.hand_tangent_velocities[0]
 
     @cached_property
     def friction(self) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Coulomb friction in 2D by contact-mode enumeration (paper §2.6–2.7): closed-form mechanics,
+"""Coulomb friction by contact-mode enumeration, 2D and 3D (paper §2.6–2.7): closed-form mechanics,
 the frictionless limit, brute force, the energy balance and rigid-motion invariance."""
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import grasp_opt
 from grasp_opt import Contact, ConvexPolygon, MotionProblem, MotionStatus
 from grasp_opt.friction import solve_with_friction
 from grasp_opt.modes import ContactMode
+from grasp_opt.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 # ECOS reports numerical errors (exit -2) on some infeasible modes near mu = tan(alpha): visible as
@@ -117,8 +118,8 @@ def test_at_the_threshold_both_motions_attain_the_least_power_and_it_says_so():
 # --- mu -> 0 is the frictionless LP ------------------------------------------------------------
 def _frictionless_scenes():
     yield pushed_box(0.1, 0.0)
-    yield grasp_opt.scenario.load_scenario(ROOT / "examples" / "two_finger_lift.toml")
-    yield grasp_opt.scenario.load_scenario(ROOT / "examples" / "box_on_table.json")
+    yield load_scenario(ROOT / "examples" / "two_finger_lift.toml")
+    yield load_scenario(ROOT / "examples" / "box_on_table.json")
 
 
 def _with_mu(problem: MotionProblem, mu: float) -> MotionProblem:
@@ -129,7 +130,6 @@ def _with_mu(problem: MotionProblem, mu: float) -> MotionProblem:
 @pytest.mark.parametrize("index", range(3))
 @pytest.mark.parametrize("mu", [0.0, 1e-7])
 def test_friction_to_zero_reproduces_the_frictionless_lp(index, mu):
-    import grasp_opt.scenario  # noqa: F401
 
     base = list(_frictionless_scenes())[index]
     problem = _with_mu(base, mu)
@@ -143,7 +143,7 @@ def test_friction_to_zero_reproduces_the_frictionless_lp(index, mu):
 
 
 def test_jam_and_unstable_with_friction():
-    squeeze = grasp_opt.scenario.load_scenario(ROOT / "examples" / "squeeze_jam.toml")
+    squeeze = load_scenario(ROOT / "examples" / "squeeze_jam.toml")
     assert solve_with_friction(_with_mu(squeeze, 0.4)).status is MotionStatus.JAM
     assert solve_with_friction(incline(0.4, 0.1)).status is MotionStatus.UNSTABLE
 
@@ -262,3 +262,79 @@ def test_cli_uses_friction_when_a_contact_has_mu():
     width, mu, h, v = 0.2, 0.5, 0.25, 0.01
     assert h > width / (2 * mu)  # the example is on the tipping side
     assert data["power"] == pytest.approx(G * width / (2 * h) * v, rel=1e-6)
+
+
+# --- 3D: second-order friction cones, polyhedral sliding directions -----------------------------
+def box_3d(h: float, mu: float, width: float = 0.2, depth: float = 0.2, speed: float = 0.01, mass: float = 1.0) -> MotionProblem:
+    """A box on a table (four corner contacts with friction ``mu``) pushed along +x at height
+    ``h`` by a frictionless finger at the middle of its -x face."""
+    w, d = width, depth
+    contacts = [Contact(f"corner{i}", (x, y, 0.0), (0, 0, 1), mu)
+                for i, (x, y) in enumerate([(-w / 2, -d / 2), (w / 2, -d / 2), (w / 2, d / 2), (-w / 2, d / 2)])]
+    contacts.append(Contact("finger", (-w / 2, 0.0, h), (1, 0, 0), 0.0, (speed, 0.0, 0.0)))
+    return MotionProblem(tuple(contacts), mass=mass, com=(0.0, 0.0, 0.15))
+
+
+@pytest.mark.parametrize("side", [0.7, 1.3])
+def test_3d_pushed_box_translates_below_and_tips_above_w_over_2mu(side):
+    """The 2D thresholds hold for the 3D box (the push is in its symmetry plane); with the
+    directions 0, 90, 180, 270 degrees the polyhedral sliding set contains the exact +x."""
+    mu, width, speed, mass = 0.5, 0.2, 0.01, 1.0
+    h = side * width / (2 * mu)
+    r = solve_with_friction(box_3d(h, mu, width=width, speed=speed, mass=mass), directions=4)
+    assert r.status is MotionStatus.OPTIMAL and not r.ambiguous
+    assert r.energy.passed
+    corners = r.modes[:4]
+    if side < 1:
+        np.testing.assert_allclose(r.twist, [speed, 0, 0, 0, 0, 0], atol=1e-7)
+        assert r.power == pytest.approx(mu * mass * G * speed, rel=1e-6)
+        assert all(m.kind is ContactMode.SLIDING for m in corners)
+        for direction in r.sliding_directions[:4]:
+            np.testing.assert_allclose(direction, [1.0, 0.0, 0.0], atol=1e-9)
+        # Each sliding corner's friction is -mu c_n along the sliding direction.
+        np.testing.assert_allclose(r.tangential_forces[:4, 0], -mu * r.normal_forces[:4], atol=1e-7)
+    else:
+        assert r.power == pytest.approx(mass * G * width / (2 * h) * speed, rel=1e-6)
+        kinds = [m.kind for m in corners]  # corners 0, 3 trail (x = -w/2); 1, 2 lead
+        assert kinds[0] is kinds[3] is ContactMode.SEPARATING
+        assert kinds[1] is kinds[2] is ContactMode.STICKING
+        assert r.twist[4] > 0  # tipping forward: rotation about +y
+
+
+@pytest.mark.parametrize("ratio", [0.8, 1.2])
+def test_3d_block_on_incline_sticks_iff_mu_at_least_tan_alpha(ratio):
+    """Sticking uses the exact second-order cone, so the threshold mu = tan(alpha) is exact."""
+    alpha = 0.4
+    mu = ratio * math.tan(alpha)
+    c, s = math.cos(alpha), math.sin(alpha)
+    R = np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])  # tilts the table about y
+    corners = [(-0.1, -0.1), (0.1, -0.1), (0.1, 0.1), (-0.1, 0.1)]
+    contacts = tuple(Contact(f"c{i}", R @ [x, y, 0.0], R @ [0.0, 0.0, 1.0], mu) for i, (x, y) in enumerate(corners))
+    r = solve_with_friction(MotionProblem(contacts, mass=1.0, com=R @ [0.0, 0.0, 0.05]), directions=4)
+    if ratio > 1:
+        assert r.status is MotionStatus.OPTIMAL
+        np.testing.assert_allclose(r.twist, 0.0, atol=1e-7)
+        assert all(m.kind is ContactMode.STICKING for m in r.modes)
+        assert sum(r.normal_forces) == pytest.approx(G * c, rel=1e-6)
+        assert np.linalg.norm(r.tangential_forces.sum(axis=0)) == pytest.approx(G * s, rel=1e-6)
+    else:
+        assert r.status is MotionStatus.UNSTABLE
+
+
+def test_3d_friction_to_zero_and_pruning_equal_the_frictionless_lp_and_brute_force():
+    cube = load_scenario(ROOT / "examples" / "cube_lift_3d.toml")
+    reference = grasp_opt.solve(cube, solver="CLARABEL")
+    r = solve_with_friction(cube, directions=3)  # every mu is 0 in the file
+    assert r.status is MotionStatus.OPTIMAL
+    assert r.power == pytest.approx(reference.power, abs=1e-6 * max(1.0, reference.duality.power_scale))
+    np.testing.assert_allclose(r.twist, reference.twist, atol=1e-5)
+    # A small frictional 3D grasp, pruned vs brute force: a tripod pushed sideways.
+    contacts = (Contact("a", (0.1, 0.0, 0.0), (0, 0, 1), 0.4), Contact("b", (-0.05, 0.08, 0.0), (0, 0, 1), 0.4),
+                Contact("c", (-0.05, -0.08, 0.0), (0, 0, 1), 0.4), Contact("push", (-0.1, 0.0, 0.05), (1, 0, 0), 0.0, (0.01, 0.0, 0.0)))
+    tripod = MotionProblem(contacts, mass=0.5, com=(0.0, 0.0, 0.05))
+    pruned, brute = solve_with_friction(tripod, directions=3), solve_with_friction(tripod, directions=3, brute_force=True)
+    assert pruned.status is brute.status is MotionStatus.OPTIMAL
+    assert pruned.power == pytest.approx(brute.power, abs=1e-7)
+    assert set(pruned.optimal_modes) == set(brute.optimal_modes)
+    assert brute.mode_programs == brute.brute_force_subproblems == 5**3 * 2
+    assert pruned.energy.passed
