@@ -62,7 +62,7 @@ def _selected_rows(twist_size: int, n: int) -> dict[str, cp.Parameter]:
     (:func:`grasp_opt.modes.mode_rows`): selector x data in one Parameter keeps the program DPP."""
     kinds = ["maintained_normal", *(f"sticking_tangent{a}" for a in range(tangent_axes(twist_size))), "sliding_forward"]
     if tangent_axes(twist_size) == 2:
-        kinds.append("sliding_across")
+        kinds += ["sliding_lo", "sliding_hi"]
     out = {}
     for kind in kinds:
         out[f"{kind}_T"] = cp.Parameter((n, twist_size), name=f"{kind}_T")
@@ -72,14 +72,15 @@ def _selected_rows(twist_size: int, n: int) -> dict[str, cp.Parameter]:
 
 def _mode_velocity_constraints(P: dict[str, cp.Parameter], twist: cp.Variable) -> dict[str, cp.Constraint]:
     """maintained: v_n <= 0 (so = 0 with (47)); sticking: v_tangential = 0; sliding along d:
-    d . v_tangential >= 0 and, in 3D, no component across d."""
+    d . v_tangential >= 0 and, in 3D, v_tangential inside the sliding sector."""
     out = {"maintained": P["maintained_normal_T"] @ twist <= P["maintained_normal_velocity"]}
     for key in P:
         if key.startswith("sticking_tangent") and key.endswith("_T"):
             out[key[:-2]] = P[key] @ twist == P[key[:-2] + "_velocity"]
     out["sliding_velocity"] = P["sliding_forward_T"] @ twist >= P["sliding_forward_velocity"]  # (61) with (60)
-    if "sliding_across_T" in P:
-        out["sliding_across"] = P["sliding_across_T"] @ twist == P["sliding_across_velocity"]  # (60)
+    for side in ("lo", "hi"):
+        if f"sliding_{side}_T" in P:
+            out[f"sliding_{side}"] = P[f"sliding_{side}_T"] @ twist >= P[f"sliding_{side}_velocity"]
     return out
 
 
@@ -101,7 +102,12 @@ class ContactModeLP(Formulation):
             "mu": cp.Parameter(n, nonneg=True, name="mu"),
             "separating": cp.Parameter(n, nonneg=True, name="separating"),  # 1 off Omega
             "sliding": cp.Parameter(n, nonneg=True, name="sliding"),  # 1 for i in Psi (with mu > 0)
-            **{f"slide_mu{a}": cp.Parameter(n, name=f"slide_mu{a}") for a in range(axes)},  # mu d_a
+            **{f"slide_mu{a}": cp.Parameter(n, name=f"slide_mu{a}") for a in range(axes)},  # mu d_a (2D)
+            **({} if axes == 1 else {  # 3D: the facet's normal (sector centre) and bounding directions
+                **{f"facet_normal{a}": cp.Parameter(n, name=f"facet_normal{a}") for a in range(2)},
+                "facet_mu": cp.Parameter(n, name="facet_mu"),  # mu cos(width / 2) on sliding contacts
+                **{f"sector_{side}{a}": cp.Parameter(n, name=f"sector_{side}{a}") for side in ("lo", "hi") for a in range(2)},
+            }),
             # The objective's weights: J_n theta_dot, or zero to ask only whether the mode is
             # feasible (a solver's "unbounded" certifies dual infeasibility, not feasibility).
             "power_weights": cp.Parameter(n, name="power_weights"),
@@ -116,8 +122,14 @@ class ContactModeLP(Formulation):
             **_mode_velocity_constraints(P, twist),
             "separating": cp.multiply(P["separating"], c_n) <= 0,
         }
-        for a in range(axes):  # on the cone's boundary, opposing the sliding direction (60, 61)
-            constraints[f"sliding_force{a}"] = cp.multiply(P["sliding"], c_tan[a]) + cp.multiply(P[f"slide_mu{a}"], c_n) == 0
+        if axes == 1:  # on the cone's boundary, opposing the sliding direction (60, 61)
+            constraints["sliding_force0"] = cp.multiply(P["sliding"], c_tan[0]) + cp.multiply(P["slide_mu0"], c_n) == 0
+        else:  # 3D: -c_tan in the sliding sector, between the inscribed k-gon's facet and the cone
+            c_t, c_o = c_tan
+            constraints["sliding_facet"] = (cp.multiply(P["facet_normal0"], c_t) + cp.multiply(P["facet_normal1"], c_o)
+                                            + cp.multiply(P["facet_mu"], c_n) <= 0)
+            constraints["sliding_force_lo"] = cp.multiply(P["sector_lo1"], c_t) - cp.multiply(P["sector_lo0"], c_o) >= 0
+            constraints["sliding_force_hi"] = cp.multiply(P["sector_hi0"], c_o) - cp.multiply(P["sector_hi1"], c_t) >= 0
         for k, cone in enumerate(friction_cone(c_n, c_tan, P["mu"])):
             constraints[f"cone{k}"] = cone
         problem = cp.Problem(cp.Minimize(P["power_weights"] @ c_n), list(constraints.values()))
@@ -136,6 +148,13 @@ class ContactModeLP(Formulation):
         for a, w in enumerate(problem.tangent_wrenches):
             p[f"wrench_tangent{a}"].value = w
             p[f"slide_mu{a}"].value = selectors["slide_mu"][:, a]
+        if problem.dim == 3:
+            sliding = selectors["sliding"]
+            for a in range(2):
+                p[f"facet_normal{a}"].value = sliding * selectors["slide"][:, a]
+                p[f"sector_lo{a}"].value = sliding * selectors["sector_lo"][:, a]
+                p[f"sector_hi{a}"].value = sliding * selectors["sector_hi"][:, a]
+            p["facet_mu"].value = selectors["facet_mu"]
         p["external_wrench"].value = problem.external_wrench
         p["hand_normal_velocity"].value = problem.hand_normal_velocity
         p["mu"].value = problem.friction

@@ -152,6 +152,8 @@ class FrictionResult:
     brute_force_subproblems: int = 0
     energy: EnergyReport | None = None
     twist_solver: str | None = None
+    method: str | None = None
+    power_lower_bound: float | None = None
     wall_time: float | None = None
     message: str = ""
     solutions: tuple[ModeSolution, ...] = field(default=(), repr=False)
@@ -184,13 +186,14 @@ class FrictionResult:
             "ambiguous": self.ambiguous, "optimal_modes": [mode_dict(m) for m in self.optimal_modes],
             "subproblems": self.subproblems, "mode_programs": self.mode_programs,
             "brute_force_subproblems": self.brute_force_subproblems,
-            "twist_solver": self.twist_solver, "message": self.message,
+            "twist_solver": self.twist_solver, "method": self.method, "power_lower_bound": self.power_lower_bound,
+            "message": self.message,
         }
 
 
 def solve_with_friction(problem: MotionProblem, solver: str | None = None, preset: str = "default",
                         settings: Mapping[str, Any] | None = None, brute_force: bool = False,
-                        directions: int = DEFAULT_DIRECTIONS) -> FrictionResult:
+                        directions: int = DEFAULT_DIRECTIONS, refine: bool = True) -> FrictionResult:
     """Predict the motion with Coulomb friction by pruned mode enumeration (§2.7), 2D or 3D.
 
     ``brute_force`` solves the per-mode program for every assignment (for checking the pruning).
@@ -198,7 +201,10 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     approximation; sticking uses the exact second-order cone). The per-mode programs are LPs
     (2D) or SOCPs (3D) solved by ``solver``; the representative least-motion twists are QPs,
     solved by ``solver`` when it takes them, else by the first installed backend that does
-    (named in ``twist_solver``).
+    (named in ``twist_solver``). With ``refine`` (3D, CasADi installed), a solution with sliding
+    contacts is refined by IPOPT on the exact sliding conditions (63)–(64) with free directions,
+    started from the polyhedral solution (:func:`grasp_opt.coulomb_nlp.refine_sliding`);
+    ``method`` says which was used.
     """
     if directions < 3:
         raise ValidationError("directions", f"is {directions}", "give at least 3 sliding directions per 3D contact")
@@ -235,14 +241,15 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
                 SolverStatus.INFEASIBLE if check.status.is_infeasible else check.status)
             if not (status.is_unbounded or status.is_infeasible):
                 failures.append(f"{'/'.join(map(str, modes))}: {check.raw_status}")
-            leaves.append((modes, status, None, None, None))
+            leaves.append((modes, status, None, None, None, None))
             return
+        twist = None
         if raw.status.has_solution:
-            _, c_n = per_mode.formulation.read(per_mode.declaration)
+            twist, c_n = per_mode.formulation.read(per_mode.declaration)
             c_t = per_mode.formulation.read_tangential(per_mode.declaration)
         elif not (raw.status.is_infeasible or raw.status.is_unbounded):
             failures.append(f"{'/'.join(map(str, modes))}: {raw.raw_status}")
-        leaves.append((modes, raw.status, raw.objective, c_n, c_t))
+        leaves.append((modes, raw.status, raw.objective, c_n, c_t, twist))
 
     def visit(prefix: tuple[Mode, ...]) -> None:
         nonlocal solved
@@ -282,6 +289,19 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         status = MotionStatus.SOLVER_FAILED if failures else MotionStatus.UNSTABLE
         return FrictionResult(status, message="no mode admits equilibrium forces inside the friction cones" + note,
                               wall_time=time.perf_counter() - start, **base)
+    method, lower_bound = "exact", None
+    if dim == 3 and any(_slides(leaf[0], mu) for leaf in feasible):
+        # The 3D per-mode programs relax sliding: their least power is a lower bound. Refine the
+        # modes in the order of their bounds with the exact conditions until no bound is below
+        # the best exact power found (branch and bound over the enumeration's leaves).
+        lower_bound = min(leaf[2] for leaf in feasible)
+        method = f"polyhedral relaxation (k={directions}): the power is a lower bound"
+        if refine:
+            exact, why = _exact_leaves(problem, feasible, mu)
+            if exact:
+                feasible = exact
+                method = f"nlp (ipopt, exact sliding conditions 60-64) from the polyhedral relaxation (k={directions})"
+            note += why
     least = min(leaf[2] for leaf in feasible)
     scale = max(max(abs(leaf[2]) for leaf in feasible), 1.0)
     optimal = [leaf for leaf in feasible if leaf[2] <= least + POWER_TIE_TOLERANCE * scale]
@@ -289,8 +309,11 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     chooser = backend if backend.takes(get_formulation("mode_least_motion")) else next(
         (b for name in available() if (b := backends()[name]).takes(get_formulation("mode_least_motion"))), None)
     solutions = []
-    for modes, _, power, c_n, c_t in optimal:
-        twist_ref = _representative_twist(problem, chooser, preset, modes) if chooser is not None else None
+    for modes, _, power, c_n, c_t, exact_twist in optimal:
+        if method.startswith("nlp") and exact_twist is not None:
+            twist_ref = exact_twist  # IPOPT's point: the exact conditions fix the sliding directions
+        else:
+            twist_ref = _representative_twist(problem, chooser, preset, modes) if chooser is not None else None
         if twist_ref is None:
             continue
         solutions.append((modes, power, twist_ref, c_n, c_t))
@@ -308,11 +331,68 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         MotionStatus.OPTIMAL, twist=shift_twist(twist_ref, problem.reference, problem.com), normal_forces=c_n,
         tangential_forces=tangential_report(problem, c_t), modes=observed, power=float(power),
         sliding_directions=sliding_directions(problem, observed),
-        optimal_modes=tuple(s[0] for s in solutions), ambiguous=ambiguous, energy=energy,
+        optimal_modes=tuple(s[0] for s in solutions), ambiguous=ambiguous, energy=energy, method=method,
+        power_lower_bound=lower_bound,
         twist_solver=chooser.name, wall_time=time.perf_counter() - start,
         solutions=tuple(ModeSolution(s[0], float(s[1]), shift_twist(s[2], problem.reference, problem.com), s[3],
                                      tangential_report(problem, s[4])) for s in solutions),
         message=("several modes attain the least power with different motions" if ambiguous else "") + note, **base)
+
+
+def _slides(modes: tuple[Mode, ...], mu: np.ndarray) -> bool:
+    return any(m.kind is ContactMode.SLIDING and m_mu > 0 for m, m_mu in zip(modes, mu, strict=True))
+
+
+#: At most this many IPOPT refinements per solve (each a small NLP).
+MAX_REFINEMENTS = 60
+
+
+def _exact_leaves(problem: MotionProblem, feasible: list, mu: np.ndarray) -> tuple[list, str]:
+    """Exact powers for the relaxed 3D leaves, by bound order, until no bound can beat the best."""
+    exact, tried, failed, best = [], {}, 0, math.inf
+    tol = POWER_TIE_TOLERANCE * max(max(abs(leaf[2]) for leaf in feasible), 1.0)
+    for modes, status, bound, c_n, c_t, twist in sorted(feasible, key=lambda leaf: leaf[2]):
+        if bound > best + tol:
+            break
+        if not _slides(modes, mu):
+            exact.append((modes, status, bound, c_n, c_t, None))  # no sliding: the relaxation is exact
+            best = min(best, bound)
+            continue
+        structure = tuple(m.kind for m in modes)  # sectors of one structure refine to the same NLP
+        if structure in tried or len(tried) >= MAX_REFINEMENTS:
+            continue
+        sol, _ = _refine(problem, modes, twist, c_n, c_t, bound)
+        tried[structure] = sol
+        if sol is None:
+            failed += 1
+            continue
+        exact.append((modes, status, sol.power, sol.normal_forces, sol.tangential_forces, sol.twist))
+        best = min(best, sol.power)
+    why = f"; {len(tried)} IPOPT refinements" + (f" ({failed} infeasible or not converged)" if failed else "")
+    if len(tried) >= MAX_REFINEMENTS:
+        why += f" (capped at {MAX_REFINEMENTS}: the result may not be the least exact power)"
+    return exact, why
+
+
+def _refine(problem: MotionProblem, modes: tuple[Mode, ...], twist_ref: np.ndarray, c_n: np.ndarray, c_t: np.ndarray,
+            power: float) -> tuple[Any, str]:
+    """IPOPT with free sliding directions from the polyhedral solution; kept only when it
+    converged to a point that satisfies the Coulomb conditions and does not raise the power."""
+    import importlib.util
+
+    if importlib.util.find_spec("casadi") is None:
+        return None, "casadi is not installed (pip install 'grasp-opt[casadi]')"
+    from .coulomb_nlp import refine_sliding
+
+    sol = refine_sliding(problem, modes, (twist_ref, c_n, np.asarray(c_t, float).reshape(problem.n_contacts, -1)))
+    scale = max(float(np.max(np.abs(c_n), initial=0.0)), 1.0)
+    if not sol.success:
+        return None, f"IPOPT did not converge ({sol.status})"
+    if sol.violation > 1e-6 * scale:
+        return None, f"IPOPT's point violates the Coulomb conditions by {sol.violation:.1e}"
+    if sol.power < power - 1e-6 * max(abs(power), 1.0):  # the relaxation bounds every exact solution
+        return None, "IPOPT's point has less power than the relaxation's lower bound (numerical trouble)"
+    return sol, ""
 
 
 def tangential_report(problem: MotionProblem, tangential: np.ndarray) -> np.ndarray:

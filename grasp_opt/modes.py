@@ -2,8 +2,10 @@
 and in which direction.
 
 2D modes per contact: separating; sticking; sliding along +t or -t (``t = (n_y, -n_x)``). In 3D
-sliding has a direction in the tangent plane; the enumeration takes ``k`` of them, at angles
-``2 pi j / k`` from ``t`` towards ``o`` (the polyhedral approximation of the sliding direction).
+sliding has a direction in the tangent plane; the enumeration splits the plane into ``k``
+sectors between the directions at angles ``2 pi j / k`` from ``t`` towards ``o``: sliding in
+sector ``j`` puts the sliding velocity in that sector and the friction force on the matching
+facet of the inscribed ``k``-gon friction cone (the polyhedral approximation with ``k`` facets).
 A frictionless contact (mu = 0) has two modes: separating, or maintained with free tangential
 motion (reported as sliding, its direction read from the velocity).
 """
@@ -34,6 +36,7 @@ class Mode:
     kind: ContactMode
     direction: int = 0
     angle: float | None = None
+    sector: float | None = None  # 3D enumeration: the sector's angular width (rad), centred on angle
 
     @property
     def tangent_direction(self) -> tuple[float, ...] | None:
@@ -45,6 +48,9 @@ class Mode:
         return (float(self.direction),) if self.direction else None
 
     def __str__(self) -> str:
+        if self.kind is ContactMode.SLIDING and self.sector is not None:
+            lo, hi = (math.degrees(self.angle - self.sector / 2) % 360, math.degrees(self.angle + self.sector / 2) % 360)
+            return f"sliding@[{lo:.0f},{hi:.0f}]deg"
         if self.kind is ContactMode.SLIDING and self.angle is not None:
             return f"sliding@{math.degrees(self.angle) % 360:.0f}deg"
         if self.kind is ContactMode.SLIDING and self.direction:
@@ -70,7 +76,8 @@ def candidate_modes(mu: float, dim: int = 2, directions: int = DEFAULT_DIRECTION
         return (MAINTAINED_FRICTIONLESS, SEPARATING)
     if dim == 2:
         return (STICKING, SEPARATING, SLIDING_POSITIVE, SLIDING_NEGATIVE)
-    return (STICKING, SEPARATING, *(Mode(ContactMode.SLIDING, angle=2 * math.pi * j / directions) for j in range(directions)))
+    width = 2 * math.pi / directions
+    return (STICKING, SEPARATING, *(Mode(ContactMode.SLIDING, angle=(j + 0.5) * width, sector=width) for j in range(directions)))
 
 
 def mode_selectors(modes: tuple[Mode | None, ...], mu: np.ndarray, axes: int = 1) -> dict[str, np.ndarray]:
@@ -92,6 +99,15 @@ def mode_selectors(modes: tuple[Mode | None, ...], mu: np.ndarray, axes: int = 1
             out["sliding"][i] = 1.0
             out["slide"][i] = d
     out["slide_mu"] = out["slide"] * np.asarray(mu, float)[:, None]
+    # 3D sectors: the two bounding directions (tangent coordinates) and the facet's mu cos(width/2).
+    out["sector_lo"], out["sector_hi"] = np.zeros((n, axes)), np.zeros((n, axes))
+    out["facet_mu"] = np.zeros(n)
+    for i, mode in enumerate(modes):
+        if mode is not None and mode.sector is not None:
+            lo, hi = mode.angle - mode.sector / 2, mode.angle + mode.sector / 2
+            out["sector_lo"][i] = (math.cos(lo), math.sin(lo))
+            out["sector_hi"][i] = (math.cos(hi), math.sin(hi))
+            out["facet_mu"][i] = float(mu[i]) * math.cos(mode.sector / 2)
     return out
 
 
@@ -108,10 +124,14 @@ def mode_rows(problem: MotionProblem, selectors: dict[str, np.ndarray]) -> dict[
     for a, (w, b) in enumerate(zip(wa_t, ba, strict=True)):
         rows[f"sticking_tangent{a}_T"] = st[:, None] * w
         rows[f"sticking_tangent{a}_velocity"] = st * b
-    # Sliding along d: the tangential velocity has a nonnegative component along d ...
+    # Sliding along d: the tangential velocity has a nonnegative component along d (in 3D, d is
+    # the sector's centre) ...
     rows["sliding_forward_T"] = sum(d[:, [a]] * w for a, w in enumerate(wa_t))
     rows["sliding_forward_velocity"] = sum(d[:, a] * b for a, b in enumerate(ba))
-    if len(wa_t) == 2:  # ... and, in 3D, none across it (parallel to d).
-        rows["sliding_across_T"] = d[:, [1]] * wa_t[0] - d[:, [0]] * wa_t[1]
-        rows["sliding_across_velocity"] = d[:, 1] * ba[0] - d[:, 0] * ba[1]
+    if len(wa_t) == 2:  # ... and, in 3D, lies in the sector: lo x v >= 0 and v x hi >= 0.
+        lo, hi = selectors["sector_lo"], selectors["sector_hi"]
+        rows["sliding_lo_T"] = lo[:, [0]] * wa_t[1] - lo[:, [1]] * wa_t[0]
+        rows["sliding_lo_velocity"] = lo[:, 0] * ba[1] - lo[:, 1] * ba[0]
+        rows["sliding_hi_T"] = hi[:, [1]] * wa_t[0] - hi[:, [0]] * wa_t[1]
+        rows["sliding_hi_velocity"] = hi[:, 1] * ba[0] - hi[:, 0] * ba[1]
     return rows

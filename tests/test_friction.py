@@ -338,3 +338,29 @@ def test_3d_friction_to_zero_and_pruning_equal_the_frictionless_lp_and_brute_for
     assert set(pruned.optimal_modes) == set(brute.optimal_modes)
     assert brute.mode_programs == brute.brute_force_subproblems == 5**3 * 2
     assert pruned.energy.passed
+
+
+def test_ipopt_from_several_starts_finds_no_lower_feasible_power_than_the_enumeration():
+    """An independent method: IPOPT on every contact's Coulomb conditions written as
+    complementarity constraints, with no modes, from random starts. Where it converges to a
+    point that satisfies the conditions, its power is never below the enumeration's least
+    power (nor, a fortiori, below the relaxation's lower bound)."""
+    pytest.importorskip("casadi")
+    from grasp_opt.coulomb_nlp import direct_nlp
+
+    contacts = (Contact("a", (0.1, 0.0, 0.0), (0, 0, 1), 0.4), Contact("b", (-0.05, 0.08, 0.0), (0, 0, 1), 0.4),
+                Contact("c", (-0.05, -0.08, 0.0), (0, 0, 1), 0.4), Contact("push", (-0.1, 0.0, 0.05), (1, 0, 0), 0.0, (0.01, 0.004, 0.0)))
+    problem = MotionProblem(contacts, mass=0.5, com=(0.0, 0.0, 0.05))
+    result = solve_with_friction(problem, directions=6)
+    assert result.status is MotionStatus.OPTIMAL and result.energy.passed
+    assert result.method.startswith("nlp")
+    assert result.power >= result.power_lower_bound - 1e-9
+    rng = np.random.default_rng(7)
+    converged = 0
+    for _ in range(8):
+        start = (rng.normal(0, 0.01, 6), rng.uniform(0, 3, 4), rng.normal(0, 0.5, (4, 2)))
+        sol = direct_nlp(problem, start)
+        if sol.success and sol.violation < 1e-6:
+            converged += 1
+            assert sol.power >= result.power - 1e-6 * max(1.0, abs(result.power))
+    assert converged >= 2  # the check must actually have compared something
