@@ -13,6 +13,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ._stdio import native_stdout_to_stderr
 from .errors import GraspOptError
 from .formulation import formulations
@@ -37,6 +39,9 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--formulation", default="velocity", choices=["velocity", "force"], help="primal (velocity) or dual (force) LP")
     m.add_argument("--preset", default="default", choices=["default", "high", "low"], help="solver settings preset")
     m.add_argument("--json", action="store_true", help="one JSON object per file, one per line")
+    m.add_argument("--directions", type=int, default=8, help="3D friction: sliding sectors per contact (default 8)")
+    m.add_argument("--cone", default="soc", choices=["soc", "polyhedral"],
+                   help="3D friction: exact second-order cone (SOCPs) or polyhedral cone (LPs)")
     m.add_argument("--plot", metavar="DIR", default=None, help="also draw each scene with its forces and motion into DIR/NAME.png")
     return parser
 
@@ -79,11 +84,14 @@ def _text(path: str, result: Any) -> str:
 def _friction_text(path: str, result: Any) -> str:
     lines = [f"{path}: {result.status.value} (solver {result.solver}, Coulomb friction by mode enumeration: "
              f"{result.subproblems} programs solved, brute force {result.brute_force_subproblems})"]
+    if result.method and result.method != "exact":
+        lines.append(f"  method: {result.method}")
     if result.status is MotionStatus.OPTIMAL:
         lines.append(f"  twist at com (v, omega): {[round(float(x), 9) for x in result.twist]}")
         lines.append(f"  least power P_xc (eq. 46): {result.power:.9g} W   energy residual: {result.energy_residual:.2e}")
         for name, fn, ft, mode in zip(result.contact_names, result.normal_forces, result.tangential_forces, result.modes, strict=True):
-            lines.append(f"  {name:<12} c_n = {fn:12.6g} N   c_t = {ft:12.6g} N   {mode}")
+            tangential = f"{ft:12.6g} N" if np.ndim(ft) == 0 else f"{np.round(ft, 6).tolist()} N"
+            lines.append(f"  {name:<18} c_n = {fn:12.6g} N   c_tan = {tangential}   {mode}")
         if result.ambiguous:
             lines.append(f"  AMBIGUOUS: {len(result.optimal_modes)} mode assignments attain the least power with different motions")
     if result.message:
@@ -105,7 +113,8 @@ def _motion(args: argparse.Namespace) -> int:
                 if any(c.mu > 0 for c in problem.contacts):
                     from .friction import solve_with_friction
 
-                    result = solve_with_friction(problem, solver=args.solver, preset=args.preset)
+                    result = solve_with_friction(problem, solver=args.solver, preset=args.preset,
+                                                 directions=args.directions, cone=args.cone)
                 else:
                     result = solve(problem, solver=args.solver, formulation=args.formulation, preset=args.preset)
         except GraspOptError as exc:

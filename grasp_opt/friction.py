@@ -193,7 +193,7 @@ class FrictionResult:
 
 def solve_with_friction(problem: MotionProblem, solver: str | None = None, preset: str = "default",
                         settings: Mapping[str, Any] | None = None, brute_force: bool = False,
-                        directions: int = DEFAULT_DIRECTIONS, refine: bool = True) -> FrictionResult:
+                        directions: int = DEFAULT_DIRECTIONS, refine: bool = True, cone: str = "soc") -> FrictionResult:
     """Predict the motion with Coulomb friction by pruned mode enumeration (§2.7), 2D or 3D.
 
     ``brute_force`` solves the per-mode program for every assignment (for checking the pruning).
@@ -204,7 +204,8 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     (named in ``twist_solver``). With ``refine`` (3D, CasADi installed), a solution with sliding
     contacts is refined by IPOPT on the exact sliding conditions (63)–(64) with free directions,
     started from the polyhedral solution (:func:`grasp_opt.coulomb_nlp.refine_sliding`);
-    ``method`` says which was used.
+    ``method`` says which was used. ``cone``: ``"soc"`` (3D sticking in the exact cone: SOCPs) or
+    ``"polyhedral"`` (the pyramid over the inscribed ``directions``-gon: every program an LP).
     """
     if directions < 3:
         raise ValidationError("directions", f"is {directions}", "give at least 3 sliding directions per 3D contact")
@@ -216,10 +217,20 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     axes = dim - 1
     candidates = [candidate_modes(float(m), dim, directions) for m in mu]
     brute_count = math.prod(len(c) for c in candidates)
-    per_mode_form = get_formulation("contact_mode" if dim == 2 else "contact_mode_3d")
+    if cone not in ("soc", "polyhedral"):
+        raise ValidationError("cone", f"is {cone!r}", "choose 'soc' (exact cone) or 'polyhedral' (an LP)")
+    if dim == 2:
+        per_mode_form = get_formulation("contact_mode")
+    elif cone == "soc":
+        per_mode_form = get_formulation("contact_mode_3d")
+    else:
+        from .formulations.contact_mode_polyhedral_lp import ContactModePolyhedralLP
+
+        per_mode_form = ContactModePolyhedralLP(directions)
     if not backend.takes(per_mode_form):
-        raise SolverCapabilityError(f"solver {backend.name} takes no second-order cones; 3D friction needs one "
-                                    f"(installed that do: {', '.join(b for b in available() if backends()[b].takes(per_mode_form))})")
+        raise SolverCapabilityError(f"solver {backend.name} takes no second-order cones; 3D friction with cone='soc' needs "
+                                    f"one ({', '.join(b for b in available() if backends()[b].takes(per_mode_form))}), "
+                                    "or use cone='polyhedral' (LPs)")
     kinematics = compiled_program(get_formulation("mode_kinematics"), backend, size, n)
     per_mode = compiled_program(per_mode_form, backend, size, n)
     solved = 0
@@ -294,13 +305,16 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         # The 3D per-mode programs relax sliding: their least power is a lower bound. Refine the
         # modes in the order of their bounds with the exact conditions until no bound is below
         # the best exact power found (branch and bound over the enumeration's leaves).
-        lower_bound = min(leaf[2] for leaf in feasible)
-        method = f"polyhedral relaxation (k={directions}): the power is a lower bound"
+        # With the exact cone the relaxation bounds the power from below; the polyhedral cone
+        # also restricts sticking forces (from inside), so its least power bounds nothing.
+        lower_bound = min(leaf[2] for leaf in feasible) if cone == "soc" else None
+        method = (f"polyhedral relaxation (k={directions}, soc cone): the power is a lower bound" if cone == "soc"
+                  else f"polyhedral approximation (k={directions}, polyhedral cone)")
         if refine:
             exact, why = _exact_leaves(problem, feasible, mu)
             if exact:
                 feasible = exact
-                method = f"nlp (ipopt, exact sliding conditions 60-64) from the polyhedral relaxation (k={directions})"
+                method = f"nlp (ipopt, exact sliding conditions 60-64) from the polyhedral relaxation (k={directions}, {cone} cone)"
             note += why
     least = min(leaf[2] for leaf in feasible)
     scale = max(max(abs(leaf[2]) for leaf in feasible), 1.0)
@@ -336,7 +350,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         twist_solver=chooser.name, wall_time=time.perf_counter() - start,
         solutions=tuple(ModeSolution(s[0], float(s[1]), shift_twist(s[2], problem.reference, problem.com), s[3],
                                      tangential_report(problem, s[4])) for s in solutions),
-        message=("several modes attain the least power with different motions" if ambiguous else "") + note, **base)
+        message=(("several modes attain the least power with different motions" if ambiguous else "") + note).strip("; "), **base)
 
 
 def _slides(modes: tuple[Mode, ...], mu: np.ndarray) -> bool:

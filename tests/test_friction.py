@@ -364,3 +364,22 @@ def test_ipopt_from_several_starts_finds_no_lower_feasible_power_than_the_enumer
             converged += 1
             assert sol.power >= result.power - 1e-6 * max(1.0, abs(result.power))
     assert converged >= 2  # the check must actually have compared something
+
+
+@pytest.mark.parametrize("side", [0.7, 1.3])
+def test_3d_friction_with_polyhedral_cones_is_lps_an_lp_solver_takes(side):
+    solver = "HIGHS" if "HIGHS" in grasp_opt.solvers.available() else "CLARABEL"
+    mu, width, speed = 0.5, 0.2, 0.01
+    h = side * width / (2 * mu)
+    r = solve_with_friction(box_3d(h, mu, width=width, speed=speed), solver=solver, directions=4, cone="polyhedral")
+    assert r.status is MotionStatus.OPTIMAL and r.energy.passed
+    expected = mu * G * speed if side < 1 else G * width / (2 * h) * speed
+    assert r.power == pytest.approx(expected, rel=1e-6)
+    assert r.power_lower_bound is None and "polyhedral cone" in r.method
+
+
+def test_3d_exact_cone_needs_a_second_order_cone_solver():
+    if "HIGHS" not in grasp_opt.solvers.available():
+        pytest.skip("HIGHS not installed (pip install 'grasp-opt[solvers]')")
+    with pytest.raises(grasp_opt.SolverCapabilityError, match="polyhedral"):
+        solve_with_friction(box_3d(0.1, 0.5), solver="HIGHS")
