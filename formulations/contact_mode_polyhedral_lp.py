@@ -35,6 +35,8 @@ class ContactModePolyhedralLP(ContactModeLP):
 
     def declare(self, twist_size: int, n_contacts: int) -> Declaration:
         exact = super().declare(twist_size, n_contacts)
+        if twist_size == 3:  # 2D: the cone is an interval, already linear
+            return exact
         c_n = exact.variables["normal_force"]
         c_t, c_o = exact.variables["tangential_force0"], exact.variables["tangential_force1"]
         bound = cp.multiply(exact.parameters["mu"], c_n) * math.cos(math.pi / self.facets)

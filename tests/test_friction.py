@@ -383,3 +383,18 @@ def test_3d_exact_cone_needs_a_second_order_cone_solver():
         pytest.skip("HIGHS not installed (pip install 'grasp-opt[solvers]')")
     with pytest.raises(grasp_opt.SolverCapabilityError, match="polyhedral"):
         solve_with_friction(box_3d(0.1, 0.5), solver="HIGHS")
+
+
+def test_3d_friction_results_are_invariant_under_rigid_motions():
+    """The sector relaxation depends on the contact frames, but the refined exact answer must
+    not: turn the whole 3D scene by 30 degrees about z and 40 about x (gravity with it)."""
+    problem = box_3d(0.26, 0.5)
+    cz, sz, cx, sx = math.cos(0.5), math.sin(0.5), math.cos(0.7), math.sin(0.7)
+    R = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]]) @ np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    base = solve_with_friction(problem, directions=4)
+    turned = solve_with_friction(moved(problem, R, np.array([0.2, -0.1, 0.3])), directions=4)
+    assert base.status is turned.status is MotionStatus.OPTIMAL
+    assert turned.method.startswith("nlp") and base.method.startswith("nlp")
+    assert turned.power == pytest.approx(base.power, rel=1e-6)
+    np.testing.assert_allclose(turned.twist, moved_twist(base.twist, R), atol=1e-6)
+    assert [m.kind for m in turned.modes] == [m.kind for m in base.modes]
