@@ -134,15 +134,16 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     """Predict the motion with Coulomb friction by pruned mode enumeration (§2.7), 2D or 3D.
 
     ``brute_force`` solves the per-mode program for every assignment (for checking the pruning).
-    In 3D each sliding contact takes one of ``directions`` sliding directions (the polyhedral
-    approximation; sticking uses the exact second-order cone). The per-mode programs are LPs
-    (2D) or SOCPs (3D) solved by ``solver``; the representative least-motion twists are QPs,
-    solved by ``solver`` when it takes them, else by the first installed backend that does
-    (named in ``twist_solver``). With ``refine`` (3D, CasADi installed), a solution with sliding
-    contacts is refined by IPOPT on the exact sliding conditions (63)–(64) with free directions,
-    started from the polyhedral solution (:func:`grasp_opt.coulomb_nlp.refine_sliding`);
-    ``method`` says which was used. ``cone``: ``"soc"`` (3D sticking in the exact cone: SOCPs) or
-    ``"polyhedral"`` (the pyramid over the inscribed ``directions``-gon: every program an LP).
+    In 3D a sliding contact slides in one of ``directions`` sectors of its tangent plane (a
+    relaxation of the exact sliding conditions; see ``formulations/contact_mode_socp.py``). The
+    per-mode programs are LPs (2D) or SOCPs (3D) solved by ``solver``; the representative
+    least-motion twists are QPs, solved by ``solver`` when it takes them, else by the first
+    installed backend that does (named in ``twist_solver``). With ``refine`` (3D, CasADi
+    installed), the relaxed modes are refined in the order of their bounds by IPOPT on the exact
+    sliding conditions (60)–(64) (:func:`grasp_opt.coulomb_nlp.refine_sliding`) until no bound
+    is below the best exact power; ``method`` says which was used. ``cone``: ``"soc"`` (3D
+    sticking in the exact cone: SOCPs) or ``"polyhedral"`` (the pyramid over the inscribed
+    ``directions``-gon: every program an LP).
     """
     if directions < 3:
         raise ValidationError("directions", f"is {directions}", "give at least 3 sliding directions per 3D contact")
@@ -171,7 +172,8 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     kinematics = compiled_program(get_formulation("mode_kinematics"), backend, size, n)
     per_mode = compiled_program(per_mode_form, backend, size, n)
     solved = 0
-    leaves: list[tuple[tuple[Mode, ...], SolverStatus, float | None, np.ndarray | None, np.ndarray | None]] = []
+    # (modes, status, least power, c_n, c_tan, twist) per solved assignment
+    leaves: list[tuple[tuple[Mode, ...], SolverStatus, float | None, np.ndarray | None, np.ndarray | None, np.ndarray | None]] = []
     failures: list[str] = []
 
     def solve_leaf(modes: tuple[Mode, ...]) -> None:
