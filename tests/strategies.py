@@ -221,3 +221,30 @@ def grasps_3d(draw) -> Grasp:
 def grasps(dim: int) -> st.SearchStrategy[Grasp]:
     """:func:`grasps_2d` or :func:`grasps_3d`."""
     return grasps_2d() if dim == 2 else grasps_3d()
+
+
+@st.composite
+def frictional_pushes_2d(draw, max_fingers: int = 2) -> MotionProblem:
+    """A convex polygon resting on a table along its longest edge (the edge's two vertices are
+    support contacts with friction), pushed by one or two fingers (with or without friction) on
+    other edges at random hand velocities. JAM and UNSTABLE are allowed: the enumeration must
+    answer them too."""
+    polygon = draw(convex_polygons(3, 6))
+    verts = polygon.vertices
+    edges = np.roll(verts, -1, axis=0) - verts
+    base = int(np.argmax(np.linalg.norm(edges, axis=1)))
+    e = edges[base] / np.linalg.norm(edges[base])
+    rot = np.array([[e[0], e[1]], [-e[1], e[0]]])  # the base edge becomes horizontal, object above
+    shape = polygon.transformed(rot, -(rot @ verts[base]))
+    a, b = shape.edge(base)
+    mu_table = draw(_f(0.05, 1.0))
+    contacts = [Contact("support_a", a, (0.0, 1.0), mu_table), Contact("support_b", b, (0.0, 1.0), mu_table)]
+    others = [k for k in range(shape.n_vertices) if k != base]
+    size = float(np.max(np.linalg.norm(shape.vertices - shape.centroid, axis=1)))
+    for i in range(draw(st.integers(1, max_fingers))):
+        k = draw(st.sampled_from(others))
+        point = shape.edge_point(k, draw(_f(0.15, 0.85)))
+        mu = 0.0 if draw(st.booleans()) else draw(_f(0.0, 0.8))
+        velocity = np.array([draw(_f(-1.0, 1.0)), draw(_f(-1.0, 1.0))]) * 0.01 * size
+        contacts.append(Contact(f"finger{i}", point, shape.inward_normal(k), mu, velocity))
+    return MotionProblem(tuple(contacts), mass=draw(_f(0.05, 5.0)), shape=shape)
