@@ -20,9 +20,11 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
-from grasp_opt.formulation import Declaration, Formulation
+from grasp_opt.formulation import Declaration
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus
+
+from .velocity_lp import VelocityLP
 
 
 def least_motion_metric(problem: MotionProblem) -> np.ndarray:
@@ -39,7 +41,21 @@ def least_motion_metric(problem: MotionProblem) -> np.ndarray:
     return scale @ to_com
 
 
-class LeastMotionQP(Formulation):
+def with_least_motion_objective(feasible: Declaration, extra: dict[str, cp.Constraint] | None = None,
+                                extra_parameters: dict[str, cp.Parameter] | None = None) -> Declaration:
+    """``feasible``'s constraints (and ``extra`` ones) under the objective ``|M q_dot|^2``, with
+    the metric ``M`` a new Parameter named "metric" (load it with :func:`least_motion_metric`)."""
+    twist = feasible.variables["twist"]
+    metric = cp.Parameter((twist.shape[0], twist.shape[0]), name="metric")  # M
+    constraints = {**feasible.constraints, **(extra or {})}
+    problem = cp.Problem(cp.Minimize(cp.sum_squares(metric @ twist)), list(constraints.values()))
+    parameters = {**feasible.parameters, **(extra_parameters or {}), "metric": metric}
+    return Declaration(problem, parameters, feasible.variables, constraints)
+
+
+class LeastMotionQP(VelocityLP):
+    """The velocity LP's declaration, with the least-motion objective and its optimum as a bound."""
+
     name = "least_motion"
     title = "Least-motion twist on the optimal face of the velocity LP"
     equations = "(47), (65)"
@@ -47,33 +63,15 @@ class LeastMotionQP(Formulation):
     quadratic_objective = True
 
     def declare(self, twist_size: int, n_contacts: int) -> Declaration:
-        wrench_normal_t = cp.Parameter((n_contacts, twist_size), name="wrench_normal_T")  # W_n^T
-        external_wrench = cp.Parameter(twist_size, name="external_wrench")  # g_ext
-        hand_normal_velocity = cp.Parameter(n_contacts, name="hand_normal_velocity")  # J_n theta_dot
+        lp = super().declare(twist_size, n_contacts)
         power_bound = cp.Parameter(name="power_bound")  # P_xc* + slack
-        metric = cp.Parameter((twist_size, twist_size), name="metric")  # M
-        twist = cp.Variable(twist_size, name="twist")
-        kinematics = wrench_normal_t @ twist >= hand_normal_velocity  # (47)
-        optimal_face = -external_wrench @ twist <= power_bound  # (65) at its optimum
-        problem = cp.Problem(cp.Minimize(cp.sum_squares(metric @ twist)), [kinematics, optimal_face])
-        return Declaration(
-            problem,
-            {"wrench_normal_T": wrench_normal_t, "external_wrench": external_wrench,
-             "hand_normal_velocity": hand_normal_velocity, "power_bound": power_bound, "metric": metric},
-            {"twist": twist}, {"kinematics": kinematics, "optimal_face": optimal_face},
-        )
+        optimal_face = -lp.parameters["external_wrench"] @ lp.variables["twist"] <= power_bound  # (65) at its optimum
+        return with_least_motion_objective(lp, {"optimal_face": optimal_face}, {"power_bound": power_bound})
 
     def load(self, declaration: Declaration, problem: MotionProblem, power_bound: float = 0.0) -> None:
-        p = declaration.parameters
-        p["wrench_normal_T"].value = problem.wrench_normal.T
-        p["external_wrench"].value = problem.external_wrench
-        p["hand_normal_velocity"].value = problem.hand_normal_velocity
-        p["power_bound"].value = float(power_bound)
-        p["metric"].value = least_motion_metric(problem)
-
-    def read(self, declaration: Declaration) -> tuple[np.ndarray | None, np.ndarray | None]:
-        twist = declaration.variables["twist"].value
-        return (None if twist is None else np.asarray(twist, float).ravel(), None)
+        super().load(declaration, problem)
+        declaration.parameters["power_bound"].value = float(power_bound)
+        declaration.parameters["metric"].value = least_motion_metric(problem)
 
     def outcome(self, status: SolverStatus) -> MotionStatus | None:
         return MotionStatus.OPTIMAL if status.has_solution else MotionStatus.SOLVER_FAILED

@@ -10,13 +10,12 @@ the forces only, see contact_mode_lp) does not choose the twist; like the fricti
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 
 from grasp_opt.formulation import Declaration
 from grasp_opt.problem import MotionProblem
 
-from .least_motion_qp import least_motion_metric
+from .least_motion_qp import least_motion_metric, with_least_motion_objective
 from .mode_kinematics_lp import ModeKinematicsLP
 
 
@@ -28,11 +27,7 @@ class ModeLeastMotionQP(ModeKinematicsLP):
     quadratic_objective = True
 
     def declare(self, twist_size: int, n_contacts: int) -> Declaration:
-        feasibility = super().declare(twist_size, n_contacts)
-        metric = cp.Parameter((twist_size, twist_size), name="metric")  # M
-        objective = cp.Minimize(cp.sum_squares(metric @ feasibility.variables["twist"]))
-        return Declaration(cp.Problem(objective, feasibility.problem.constraints), {**feasibility.parameters, "metric": metric},
-                           feasibility.variables, feasibility.constraints)
+        return with_least_motion_objective(super().declare(twist_size, n_contacts))
 
     def load(self, declaration: Declaration, problem: MotionProblem, selectors: dict[str, np.ndarray] | None = None) -> None:
         super().load(declaration, problem, selectors)

@@ -139,8 +139,7 @@ def coulomb_violation(problem: MotionProblem, twist: np.ndarray, normal: np.ndar
     """The largest violation of equilibrium, (47), the cones, complementarity and the sliding
     conditions at a point (N, m/s and W mixed; used with a tolerance relative to the data)."""
     q, c_n, c_a = np.asarray(twist, float), np.asarray(normal, float), np.asarray(tangential, float).reshape(problem.n_contacts, -1)
-    v_n = problem.wrench_normal.T @ q - problem.hand_normal_velocity
-    v_a = np.column_stack([w.T @ q - b for w, b in zip(problem.tangent_wrenches, problem.hand_tangent_velocities, strict=True)])
+    v_n, v_a = problem.relative_velocities(q)
     eq = problem.wrench_normal @ c_n + sum(w @ c_a[:, a] for a, w in enumerate(problem.tangent_wrenches)) + problem.external_wrench
     cone = np.linalg.norm(c_a, axis=1) - problem.friction * c_n
     slip = np.linalg.norm(v_a, axis=1)

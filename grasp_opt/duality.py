@@ -112,7 +112,7 @@ def energy_check(problem: MotionProblem, twist_at_reference: np.ndarray, normal_
     b_a = np.column_stack(problem.hand_tangent_velocities)
     w_a = problem.tangent_wrenches
     g = problem.external_wrench
-    v_a = np.column_stack([w.T @ q for w in w_a]) - b_a
+    _, v_a = problem.relative_velocities(q)
     hand_normal = float(c_n @ b_n)
     hand = hand_normal + float(np.sum(c_a * b_a))
     potential = float(-q @ g)

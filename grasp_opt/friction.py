@@ -379,8 +379,7 @@ def observed_modes(problem: MotionProblem, twist_at_reference: np.ndarray, norma
     """Each contact's mode read back from a motion: separating when its gap opens, else sliding
     (with the sign of ``v_t``) when it slips, else sticking (frictionless contacts: sliding)."""
     q = np.asarray(twist_at_reference, float)
-    v_n = problem.wrench_normal.T @ q - problem.hand_normal_velocity
-    v_a = np.column_stack([w.T @ q - b for w, b in zip(problem.tangent_wrenches, problem.hand_tangent_velocities, strict=True)])
+    v_n, v_a = problem.relative_velocities(q)
     scale = max(float(np.max(np.abs(problem.hand_normal_velocity), initial=0.0)
                       + max(np.max(np.abs(b), initial=0.0) for b in problem.hand_tangent_velocities)
                       + np.max(np.abs(problem.wrench_normal.T @ q), initial=0.0)), _VELOCITY_FLOOR)

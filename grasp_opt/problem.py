@@ -167,6 +167,15 @@ class MotionProblem:
         d = max(float(np.linalg.norm(c.point - self.reference)) for c in self.contacts)
         return max(d, float(np.linalg.norm(self.com - self.reference)), 1e-9)
 
+    def relative_velocities(self, twist_at_reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Relative velocities (object minus hand, m/s) at the contacts for a twist about the
+        reference point: normal ``v_n`` (n,) — eq. (47) reads ``v_n >= 0`` — and tangential
+        ``v_tan`` (n, 1) in 2D or (n, 2) in 3D, along the tangent axes."""
+        q = np.asarray(twist_at_reference, dtype=float)
+        v_n = self.wrench_normal.T @ q - self.hand_normal_velocity
+        v_tan = np.column_stack([w.T @ q - b for w, b in zip(self.tangent_wrenches, self.hand_tangent_velocities, strict=True)])
+        return v_n, v_tan
+
     def with_velocities(self, velocities: Sequence[Sequence[float]] | np.ndarray) -> MotionProblem:
         """The same grasp with new hand velocities (one row per contact, m/s)."""
         velocities = np.asarray(velocities, dtype=float)
