@@ -89,8 +89,10 @@ class Tolerance:
 #:   shape (e.g. 187 of 400 random 3D velocity LPs in a row vs 42 solved from scratch; solve()
 #:   now never warm-starts unless asked); rarely "problem non convex" (NUMERICAL_ERROR).
 #: * CASADI_OSQP: the same iteration limit (no warm start) and false infeasibility.
-#: * (fixed) HIGHS and CASADI_HIGHS ended "unknown" on some force LPs with presolve off; the
-#:   presets now keep presolve on (regression test in test_solvers.py).
+#: * HIGHS and CASADI_HIGHS: with presolve off they end "unknown" on some force LPs (the presets
+#:   keep presolve on; regression test in test_solvers.py); with presolve on they call some
+#:   feasible bounded 3D force LPs unbounded, a false JAM (tests/data/highs_presolve_false_jam.json,
+#:   found by random exploration).
 #: * ECOS: stops with a numerical error (exit flag -2) on some 3D velocity LPs.
 #: * CLARABEL: with the default preset's 1e-10 tolerances, hits its 200-iteration limit on some
 #:   badly scaled near-static grasps (hand speeds 1 m/s and 1e-5 m/s) that it solves in a dozen
@@ -102,6 +104,8 @@ class Tolerance:
 #: solve() returns that twist without re-checking it (a library bug, reproduced deterministically
 #: in test_solvers.py); property tests then skip the example instead of failing on that bug.
 _KNOWN = {
+    "HIGHS": dict(false_verdicts=True),
+    "CASADI_HIGHS": dict(false_verdicts=True),
     "OSQP": dict(tolerated_failures=frozenset({SolverStatus.ITERATION_LIMIT, SolverStatus.NUMERICAL_ERROR}),
                  false_verdicts=True, unchecked_optima=True, inexact_tie_break=True),
     "CASADI_OSQP": dict(tolerated_failures=frozenset({SolverStatus.ITERATION_LIMIT}), false_verdicts=True),

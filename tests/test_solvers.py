@@ -235,6 +235,9 @@ KNOWN_ISSUES = [
     _issue("OSQP", "osqp_iteration_limit", "velocity", "OSQP hits its 200000-iteration limit on this locked enveloping grasp (only q = 0 is feasible)"),
     _issue("CASADI_OSQP", "casadi_osqp_iteration_limit", "velocity", "CasADi's OSQP hits its 200000-iteration limit on this grasp"),
     _issue("ECOS", "ecos_numerical_error", "velocity", "ECOS stops with exit flag -2 (numerical problems) on this 3D velocity LP"),
+    _issue("HIGHS", "highs_presolve_false_jam", "force", "HiGHS with presolve calls this feasible bounded 3D force LP unbounded "
+           "(a false JAM); with presolve off it solves it, but ends 'unknown' on highs_force_unknown"),
+    _issue("CASADI_HIGHS", "highs_presolve_false_jam", "force", "HiGHS through CasADi, with presolve: the same false JAM"),
 ]
 ISSUE_SCENES = sorted({p.values[1] for p in KNOWN_ISSUES}
                       | {"highs_warm_start_first", "highs_warm_start_second", "clarabel_iteration_limit", "highs_force_unknown"})
