@@ -44,7 +44,7 @@ from grasp_opt import Contact, ConvexPolygon, MotionProblem
 from grasp_opt.conventions import STANDARD_GRAVITY, point_velocity
 
 __all__ = [
-    "Grasp", "convex_polygons", "grasps", "grasps_2d", "grasps_3d", "rigid_motions_2d", "rotation_2d",
+    "Grasp", "convex_polygons", "grasps", "grasps_2d", "grasps_3d", "liftability_grasps", "rigid_motions_2d", "rotation_2d",
     "rotation_3d", "rotations_3d", "separations",
 ]
 
@@ -248,3 +248,66 @@ def frictional_pushes_2d(draw, max_fingers: int = 2) -> MotionProblem:
         velocity = np.array([draw(_f(-1.0, 1.0)), draw(_f(-1.0, 1.0))]) * 0.01 * size
         contacts.append(Contact(f"finger{i}", point, shape.inward_normal(k), mu, velocity))
     return MotionProblem(tuple(contacts), mass=draw(_f(0.05, 5.0)), shape=shape)
+
+
+# --- liftability grasps (paper §2) ----------------------------------------------------------
+def _resting_edges(poly: ConvexPolygon, com: np.ndarray, margin: float) -> list[int]:
+    """Edges onto which ``poly`` can rest stably: the foot of the perpendicular from ``com``
+    lies inside the edge, ``margin`` (a fraction of the edge) away from both ends. The edge nearest
+    to an interior point always qualifies with some margin (its foot cannot fall outside it, or a
+    neighbouring edge would be nearer), so the list is never empty for ``margin = 0``."""
+    out = []
+    for k in range(poly.n_vertices):
+        a, b = poly.edge(k)
+        s = float(np.dot(com - a, b - a) / np.dot(b - a, b - a))
+        if margin < s < 1 - margin:
+            out.append(k)
+    return out
+
+
+@st.composite
+def liftability_grasps(draw, three_point: bool = False, vertex_finger: bool | None = None, max_vertices: int = 8):
+    """A :class:`grasp_opt.liftability.LiftabilityGrasp`, valid by construction.
+
+    A random convex polygon is placed (``place_on_edge``) on an edge over which its centroid
+    stands with a 5% margin (else on its nearest edge, which always carries it); finger 1 goes on
+    an edge or vertex with a horizontal normal component |cos psi1| >= 0.05, on either side, away
+    from the support vertices. For ``three_point``, finger 5 is a second point of finger 1's edge.
+    """
+    from grasp_opt.liftability import EdgePoint, LiftabilityGrasp, VertexPoint, normal_cone, place_on_edge
+
+    poly = draw(convex_polygons(3, max_vertices, 0.05, 1.0))
+    com = poly.centroid
+    edges = _resting_edges(poly, com, 0.05)
+    if not edges:
+        edges = [int(np.argmin([float(np.dot(com - poly.edge(k)[0], poly.inward_normal(k))) for k in range(poly.n_vertices)]))]
+    k = draw(st.sampled_from(edges))
+    placed, com, _, _ = place_on_edge(poly, k)
+    n = placed.n_vertices
+    side_edges = [e for e in range(n) if e != k and abs(placed.inward_normal(e)[0]) >= 0.05]
+    use_vertex = (not three_point) and (draw(st.booleans()) if vertex_finger is None else vertex_finger)
+    if use_vertex:
+        options = []
+        for v in range(n):
+            if v in (k, (k + 1) % n):
+                continue
+            lo, hi = normal_cone(placed, v)
+            grid = np.linspace(lo, hi, 41)[1:-1]
+            ok = grid[np.abs(np.cos(grid)) >= 0.05]
+            if len(ok):
+                options.append((v, float(ok.min()), float(ok.max())))
+        if options:
+            v, lo, hi = draw(st.sampled_from(options))
+            angle = draw(_f(lo, hi))
+            if abs(np.cos(angle)) >= 0.05:
+                return LiftabilityGrasp(placed, k, VertexPoint(v, angle), com=com)
+    if not side_edges:  # a polygon always has an edge facing sideways: keep the most lateral one
+        side_edges = [max((e for e in range(n) if e != k), key=lambda e: abs(placed.inward_normal(e)[0]))]
+    e = draw(st.sampled_from(side_edges))
+    s1 = draw(_f(0.05, 0.95))
+    if not three_point:
+        return LiftabilityGrasp(placed, k, EdgePoint(e, s1), com=com)
+    s5 = draw(_f(0.05, 0.95))
+    if abs(s5 - s1) < 0.1:
+        s5 = s1 + 0.1 if s1 <= 0.85 else s1 - 0.1
+    return LiftabilityGrasp(placed, k, EdgePoint(e, s1), EdgePoint(e, s5), com=com)
