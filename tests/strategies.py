@@ -10,6 +10,8 @@ promises holds exactly.
   velocities (so the velocity LP is feasible and bounded, see below).
 * :func:`grasps_3d` — the same on a (possibly rotated) box: three contacts per face, 6D twist.
 * :func:`rigid_motions_2d`, :func:`rotations_3d` — rigid motions of the whole scene.
+* :func:`liftability_grasps` — a polygon resting stably on one of its edges, touched by finger 1
+  (an edge or a vertex, either side) and, for three-point grasps, by finger 5 on the same edge.
 
 **Force closure by construction (2D).** For a closed polygon the length-weighted wrenches
 ``[n_k; (m_k - ref) x n_k]`` at the edge midpoints ``m_k`` sum to zero: ``sum L_k n_k = 0``

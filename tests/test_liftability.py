@@ -373,6 +373,36 @@ def test_conservative_region_shrinks_with_friction_and_lies_in_every_expanded_re
         assert up_ccw.label_at(p) is Label.T
 
 
+@settings(max_examples=examples(0.5))
+@given(liftability_grasps(three_point=True), st.floats(0.02, 0.3))
+def test_squeezing_with_friction_translates_in_the_conservative_region(grasp, mu):
+    """§2.5: with finger friction, a grasp in the conservative region translates up finger 1
+    (both support contacts separate, no rotation) by the minimum-power principle (mode enumeration)."""
+    for _ in range(6):  # a smaller mu until the cones leave a window (if the frictionless T exists)
+        rough = _with_mu(grasp, mu)
+        region = friction_translation_region(rough)
+        if region.intervals:
+            break
+        mu /= 3
+    for p, _ in inner_points(region, fractions=(0.5,), min_width=1e-6):
+        out = squeeze_outcome(rough, p, solver="CLARABEL", friction=True)
+        assert out.label is Label.T, (out.reason, out.result.status)
+        assert abs(out.result.twist[2]) * grasp.length_scale < 1e-6
+        _, n1 = grasp.position_normal(grasp.finger1)
+        assert out.result.twist[1] > 0  # upward along finger 1
+
+
+def test_friction_example_translates_and_slides_on_every_finger():
+    hexagon = ConvexPolygon([[0, 0], [1, 0], [1.4, 0.6], [1, 1.2], [0, 1.2], [-0.4, 0.6]])
+    grasp = LiftabilityGrasp(hexagon, 0, EdgePoint(1, 0.2), EdgePoint(1, 0.9), mu=0.1)
+    region = friction_translation_region(grasp)
+    assert region.length(Label.T) > 0 and region.length(Label.T) < translation_region(grasp).length(Label.T)
+    p, _ = inner_points(region, fractions=(0.5,))[0]
+    out = squeeze_outcome(grasp, p, solver="CLARABEL", friction=True)
+    assert out.label is Label.T
+    assert [m.kind.value for m in out.result.modes] == ["sliding", "sliding", "sliding", "separating", "separating"]
+
+
 # --- bad input ---------------------------------------------------------------------------------
 @pytest.mark.parametrize("kwargs, field", [
     (dict(support_edge=1), "regions.support_edge"),

@@ -39,22 +39,25 @@ SEPARATION_TOLERANCE = 1e-6  # relative to the finger speed: a normal velocity a
 
 
 def squeeze_problem(grasp: LiftabilityGrasp, point: PerimeterPoint, finger2_speed: float = 1.0, finger1_speed: float = 0.0,
-                    mass: float = 1.0) -> MotionProblem:
+                    mass: float = 1.0, friction: bool = False) -> MotionProblem:
     """The forward object motion problem for squeezing with finger 2 at ``point`` (speeds in m/s).
 
-    Contacts, in order: ``finger1``, [``finger5``], ``finger2``, ``support3``, ``support4``.
+    Contacts, in order: ``finger1``, [``finger5``], ``finger2``, ``support3``, ``support4``. With
+    ``friction`` the finger contacts get ``grasp.mu`` (§2.5 puts friction at the fingers; the
+    support stays frictionless).
     """
+    mu = grasp.mu if friction else 0.0
     if not finger2_speed > 0 or not finger1_speed >= 0:
         raise ValueError("squeezing needs finger2_speed > 0 and finger1_speed >= 0")
     p1, n1 = grasp.position_normal(grasp.finger1)
     p2, n2 = grasp.position_normal(point)
     v3, v4 = grasp.support_vertices
     up = np.array([0.0, 1.0])
-    contacts = [Contact("finger1", p1, n1, hand_velocity=finger1_speed * n1)]
+    contacts = [Contact("finger1", p1, n1, mu, hand_velocity=finger1_speed * n1)]
     if grasp.finger5 is not None:
         p5, _ = grasp.position_normal(grasp.finger5)
-        contacts.append(Contact("finger5", p5, n1, hand_velocity=finger1_speed * n1))
-    contacts += [Contact("finger2", p2, n2, hand_velocity=finger2_speed * n2),
+        contacts.append(Contact("finger5", p5, n1, mu, hand_velocity=finger1_speed * n1))
+    contacts += [Contact("finger2", p2, n2, mu, hand_velocity=finger2_speed * n2),
                  Contact("support3", grasp.polygon.vertices[v3], up), Contact("support4", grasp.polygon.vertices[v4], up)]
     return MotionProblem(tuple(contacts), mass=mass, com=grasp.com, shape=grasp.polygon, name="squeeze")
 
@@ -64,21 +67,29 @@ class SqueezeOutcome:
     """What the forward object motion problem predicts when squeezing (``label`` None: none fits)."""
 
     label: Label | None
-    result: MotionResult
+    result: MotionResult  # or a FrictionResult with ``friction``
     separating: dict[str, bool] = field(default_factory=dict)
     reason: str = ""
 
 
 def squeeze_outcome(grasp: LiftabilityGrasp, point: PerimeterPoint, solver: str | None = None, finger2_speed: float = 1.0,
-                    finger1_speed: float = 0.0, formulation: str = "velocity") -> SqueezeOutcome:
+                    finger1_speed: float = 0.0, formulation: str = "velocity", friction: bool = False) -> SqueezeOutcome:
     """Solve the squeezing problem and read the label off the predicted motion.
+
+    ``friction``: Coulomb friction ``grasp.mu`` at the finger contacts, solved by contact-mode
+    enumeration (:func:`grasp_opt.solve_with_friction`, §2.6–2.7) instead of the frictionless LP.
 
     JAM -> J. Otherwise, from the normal relative velocities: both support contacts separating ->
     T; only contact 3 -> B3; only contact 4 -> B4; both held while the object slides away from
     finger 1 along the support without rising -> S.
     """
-    problem = squeeze_problem(grasp, point, finger2_speed, finger1_speed)
-    result = solve(problem, solver=solver, formulation=formulation)
+    problem = squeeze_problem(grasp, point, finger2_speed, finger1_speed, friction=friction)
+    if friction:
+        from ..friction import solve_with_friction
+
+        result = solve_with_friction(problem, solver=solver)
+    else:
+        result = solve(problem, solver=solver, formulation=formulation)
     if result.status is MotionStatus.JAM:
         return SqueezeOutcome(Label.J, result, reason="jam")
     if result.status is not MotionStatus.OPTIMAL or result.twist is None:
