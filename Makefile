@@ -29,7 +29,9 @@ demo: $(VENV)/.installed
 	$(BIN)/grasp-opt motion examples/two_finger_lift.toml --plot $(DEMO_OUT)
 	$(BIN)/grasp-opt motion examples/*.toml examples/*.json --json > $(DEMO_OUT)/motion.jsonl
 	$(BIN)/grasp-opt motion examples/two_finger_lift.toml --formulation force --json > $(DEMO_OUT)/motion_force.jsonl
-	@echo "demo outputs: $(DEMO_OUT)/two_finger_lift.png (figure), $(DEMO_OUT)/motion.jsonl (every example: frictionless velocity LP, or mode enumeration where mu > 0), $(DEMO_OUT)/motion_force.jsonl (force LP)"
+	$(BIN)/grasp-opt regions examples/regions/three_point.toml --out $(DEMO_OUT)/regions_three_point.png
+	$(BIN)/grasp-opt regions examples/regions/three_point.toml --json > $(DEMO_OUT)/regions_three_point.json
+	@echo "demo outputs: $(DEMO_OUT)/two_finger_lift.png (figure), $(DEMO_OUT)/motion.jsonl (every example: frictionless velocity LP, or mode enumeration where mu > 0), $(DEMO_OUT)/motion_force.jsonl (force LP), $(DEMO_OUT)/regions_three_point.png and .json (liftability regions)"
 
 ## test: every test and notebook
 test: $(VENV)/.installed-dev

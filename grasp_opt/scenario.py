@@ -13,33 +13,64 @@
     normal = [-1.0, 0.0]              # inward (into the object)
     mu = 0.0                          # optional
     velocity = [-0.1, 0.0]            # optional: the hand's velocity at the contact (m/s)
+
+A *regions* scenario (``grasp-opt regions``, :func:`load_regions_scenario`) describes a liftability
+grasp (paper §2) instead of contacts; ``[[contacts]]`` may be omitted and ``mass`` is optional:
+
+    [object]
+    vertices = [[0, 0], [1, 0], [1, 1], [0, 1]]   # 2D, convex, counter-clockwise
+    com = [0.5, 0.5]                  # optional (area centroid); in the file's frame
+    [regions]
+    support_edge = 0                  # the edge resting on the horizontal support (y = 0 side)
+    finger1 = {edge = 1, s = 0.3}     # or {vertex = 2, angle = 2.5} (inward normal, rad)
+    finger5 = {edge = 1, s = 0.8}     # optional: the flat finger's second contact (three-point)
+    mu = 0.0                          # optional: friction at the fingers (three-point only)
+    rest_on = 0                       # optional: first place the polygon on this edge
+    sliding = "up"                    # optional, with mu > 0: the object slides up/down finger 1
+    finger2_slip = "ccw"              # optional, with sliding: finger 2 slides ccw/cw around the object
+
+A motion scenario may carry a ``[regions]`` table too; :func:`load_scenario` ignores it.
 """
 
 from __future__ import annotations
 
 import json
 import sys
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from .contacts import Contact
 from .errors import ScenarioError, ValidationError
 from .geometry import ConvexPolygon
 from .problem import MotionProblem
 
+if TYPE_CHECKING:  # pragma: no cover
+    from .liftability import LiftabilityGrasp, PerimeterPoint
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-_TOP = {"name", "gravity", "reference", "object", "contacts"}
+_TOP = {"name", "gravity", "reference", "object", "contacts", "regions"}
 _OBJECT = {"vertices", "com", "mass"}
 _CONTACT = {"name", "point", "normal", "mu", "velocity"}
+_REGIONS = {"support_edge", "finger1", "finger5", "mu", "rest_on", "sliding", "finger2_slip"}
+_EDGE_POINT = {"edge", "s"}
+_VERTEX_POINT = {"vertex", "angle"}
 
 
 def load_scenario(path: str | Path) -> MotionProblem:
     """Read a ``.toml`` or ``.json`` scenario file into a :class:`MotionProblem`."""
     path = Path(path)
+    return parse_scenario(_read(path), default_name=path.stem)
+
+
+def _read(path: Path) -> Any:
+    """The parsed contents of a ``.toml`` or ``.json`` file; every failure is a :class:`ScenarioError` naming the file."""
     try:
         text = path.read_bytes()
     except OSError as exc:
@@ -54,7 +85,7 @@ def load_scenario(path: str | Path) -> MotionProblem:
             raise ScenarioError(str(path), f"has the unknown extension {suffix!r}", "name it .toml or .json")
     except (tomllib.TOMLDecodeError, json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ScenarioError(str(path), f"is not valid {suffix[1:].upper()} ({exc})", "fix the syntax") from exc
-    return parse_scenario(data, default_name=path.stem)
+    return data
 
 
 def _unknown(keys: Any, allowed: set[str], where: str) -> None:
@@ -73,11 +104,12 @@ def parse_scenario(data: Any, default_name: str = "") -> MotionProblem:
     if not isinstance(obj, dict):
         raise ScenarioError("object", "is missing or not a table", "add an [object] section with mass (and vertices in 2D)")
     _unknown(obj, _OBJECT, "object")
-    if "mass" not in obj:
-        raise ScenarioError("object.mass", "is missing", "give the object's mass in kg")
     raw_contacts = data.get("contacts")
     if not isinstance(raw_contacts, list) or not raw_contacts:
-        raise ScenarioError("contacts", "is missing or empty", "add at least one [[contacts]] entry")
+        hint = " (this file has a [regions] table: for its liftability regions run `grasp-opt regions FILE`)" if "regions" in data else ""
+        raise ScenarioError("contacts", "is missing or empty", f"add at least one [[contacts]] entry{hint}")
+    if "mass" not in obj:
+        raise ScenarioError("object.mass", "is missing", "give the object's mass in kg")
     try:
         return _build(data, obj, raw_contacts, default_name)
     except ScenarioError:
@@ -99,3 +131,155 @@ def _build(data: dict, obj: dict, raw_contacts: list, default_name: str) -> Moti
     shape = ConvexPolygon(obj["vertices"]) if "vertices" in obj else None
     return MotionProblem(tuple(contacts), mass=obj["mass"], com=obj.get("com"), gravity=data.get("gravity"),
                          shape=shape, reference=data.get("reference"), name=str(data.get("name", default_name)))
+
+
+# ------------------------------------------------------------------------------------ regions
+@dataclass(frozen=True)
+class RegionsScenario:
+    """A liftability grasp read from a regions scenario (see the module docstring).
+
+    ``grasp`` is in the resting pose (support edge on a horizontal line, object above it).
+    ``sliding`` / ``finger2_slip``: the prescribed motion for the expanded friction region (§2.5),
+    or None. When the file asked for ``rest_on``, ``rest_on`` is that edge and ``rotation`` and
+    ``translation`` are the rigid motion ``x -> R x + t`` that took the file's polygon (and com)
+    to the resting pose; otherwise all three are None.
+    """
+
+    grasp: LiftabilityGrasp
+    name: str
+    sliding: str | None = None
+    finger2_slip: str | None = None
+    rest_on: int | None = None
+    rotation: np.ndarray | None = None
+    translation: np.ndarray | None = None
+
+
+def load_regions_scenario(path: str | Path) -> RegionsScenario:
+    """Read a ``.toml`` or ``.json`` regions scenario file (an ``[object]`` and a ``[regions]`` table)."""
+    path = Path(path)
+    return parse_regions_scenario(_read(path), default_name=path.stem)
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+
+def _index(value: Any, where: str, what: str) -> int:
+    if not _is_int(value):
+        raise ScenarioError(where, f"is {value!r}, not an integer", f"give the {what} index as a whole number (0, 1, ...)")
+    return int(value)
+
+
+def _perimeter_point(raw: Any, where: str) -> PerimeterPoint:
+    from .liftability import EdgePoint, VertexPoint
+
+    if not isinstance(raw, dict):
+        raise ScenarioError(where, f"is {raw!r}, not a table", f"write {where.split('.')[-1]} = {{edge = k, s = 0.5}} or {{vertex = i, angle = 2.5}}")
+    keys = set(raw)
+    if "edge" in keys and "vertex" in keys:
+        raise ScenarioError(where, "gives both edge and vertex", "give either {edge = k, s = ...} or {vertex = i, angle = ...}")
+    if "vertex" in keys:
+        _unknown(keys, _VERTEX_POINT, where)
+        if "angle" not in keys:
+            raise ScenarioError(f"{where}.angle", "is missing", "give the inward contact normal's angle at the vertex (rad, CCW from +x)")
+        if not _is_number(raw["angle"]):
+            raise ScenarioError(f"{where}.angle", f"is {raw['angle']!r}, not a number", "give the contact normal's angle in radians")
+        return VertexPoint(_index(raw["vertex"], f"{where}.vertex", "vertex"), float(raw["angle"]))
+    if "edge" in keys:
+        _unknown(keys, _EDGE_POINT, where)
+        if "s" not in keys:
+            raise ScenarioError(f"{where}.s", "is missing", "give the position along the edge as s in [0, 1] (0: its start vertex)")
+        if not _is_number(raw["s"]):
+            raise ScenarioError(f"{where}.s", f"is {raw['s']!r}, not a number", "give the edge parameter s in [0, 1]")
+        return EdgePoint(_index(raw["edge"], f"{where}.edge", "edge"), float(raw["s"]))
+    _unknown(keys, _EDGE_POINT | _VERTEX_POINT, where)
+    raise ScenarioError(where, "names neither an edge nor a vertex", "give {edge = k, s = ...} or {vertex = i, angle = ...}")
+
+
+def _choice(raw: dict, key: str, allowed: tuple[str, ...], meaning: str) -> str | None:
+    value = raw.get(key)
+    if value is None:
+        return None
+    if value not in allowed:
+        raise ScenarioError(f"regions.{key}", f"is {value!r}", f"give {' or '.join(repr(a) for a in allowed)} ({meaning}), or omit it")
+    return str(value)
+
+
+def parse_regions_scenario(data: Any, default_name: str = "") -> RegionsScenario:
+    """Build a :class:`RegionsScenario` from a parsed scenario mapping.
+
+    Every error is a :class:`ScenarioError` whose field names the offending key (for example
+    ``regions.finger1.edge``) and whose fix says how to mend it.
+    """
+    from .liftability import LiftabilityGrasp, place_on_edge
+
+    if not isinstance(data, dict):
+        raise ScenarioError("scenario", "is not a table of fields", "give [object] and [regions] sections")
+    _unknown(data, _TOP, "")
+    obj = data.get("object")
+    if not isinstance(obj, dict):
+        raise ScenarioError("object", "is missing or not a table", "add an [object] section with the polygon's vertices")
+    _unknown(obj, _OBJECT, "object")
+    if "vertices" not in obj:
+        raise ScenarioError("object.vertices", "is missing", "give the polygon's vertices, counter-clockwise: [[x, y], ...] (m)")
+    raw = data.get("regions")
+    if not isinstance(raw, dict):
+        raise ScenarioError("regions", "is missing or not a table", "add a [regions] section with support_edge (or rest_on) and finger1")
+    _unknown(raw, _REGIONS, "regions")
+    try:
+        if "mass" in obj and (not _is_number(obj["mass"]) or not np.isfinite(obj["mass"]) or obj["mass"] <= 0):
+            raise ScenarioError("object.mass", f"is {obj['mass']!r}", "give a positive mass in kg, or omit it (the regions do not depend on it)")
+        gravity = data.get("gravity")
+        if gravity is not None:
+            g = np.asarray(gravity, dtype=float) if isinstance(gravity, list) and all(_is_number(x) for x in gravity) else None
+            if g is None or g.shape != (2,) or not np.all(np.isfinite(g)) or abs(g[0]) > 1e-12 * abs(g[1]) or g[1] >= 0:
+                raise ScenarioError("gravity", f"is {gravity!r}", "liftability regions take gravity along -y in the resting pose: give [0, -9.81] or omit it")
+        polygon = ConvexPolygon(obj["vertices"])
+        com = obj.get("com")
+        if com is not None:
+            com = np.asarray(com, dtype=float) if isinstance(com, list) and all(_is_number(x) for x in com) else None
+            if com is None or com.shape != (2,) or not np.all(np.isfinite(com)):
+                raise ScenarioError("object.com", f"is {obj['com']!r}", "give the centre of mass as [x, y] (m), or omit it for the area centroid")
+        if "finger1" not in raw:
+            raise ScenarioError("regions.finger1", "is missing", "give finger 1's contact: finger1 = {edge = k, s = 0.5} or {vertex = i, angle = ...}")
+        finger1 = _perimeter_point(raw["finger1"], "regions.finger1")
+        finger5 = _perimeter_point(raw["finger5"], "regions.finger5") if "finger5" in raw else None
+        mu = raw.get("mu", 0.0)
+        if not _is_number(mu):
+            raise ScenarioError("regions.mu", f"is {mu!r}, not a number", "give a friction coefficient >= 0")
+        if mu > 0 and finger5 is None:
+            raise ScenarioError("regions.mu", f"is {mu!r} but the grasp has no finger5",
+                                "friction translation regions (§2.5) are for three-point grasps: add finger5 on finger 1's edge, or set mu = 0")
+        sliding = _choice(raw, "sliding", ("up", "down"), "the object sliding along finger 1")
+        finger2_slip = _choice(raw, "finger2_slip", ("ccw", "cw"), "finger 2 sliding around the object")
+        if sliding is not None and not mu > 0:
+            raise ScenarioError("regions.sliding", "is given but mu = 0", "the expanded friction region needs friction: set mu > 0, or remove sliding")
+        if finger2_slip is not None and sliding is None:
+            raise ScenarioError("regions.finger2_slip", "is given without a sliding direction", 'also give sliding = "up" or "down", or remove finger2_slip')
+        rest_on = rotation = translation = None
+        if "rest_on" in raw:
+            rest_on = _index(raw["rest_on"], "regions.rest_on", "edge")
+            polygon, placed_com, rotation, translation = place_on_edge(polygon, rest_on, com)
+            if com is not None:
+                com = placed_com
+        if "support_edge" in raw:
+            support_edge = _index(raw["support_edge"], "regions.support_edge", "edge")
+            if rest_on is not None and support_edge != rest_on:
+                raise ScenarioError("regions.support_edge", f"is {support_edge} but rest_on is {rest_on}",
+                                    "give only rest_on (the support edge is then that edge), or make the two equal")
+        elif rest_on is not None:
+            support_edge = rest_on
+        else:
+            raise ScenarioError("regions.support_edge", "is missing",
+                                "give the edge the object rests on (support_edge = k), or rest_on = k to place the polygon on edge k first")
+        name = str(data.get("name", default_name))
+        grasp = LiftabilityGrasp(polygon, support_edge, finger1, finger5, com=com, mu=float(mu), name=name)
+    except ScenarioError:
+        raise
+    except ValidationError as exc:  # from ConvexPolygon, place_on_edge or LiftabilityGrasp: same fields
+        raise ScenarioError(exc.field, exc.problem, exc.fix) from exc
+    return RegionsScenario(grasp, name, sliding, finger2_slip, rest_on, rotation, translation)

@@ -28,7 +28,7 @@ def regions(grasp: LiftabilityGrasp) -> LiftabilityRegions:
 
 
 def graphical_regions(grasp: LiftabilityGrasp) -> LiftabilityRegions:
-    """The regions by the graphical construction of §2.4 (see :mod:`.graphical_regions`)."""
+    """The regions by the graphical construction of §2.4 (:mod:`.graphical`, :mod:`.graphical_partition`)."""
     from .graphical_partition import graphical_partition
 
     return graphical_partition(grasp)

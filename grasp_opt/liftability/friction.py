@@ -122,8 +122,9 @@ def friction_translation_region(grasp: LiftabilityGrasp, sliding: str | None = N
 
 
 def _rotated_windows(canon, delta1: float) -> dict[str, np.ndarray]:
+    """The translation window between the rotated lines of action of f1 and f5 (contact 5 above)."""
     u = np.array([np.cos(canon.psi1 + delta1), np.sin(canon.psi1 + delta1)])
-    return {"q1g": line_meets_vertical(canon.p1, u, canon.com[0]), "q5g": line_meets_vertical(canon.p5, u, canon.com[0])}
+    return {"window_bottom": line_meets_vertical(canon.p1, u, canon.com[0]), "window_top": line_meets_vertical(canon.p5, u, canon.com[0])}
 
 
 def _from_pieces(grasp: LiftabilityGrasp, pieces, method: str) -> LiftabilityRegions:

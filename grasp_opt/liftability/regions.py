@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .grasp import EdgePoint, LiftabilityGrasp, PerimeterPoint, VertexPoint, normal_cone
+from .grasp import EdgePoint, LiftabilityGrasp, PerimeterPoint, VertexPoint
 from .perimeter import Perimeter, Piece
 
 
@@ -119,6 +119,7 @@ def to_original(grasp: LiftabilityGrasp, pieces: list[Piece], codes_to_label: di
     n = grasp.polygon.n_vertices
     v3, v4 = grasp.support_vertices
     breaks = {Label.B3: (v3,), Label.B4: (v4,), Label.T: (v3, v4)}
+    cone_lows = Perimeter(grasp.polygon).angle_lo  # each vertex's normal cone starts here, in (-pi, pi]
     out = []
     for p in pieces:
         if p.code not in codes_to_label:
@@ -131,7 +132,7 @@ def to_original(grasp: LiftabilityGrasp, pieces: list[Piece], codes_to_label: di
             else:
                 index, lo, hi = n - 1 - index, np.pi - hi, np.pi - lo
         if kind == "vertex":  # one unwrapped range per vertex: the cone's own, lo in (-pi, pi]
-            cone_lo, _ = normal_cone(grasp.polygon, index)
+            cone_lo = float(cone_lows[index])
             offset = (lo - cone_lo) % (2 * np.pi)
             if offset > 2 * np.pi - 1e-9:
                 offset = 0.0
@@ -142,8 +143,17 @@ def to_original(grasp: LiftabilityGrasp, pieces: list[Piece], codes_to_label: di
 
 
 def windows_original(grasp: LiftabilityGrasp, windows: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Construction points in the original frame, named in the *user's* numbering of fingers 1
+    and 5 (the analysis renumbers them so that d5 > 0, eq. 20)."""
     flip = np.array([-1.0, 1.0]) if grasp.mirrored else np.ones(2)
-    return {k: np.asarray(v) * flip for k, v in windows.items()}
+    swap = grasp.finger5 is not None and grasp.canonical.swapped
+    rename = {"1": "5", "5": "1"}
+    out = {}
+    for k, v in windows.items():
+        if swap and k.startswith("q") and k[1] in rename:
+            k = "q" + rename[k[1]] + k[2:]
+        out[k] = np.asarray(v) * flip
+    return out
 
 
 __all__ = ["CODES", "LABELS", "Label", "LiftabilityRegions", "RegionInterval", "EdgePoint", "VertexPoint"]
