@@ -16,7 +16,7 @@ contact 3 or 4, or translate off the support.
 
 from .friction import friction_translation_region
 from .grasp import EdgePoint, LiftabilityGrasp, PerimeterPoint, VertexPoint, normal_cone, place_on_edge
-from .regions import Label, LiftabilityRegions, RegionInterval
+from .region_set import Label, LiftabilityRegions, RegionInterval
 from .squeeze import SqueezeOutcome, squeeze_outcome, squeeze_problem
 from .three_point import three_point_labels, three_point_regions, translation_region
 from .two_point import two_point_labels, two_point_regions

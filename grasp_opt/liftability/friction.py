@@ -32,7 +32,7 @@ import numpy as np
 from ..errors import ValidationError
 from .grasp import LiftabilityGrasp, line_meets_vertical
 from .perimeter import Perimeter
-from .regions import CODES, NOT_T, Label, LiftabilityRegions, to_original, windows_original
+from .region_set import CODES, NOT_T, Label, LiftabilityRegions, to_original, windows_original
 from .three_point import translation_codes, translation_forms
 
 T = CODES[Label.T]

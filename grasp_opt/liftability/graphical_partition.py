@@ -14,7 +14,7 @@ import numpy as np
 from .graphical import graphical_labels_three_point, graphical_labels_two_point
 from .grasp import LiftabilityGrasp
 from .perimeter import Perimeter
-from .regions import CODES, LABELS, Label, LiftabilityRegions, to_original, windows_original
+from .region_set import CODES, LABELS, Label, LiftabilityRegions, to_original, windows_original
 
 
 def graphical_partition(grasp: LiftabilityGrasp) -> LiftabilityRegions:

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import ValidationError
 from .grasp import LiftabilityGrasp
-from .regions import LABELS, Label, LiftabilityRegions, RegionInterval
+from .region_set import LABELS, Label, LiftabilityRegions, RegionInterval
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes

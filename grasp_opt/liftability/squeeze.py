@@ -33,7 +33,7 @@ from ..problem import MotionProblem
 from ..result import MotionResult
 from ..status import MotionStatus
 from .grasp import LiftabilityGrasp, PerimeterPoint
-from .regions import Label
+from .region_set import Label
 
 SEPARATION_TOLERANCE = 1e-6  # relative to the finger speed: a normal velocity above this opens a gap
 

@@ -40,7 +40,7 @@ from ..conventions import cross2
 from ..errors import ValidationError
 from .grasp import CanonicalGrasp, LiftabilityGrasp, PerimeterPoint
 from .perimeter import Form, Perimeter
-from .regions import CODES, LABELS, NOT_T, Label, LiftabilityRegions, to_original, windows_original
+from .region_set import CODES, LABELS, NOT_T, Label, LiftabilityRegions, to_original, windows_original
 from .two_point import two_point_codes, two_point_forms
 
 S, J, B3, B4, T = (CODES[lab] for lab in LABELS)

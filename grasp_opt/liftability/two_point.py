@@ -41,7 +41,7 @@ import numpy as np
 
 from .grasp import CanonicalGrasp, LiftabilityGrasp, PerimeterPoint
 from .perimeter import Form, Perimeter
-from .regions import CODES, LABELS, Label, LiftabilityRegions, to_original, windows_original
+from .region_set import CODES, LABELS, Label, LiftabilityRegions, to_original, windows_original
 
 S, J, B3, B4, T = (CODES[lab] for lab in LABELS)
 
@@ -97,7 +97,9 @@ def two_point_codes(v: np.ndarray) -> np.ndarray:
 
 
 def two_point_regions(grasp: LiftabilityGrasp) -> LiftabilityRegions:
-    """The exact two-point liftability regions of finger 2 (eq. 11): S, J, B3, B4 and T partition the perimeter."""
+    """The exact two-point liftability regions of finger 2 (eq. 11): S, J, B3, B4 and T partition the perimeter.
+
+    Uses finger 1 alone: a ``finger5`` of the grasp is ignored (see :func:`three_point_regions`)."""
     canon = grasp.canonical
     per = Perimeter(canon.polygon)
     tp = two_point_forms(per, canon, canon.p1, canon.psi1)

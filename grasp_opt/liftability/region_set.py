@@ -1,4 +1,6 @@
-"""Liftability labels and the region sets the methods return (paper eq. 11)."""
+"""Liftability labels and the region sets the methods return (paper eq. 11).
+
+(Named ``region_set`` so that it cannot be shadowed by the function :func:`grasp_opt.liftability.regions`.)"""
 
 from __future__ import annotations
 
