@@ -51,6 +51,9 @@ from typing import Any
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
+from _jsonl import append_record  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 DEFAULT_OUT = ROOT / "out" / "bench" / "liftability_ngon.jsonl"
@@ -245,20 +248,6 @@ def load_records(path: Path) -> list[dict[str, Any]]:
             seen.add(record_key(record))
             out.append(record)
     return out
-
-
-def append_record(path: Path, record: dict[str, Any]) -> None:
-    """Append ``record`` as one JSON line and flush it to disk at once."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("a+b") as f:
-        f.seek(0, os.SEEK_END)
-        if f.tell() > 0:  # a line cut short by an earlier interruption must not swallow this one
-            f.seek(-1, os.SEEK_END)
-            if f.read(1) != b"\n":
-                f.write(b"\n")
-        f.write((json.dumps(record) + "\n").encode())
-        f.flush()
-        os.fsync(f.fileno())
 
 
 def repeats_for(n: int, args: argparse.Namespace) -> int:
