@@ -31,7 +31,8 @@ demo: $(VENV)/.installed
 	$(BIN)/grasp-opt motion examples/two_finger_lift.toml --formulation force --json > $(DEMO_OUT)/motion_force.jsonl
 	$(BIN)/grasp-opt regions examples/regions/three_point.toml --out $(DEMO_OUT)/regions_three_point.png
 	$(BIN)/grasp-opt regions examples/regions/three_point.toml --json > $(DEMO_OUT)/regions_three_point.json
-	@echo "demo outputs: $(DEMO_OUT)/two_finger_lift.png (figure), $(DEMO_OUT)/motion.jsonl (every example: frictionless velocity LP, or mode enumeration where mu > 0), $(DEMO_OUT)/motion_force.jsonl (force LP), $(DEMO_OUT)/regions_three_point.png and .json (liftability regions)"
+	$(BIN)/grasp-opt plan examples/plan/fig18.toml --out $(DEMO_OUT)/plan
+	@echo "demo outputs: $(DEMO_OUT)/two_finger_lift.png (figure), $(DEMO_OUT)/motion.jsonl (every example: frictionless velocity LP, or mode enumeration where mu > 0), $(DEMO_OUT)/motion_force.jsonl (force LP), $(DEMO_OUT)/regions_three_point.png and .json (liftability regions), $(DEMO_OUT)/plan/plan.json, keyframes.png, lpp.png and plan.gif (the manipulation plan of Fig. 18's pentagon)"
 
 ## test: every test and notebook
 test: $(VENV)/.installed-dev

@@ -37,7 +37,6 @@ import argparse
 import cProfile
 import gc
 import io
-import json
 import math
 import os
 import platform
@@ -53,6 +52,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
 from _jsonl import append_record  # noqa: E402
+from _jsonl import load_records as load_jsonl  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -236,18 +236,7 @@ def record_key(record: dict[str, Any]) -> tuple:
 def load_records(path: Path) -> list[dict[str, Any]]:
     """The records in ``path`` (JSON lines); a line cut short by an interruption is skipped, and
     of two records with one key (files concatenated by hand) the first is kept."""
-    if not path.exists():
-        return []
-    out, seen = [], set()
-    for line in path.read_text().splitlines():
-        try:
-            record = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if isinstance(record, dict) and record.get("schema") == SCHEMA and record_key(record) not in seen:
-            seen.add(record_key(record))
-            out.append(record)
-    return out
+    return load_jsonl(path, key=record_key, schema=SCHEMA)
 
 
 def repeats_for(n: int, args: argparse.Namespace) -> int:

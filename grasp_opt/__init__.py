@@ -4,6 +4,7 @@
 The formulation registry is exported as ``available_formulations`` (not ``formulations``: that
 name is the subpackage ``grasp_opt.formulations``, which importing would shadow)."""
 
+from .batched import BatchResult, solve_batch, solve_problems
 from .contacts import Contact, wrench_normal
 from .errors import (
                      DualityCheckError,
@@ -16,6 +17,7 @@ from .errors import (
                      UnknownSolverError,
                      ValidationError,
 )
+from .fast import FastProgram, FastResult, fast_program
 from .formulation import formulations as available_formulations
 from .formulation import get_formulation
 from .friction import FrictionResult, solve_with_friction
@@ -28,8 +30,9 @@ from .status import Interaction, MotionStatus, SolverStatus
 __version__ = "0.1.0"
 
 __all__ = [
-    "Contact", "ConvexPolygon", "FrictionResult", "solve_with_friction", "DualityCheckError", "DualityReport", "GraspOptError", "Interaction",
+    "Contact", "ConvexPolygon", "FastProgram", "FastResult", "FrictionResult", "solve_with_friction", "DualityCheckError", "DualityReport", "GraspOptError", "Interaction",
     "MotionProblem", "MotionResult", "MotionStatus", "ScenarioError", "SolverCapabilityError", "SolverError",
     "SolverNotInstalledError", "SolverStatus", "UnknownFormulationError", "UnknownSolverError",
-    "ValidationError", "available_formulations", "get_formulation", "solve", "wrench_normal",
+    "BatchResult", "solve_batch", "solve_problems",
+    "ValidationError", "available_formulations", "fast_program", "get_formulation", "solve", "wrench_normal",
 ]

@@ -51,6 +51,12 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--style", default="paper", choices=["paper", "colour"], help="figure style: the paper's line codes, or coloured too")
     r.add_argument("--method", default="closed-form", choices=["closed-form", "graphical"],
                    help="closed form (eqs. 3-17, 35-39; default) or the graphical construction of §2.4")
+    from .bench.command import add_arguments as add_bench_arguments
+
+    add_bench_arguments(sub.add_parser("bench", help="benchmark the solvers on the problem sets; write results and a report"))
+    from .planning.cli_plan import add_arguments as add_plan_arguments
+
+    add_plan_arguments(sub.add_parser("plan", help="plan lifting an object off the support into an enveloping grasp (paper §3)"))
     return parser
 
 
@@ -307,6 +313,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _solvers(args)
         if args.command == "regions":
             return _regions(args)
+        if args.command == "bench":
+            from .bench.command import run as bench
+
+            return bench(args)
+        if args.command == "plan":
+            from .planning.cli_plan import run as plan
+
+            return plan(args)
         return _motion(args)
     except GraspOptError as exc:
         print(f"grasp-opt: error: {exc}", file=sys.stderr)

@@ -31,6 +31,7 @@ from .status import Interaction, MotionStatus, SolverStatus
 MAINTAINED_TOLERANCE = 1e-6
 #: Floor (m/s) under that velocity scale, so a static grasp's round-off is not "separating".
 VELOCITY_FLOOR = 1e-3
+FORCE_FLOOR = 1.0  # N: the smallest force scale a load is compared with
 _CACHE_SIZE = 256
 
 
@@ -212,9 +213,15 @@ def _least_motion(problem: MotionProblem, backend: Backend, preset: str, power: 
     bound = power + TIE_BREAK_POWER_MARGIN * report.power_scale
     program = compiled_program(form, chooser, problem.twist_size, problem.n_contacts)
     raw = program.run(problem, chooser.settings(preset), power_bound=bound)
+    if raw.status.inaccurate and preset != "high":
+        # The QP's feasible set has an empty interior (the optimal face), where an interior-point
+        # solver's "almost solved" can be percent-level off the least-motion point: ask again, tightly.
+        raw = program.run(problem, chooser.settings("high"), power_bound=bound)
     twist, _ = form.read(program.declaration)
     if not raw.status.has_solution or twist is None:
         return None, f"twist not unique; least-motion tie-break failed ({chooser.name}: {raw.raw_status})"
+    if raw.status.inaccurate:
+        return None, f"twist not unique; least-motion tie-break inaccurate ({chooser.name}: {raw.raw_status})"
     return twist, f"least_motion ({chooser.name})"
 
 
@@ -229,7 +236,9 @@ def _interactions(problem: MotionProblem, twist_ref: np.ndarray) -> tuple[Intera
 def _twist_unique(problem: MotionProblem, forces: np.ndarray) -> bool:
     # Any optimal twist keeps every loaded contact's constraint tight (complementary slackness
     # with these forces); if the loaded columns span the twist space that pins the twist down.
-    loaded = forces > MAINTAINED_TOLERANCE * (float(np.max(np.abs(forces), initial=0.0)) + 1e-300)
+    # Relative to the largest force, with a floor of 1 N (as the duality check's scales): with no
+    # load at all (zero gravity) round-off forces must not count as loaded.
+    loaded = forces > MAINTAINED_TOLERANCE * max(float(np.max(np.abs(forces), initial=0.0)), FORCE_FLOOR)
     if not np.any(loaded):
         return False
     return bool(np.linalg.matrix_rank(problem.wrench_normal[:, loaded], tol=1e-9) == problem.twist_size)

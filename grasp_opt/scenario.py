@@ -29,7 +29,21 @@ grasp (paper §2) instead of contacts; ``[[contacts]]`` may be omitted and ``mas
     sliding = "up"                    # optional, with mu > 0: the object slides up/down finger 1
     finger2_slip = "ccw"              # optional, with sliding: finger 2 slides ccw/cw around the object
 
-A motion scenario may carry a ``[regions]`` table too; :func:`load_scenario` ignores it.
+A *plan* scenario (``grasp-opt plan``, :func:`load_plan_scenario`) describes an object resting on
+the support for the manipulation planner (paper §3); everything in ``[plan]`` is optional:
+
+    [object]
+    vertices = [[0, 0], [1, 0], [1, 1], [0, 1]]   # 2D, convex, counter-clockwise, resting on y = 0
+    com = [0.5, 0.5]                  # optional (area centroid)
+    mass = 0.2                        # optional (1 kg): scales the predicted forces only
+    [plan]
+    hand = {palm_length = 0.16, finger1_length = 0.15, finger2_length = 0.15}   # optional (m): by
+                                      # default sized to the object; missing lengths take the default's
+    mu = 0.0                          # optional: friction at every contact
+    rest_on = 0                       # optional: first place the polygon on this edge
+    strategy = ["pusher", "roll", "combined"]   # optional: one name or the order (default: this one)
+
+A motion scenario may carry a ``[regions]`` or ``[plan]`` table too; :func:`load_scenario` ignores it.
 """
 
 from __future__ import annotations
@@ -49,16 +63,20 @@ from .problem import MotionProblem
 
 if TYPE_CHECKING:  # pragma: no cover
     from .liftability import LiftabilityGrasp, PerimeterPoint
+    from .planning.hand import PlanarHand
+    from .planning.planner import Plan
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-_TOP = {"name", "gravity", "reference", "object", "contacts", "regions"}
+_TOP = {"name", "gravity", "reference", "object", "contacts", "regions", "plan"}
 _OBJECT = {"vertices", "com", "mass"}
 _CONTACT = {"name", "point", "normal", "mu", "velocity"}
 _REGIONS = {"support_edge", "finger1", "finger5", "mu", "rest_on", "sliding", "finger2_slip"}
+_PLAN = {"hand", "mu", "rest_on", "strategy"}
+_HAND = {"palm_length", "finger1_length", "finger2_length", "thickness"}
 _EDGE_POINT = {"edge", "s"}
 _VERTEX_POINT = {"vertex", "angle"}
 
@@ -107,6 +125,8 @@ def parse_scenario(data: Any, default_name: str = "") -> MotionProblem:
     raw_contacts = data.get("contacts")
     if not isinstance(raw_contacts, list) or not raw_contacts:
         hint = " (this file has a [regions] table: for its liftability regions run `grasp-opt regions FILE`)" if "regions" in data else ""
+        if "plan" in data:
+            hint = " (this file has a [plan] table: to plan its manipulation run `grasp-opt plan FILE --out DIR`)"
         raise ScenarioError("contacts", "is missing or empty", f"add at least one [[contacts]] entry{hint}")
     if "mass" not in obj:
         raise ScenarioError("object.mass", "is missing", "give the object's mass in kg")
@@ -200,6 +220,37 @@ def _perimeter_point(raw: Any, where: str) -> PerimeterPoint:
     raise ScenarioError(where, "names neither an edge nor a vertex", "give {edge = k, s = ...} or {vertex = i, angle = ...}")
 
 
+def _mass(obj: dict, why_optional: str, default: float | None = None) -> float | None:
+    """``object.mass`` if given (a positive number), else ``default``."""
+    if "mass" not in obj:
+        return default
+    mass = obj["mass"]
+    if not _is_number(mass) or not np.isfinite(mass) or mass <= 0:
+        raise ScenarioError("object.mass", f"is {mass!r}", f"give a positive mass in kg, or omit it ({why_optional})")
+    return float(mass)
+
+
+def _downward_gravity(data: dict, what: str) -> None:
+    """Gravity, if given, must point along -y (the resting pose's down)."""
+    gravity = data.get("gravity")
+    if gravity is None:
+        return
+    g = np.asarray(gravity, dtype=float) if isinstance(gravity, list) and all(_is_number(x) for x in gravity) else None
+    if g is None or g.shape != (2,) or not np.all(np.isfinite(g)) or abs(g[0]) > 1e-12 * abs(g[1]) or g[1] >= 0:
+        raise ScenarioError("gravity", f"is {gravity!r}", f"{what} take gravity along -y in the resting pose: give [0, -9.81] or omit it")
+
+
+def _planar_com(obj: dict) -> np.ndarray | None:
+    """``object.com`` as a 2-vector, or None when omitted (the area centroid)."""
+    com = obj.get("com")
+    if com is None:
+        return None
+    value = np.asarray(com, dtype=float) if isinstance(com, list) and all(_is_number(x) for x in com) else None
+    if value is None or value.shape != (2,) or not np.all(np.isfinite(value)):
+        raise ScenarioError("object.com", f"is {com!r}", "give the centre of mass as [x, y] (m), or omit it for the area centroid")
+    return value
+
+
 def _choice(raw: dict, key: str, allowed: tuple[str, ...], meaning: str) -> str | None:
     value = raw.get(key)
     if value is None:
@@ -207,6 +258,20 @@ def _choice(raw: dict, key: str, allowed: tuple[str, ...], meaning: str) -> str 
     if value not in allowed:
         raise ScenarioError(f"regions.{key}", f"is {value!r}", f"give {' or '.join(repr(a) for a in allowed)} ({meaning}), or omit it")
     return str(value)
+
+
+def _polygon_object(data: Any, section: str) -> dict:
+    """The ``[object]`` table of a planar scenario with a ``[section]`` table (its vertices required)."""
+    if not isinstance(data, dict):
+        raise ScenarioError("scenario", "is not a table of fields", f"give [object] and [{section}] sections")
+    _unknown(data, _TOP, "")
+    obj = data.get("object")
+    if not isinstance(obj, dict):
+        raise ScenarioError("object", "is missing or not a table", "add an [object] section with the polygon's vertices")
+    _unknown(obj, _OBJECT, "object")
+    if "vertices" not in obj:
+        raise ScenarioError("object.vertices", "is missing", "give the polygon's vertices, counter-clockwise: [[x, y], ...] (m)")
+    return obj
 
 
 def parse_regions_scenario(data: Any, default_name: str = "") -> RegionsScenario:
@@ -217,33 +282,16 @@ def parse_regions_scenario(data: Any, default_name: str = "") -> RegionsScenario
     """
     from .liftability import LiftabilityGrasp, place_on_edge
 
-    if not isinstance(data, dict):
-        raise ScenarioError("scenario", "is not a table of fields", "give [object] and [regions] sections")
-    _unknown(data, _TOP, "")
-    obj = data.get("object")
-    if not isinstance(obj, dict):
-        raise ScenarioError("object", "is missing or not a table", "add an [object] section with the polygon's vertices")
-    _unknown(obj, _OBJECT, "object")
-    if "vertices" not in obj:
-        raise ScenarioError("object.vertices", "is missing", "give the polygon's vertices, counter-clockwise: [[x, y], ...] (m)")
+    obj = _polygon_object(data, "regions")
     raw = data.get("regions")
     if not isinstance(raw, dict):
         raise ScenarioError("regions", "is missing or not a table", "add a [regions] section with support_edge (or rest_on) and finger1")
     _unknown(raw, _REGIONS, "regions")
     try:
-        if "mass" in obj and (not _is_number(obj["mass"]) or not np.isfinite(obj["mass"]) or obj["mass"] <= 0):
-            raise ScenarioError("object.mass", f"is {obj['mass']!r}", "give a positive mass in kg, or omit it (the regions do not depend on it)")
-        gravity = data.get("gravity")
-        if gravity is not None:
-            g = np.asarray(gravity, dtype=float) if isinstance(gravity, list) and all(_is_number(x) for x in gravity) else None
-            if g is None or g.shape != (2,) or not np.all(np.isfinite(g)) or abs(g[0]) > 1e-12 * abs(g[1]) or g[1] >= 0:
-                raise ScenarioError("gravity", f"is {gravity!r}", "liftability regions take gravity along -y in the resting pose: give [0, -9.81] or omit it")
+        _mass(obj, "the regions do not depend on it")
+        _downward_gravity(data, "liftability regions")
         polygon = ConvexPolygon(obj["vertices"])
-        com = obj.get("com")
-        if com is not None:
-            com = np.asarray(com, dtype=float) if isinstance(com, list) and all(_is_number(x) for x in com) else None
-            if com is None or com.shape != (2,) or not np.all(np.isfinite(com)):
-                raise ScenarioError("object.com", f"is {obj['com']!r}", "give the centre of mass as [x, y] (m), or omit it for the area centroid")
+        com = _planar_com(obj)
         if "finger1" not in raw:
             raise ScenarioError("regions.finger1", "is missing", "give finger 1's contact: finger1 = {edge = k, s = 0.5} or {vertex = i, angle = ...}")
         finger1 = _perimeter_point(raw["finger1"], "regions.finger1")
@@ -283,3 +331,88 @@ def parse_regions_scenario(data: Any, default_name: str = "") -> RegionsScenario
     except ValidationError as exc:  # from ConvexPolygon, place_on_edge or LiftabilityGrasp: same fields
         raise ScenarioError(exc.field, exc.problem, exc.fix) from exc
     return RegionsScenario(grasp, name, sliding, finger2_slip, rest_on, rotation, translation)
+
+
+# ------------------------------------------------------------------------------------ plan
+@dataclass(frozen=True)
+class PlanScenario:
+    """An object to manipulate, read from a plan scenario (see the module docstring).
+
+    ``polygon`` and ``com`` are in the resting pose (on the support ``y = 0``; after ``rest_on``
+    when the file asked for it), ``support_edge`` the edge it rests on; ``hand``: the hand, or None
+    for the default sized to the object; ``strategies``: the order to try them in."""
+
+    polygon: ConvexPolygon
+    com: np.ndarray
+    mass: float
+    hand: PlanarHand | None
+    mu: float
+    strategies: tuple[str, ...]
+    support_edge: int
+    name: str
+    rest_on: int | None = None
+
+    def plan(self, **options: Any) -> Plan:
+        """Run the planner (:func:`grasp_opt.planning.plan`) on this scenario."""
+        from .planning.planner import plan
+
+        return plan(self.polygon, self.com, self.hand, self.mu, mass=self.mass, strategies=self.strategies, name=self.name, **options)
+
+
+def load_plan_scenario(path: str | Path) -> PlanScenario:
+    """Read a ``.toml`` or ``.json`` plan scenario file (an ``[object]`` and a ``[plan]`` table)."""
+    path = Path(path)
+    return parse_plan_scenario(_read(path), default_name=path.stem)
+
+
+_RESTING_FIELDS = {"polygon": "object.vertices", "com": "object.com", "rest_on": "plan.rest_on"}
+
+
+def parse_plan_scenario(data: Any, default_name: str = "") -> PlanScenario:
+    """Build a :class:`PlanScenario` from a parsed scenario mapping.
+
+    Every error is a :class:`ScenarioError` whose field names the offending key (for example
+    ``plan.hand.palm_length``) and whose fix says how to mend it.
+    """
+    from .planning.hand import PlanarHand
+    from .planning.planner import default_hand, resting_pose, strategy_order
+
+    obj = _polygon_object(data, "plan")
+    raw = data.get("plan", {})
+    if not isinstance(raw, dict):
+        raise ScenarioError("plan", f"is {raw!r}, not a table", "write a [plan] section (every key in it is optional)")
+    _unknown(raw, _PLAN, "plan")
+    mass = _mass(obj, "1 kg: the mass scales the predicted forces only", 1.0)
+    _downward_gravity(data, "the planner's hand and support")
+    mu = raw.get("mu", 0.0)
+    if not _is_number(mu) or not np.isfinite(mu) or mu < 0:
+        raise ScenarioError("plan.mu", f"is {mu!r}", "give a friction coefficient >= 0 (0: frictionless), or omit it")
+    strategy = raw.get("strategy")
+    if strategy is not None and not (isinstance(strategy, str) or (isinstance(strategy, list) and all(isinstance(x, str) for x in strategy))):
+        raise ScenarioError("plan.strategy", f"is {strategy!r}", 'give a strategy name or a list of them, e.g. ["pusher", "roll", "combined"]')
+    rest_on = _index(raw["rest_on"], "plan.rest_on", "edge") if "rest_on" in raw else None
+    hand_raw = raw.get("hand")
+    if hand_raw is not None and not isinstance(hand_raw, dict):
+        raise ScenarioError("plan.hand", f"is {hand_raw!r}, not a table", "write hand = {palm_length = ..., finger1_length = ..., finger2_length = ...} (m)")
+    if hand_raw is not None:
+        _unknown(hand_raw, _HAND, "plan.hand")
+    try:
+        strategies = strategy_order(strategy)
+    except ValidationError as exc:
+        raise ScenarioError(f"plan.{exc.field}", exc.problem, exc.fix) from exc
+    try:
+        polygon, com, support_edge = resting_pose(ConvexPolygon(obj["vertices"]), _planar_com(obj), rest_on)
+    except ScenarioError:
+        raise
+    except ValidationError as exc:
+        fix = "give rest_on = k in [plan] to place it on edge k first, or move its lowest edge onto y = 0" if exc.field == "polygon" else exc.fix
+        raise ScenarioError(_RESTING_FIELDS.get(exc.field, exc.field), exc.problem, fix) from exc
+    hand = None
+    if hand_raw is not None:
+        default = default_hand(polygon)
+        lengths = {k: hand_raw.get(k, getattr(default, k)) for k in _HAND}
+        try:
+            hand = PlanarHand(**lengths)
+        except ValidationError as exc:
+            raise ScenarioError(f"plan.{exc.field}", exc.problem, exc.fix) from exc
+    return PlanScenario(polygon, com, float(mass), hand, float(mu), strategies, support_edge, str(data.get("name", default_name)), rest_on)

@@ -313,3 +313,146 @@ def liftability_grasps(draw, three_point: bool = False, vertex_finger: bool | No
     if abs(s5 - s1) < 0.1:
         s5 = s1 + 0.1 if s1 <= 0.85 else s1 - 0.1
     return LiftabilityGrasp(placed, k, EdgePoint(e, s1), EdgePoint(e, s5), com=com)
+
+
+# --- the planar hand and closure tests (grasp_opt.planning) ---------------------------------
+@st.composite
+def planar_hands(draw, thick: bool = False):
+    """A :class:`~grasp_opt.planning.PlanarHand`: palm 0.05–0.5 m, fingers 0.05–0.4 m, and a link
+    thickness of 0 (segments) or, with ``thick``, 0.002–0.03 m."""
+    from grasp_opt.planning import PlanarHand
+
+    return PlanarHand(draw(_f(0.05, 0.5)), draw(_f(0.05, 0.4)), draw(_f(0.05, 0.4)),
+                      draw(_f(0.002, 0.03)) if thick else 0.0)
+
+
+@st.composite
+def hand_configurations(draw):
+    """A :class:`~grasp_opt.planning.HandConfiguration`: palm centre in [-1, 1]^2 m, any palm angle,
+    joint angles in [-1.4, 1.4] rad."""
+    from grasp_opt.planning import HandConfiguration
+
+    return HandConfiguration(draw(_f(-1.0, 1.0)), draw(_f(-1.0, 1.0)), draw(_f(-np.pi, np.pi)),
+                             draw(_f(-1.4, 1.4)), draw(_f(-1.4, 1.4)))
+
+
+@st.composite
+def link_points(draw) -> tuple[str, float, float]:
+    """``(link, s, offset)``: a material point of a link, at parameter ``s`` in [0, 1] along its
+    segment and ``offset`` (m, in [-0.1, 0.1]) to the left of it (any point rigidly attached)."""
+    return draw(st.sampled_from(("palm", "finger1", "finger2"))), draw(_f(0.0, 1.0)), draw(_f(-0.1, 0.1))
+
+
+@st.composite
+def three_contact_grasps(draw, flat_finger: bool = False) -> tuple[tuple[Contact, ...], np.ndarray]:
+    """``(contacts, com)``: three frictionless contacts within 1 m of a random centre of mass.
+
+    Without ``flat_finger`` the three normals are any directions (names ``a``, ``b``, ``c``). With
+    it, the lifting phase of §3.2: contacts ``f1a`` and ``f1b`` on one flat finger 1 on the right
+    (a common normal with ``cos psi_1 <= -0.05``, the points at least 0.05 m apart along the face)
+    and ``f2`` on finger 2 (``cos psi_2 >= 0.05``)."""
+    com = np.array([draw(_f(-1.0, 1.0)) for _ in range(2)])
+
+    def point() -> np.ndarray:
+        return com + np.array([draw(_f(-1.0, 1.0)) for _ in range(2)])
+
+    def unit(angle: float) -> np.ndarray:
+        return np.array([np.cos(angle), np.sin(angle)])
+
+    if not flat_finger:
+        return tuple(Contact(name, point(), unit(draw(_f(-np.pi, np.pi)))) for name in "abc"), com
+    limit = np.arccos(0.05)
+    n1 = unit(np.pi + draw(_f(-limit, limit)))
+    base = point()
+    along = np.array([n1[1], -n1[0]])
+    s1 = draw(_f(-0.5, 0.5))
+    s5 = s1 + draw(st.sampled_from((-1.0, 1.0))) * draw(_f(0.05, 0.5))
+    f2 = Contact("f2", point(), unit(draw(_f(-limit, limit))))
+    return (Contact("f1a", base + s1 * along, n1), Contact("f1b", base + s5 * along, n1), f2), com
+
+
+@st.composite
+def lifted_three_contact_grasps(draw) -> tuple[tuple[Contact, ...], np.ndarray, np.ndarray]:
+    """``(contacts, com, forces)``: three frictionless contacts holding a 1 kg object against
+    gravity ``(0, -9.81)`` with every force > 0, by construction: contacts ``a`` and ``b`` get any
+    normals, points within 1 m of the com and forces in [0.5, 5] N; contact ``c`` carries the rest,
+    ``f_c = (0, 9.81) - c_a n_a - c_b n_b`` (made at least 0.9 N by adding 1 N to ``c_b`` when it is
+    short), on the line of action ``r x f_c = -(r_a x c_a n_a + r_b x c_b n_b)`` that balances
+    the moments (the point ``com + k perp(f_c) + u f_c / |f_c|`` with ``k = M_ab / |f_c|^2``)."""
+    from grasp_opt.conventions import cross2
+
+    com = np.array([draw(_f(-1.0, 1.0)) for _ in range(2)])
+    normals = [np.array([np.cos(a), np.sin(a)]) for a in (draw(_f(-np.pi, np.pi)), draw(_f(-np.pi, np.pi)))]
+    points = [com + np.array([draw(_f(-1.0, 1.0)) for _ in range(2)]) for _ in range(2)]
+    forces = [draw(_f(0.5, 5.0)), draw(_f(0.5, 5.0))]
+    weight = np.array([0.0, STANDARD_GRAVITY])
+    f3 = weight - forces[0] * normals[0] - forces[1] * normals[1]
+    if np.linalg.norm(f3) < 0.9:
+        forces[1] += 1.0
+        f3 = f3 - normals[1]
+    moment = sum(float(cross2(p - com, c * n)) for p, n, c in zip(points, normals, forces, strict=True))
+    size = float(np.linalg.norm(f3))
+    p3 = com + moment / size**2 * np.array([-f3[1], f3[0]]) + draw(_f(-0.5, 0.5)) * f3 / size
+    contacts = (Contact("a", points[0], normals[0]), Contact("b", points[1], normals[1]), Contact("c", p3, f3 / size))
+    return contacts, com, np.array([*forces, size])
+
+
+@st.composite
+def touching_segments(draw):
+    """``(polygon, segment, expected)``: a segment (rows: start, end) touching a convex polygon
+    from outside, either at vertex ``k`` along a line whose normal ``d`` lies strictly inside the
+    vertex's normal cone (``(1 - w) n_{k-1} + w n_k``, ``w`` in [0.1, 0.9]), or flush along edge
+    ``k`` with an overlap of at least a tenth of the edge. ``expected``: ``(kind, normal, points)``
+    — the contacts' kind, inward normal and points (the overlap's ends when flush)."""
+    polygon = draw(convex_polygons())
+    n = polygon.n_vertices
+    k = draw(st.integers(0, n - 1))
+    if draw(st.booleans()):
+        w = draw(_f(0.1, 0.9))
+        d = (1 - w) * polygon.inward_normal((k - 1) % n) + w * polygon.inward_normal(k)
+        d = d / np.linalg.norm(d)
+        t = np.array([-d[1], d[0]])
+        v = polygon.vertices[k]
+        segment = np.array([v - draw(_f(0.01, 1.0)) * t, v + draw(_f(0.01, 1.0)) * t])
+        return polygon, segment, ("vertex", d, np.array([v]))
+    a, b = polygon.edge(k)
+    s0 = draw(_f(-0.5, 0.9))
+    s1 = draw(_f(max(s0, 0.0) + 0.1, 1.5))
+    segment = np.array([a + s0 * (b - a), a + s1 * (b - a)])
+    ends = np.array([a + max(s0, 0.0) * (b - a), a + min(s1, 1.0) * (b - a)])
+    return polygon, segment, ("flush", polygon.inward_normal(k), ends)
+
+
+# --- pre-liftoff scenes (grasp_opt.planning.pre_liftoff) ------------------------------------
+@st.composite
+def pre_liftoff_scenes(draw):
+    """``(polygon, com, hand)``: a random convex polygon resting (``place_on_edge``) on an edge over
+    which its centroid stands with a 10% margin (else its nearest edge), scaled to a width of 0.1 m,
+    with its centroid as centre of mass; and a hand sized to it, as the paper's Fig. 18 suggests:
+    palm 1.3–2.2 x the object's width, fingers 1.2–2.2 x its height, links thin or 1–4 mm thick."""
+    from grasp_opt.liftability import place_on_edge
+    from grasp_opt.planning import PlanarHand
+
+    poly = draw(convex_polygons(3, 7, 0.5, 1.0))
+    com = poly.centroid
+    edges = _resting_edges(poly, com, 0.1)
+    if not edges:
+        edges = [int(np.argmin([float(np.dot(com - poly.edge(k)[0], poly.inward_normal(k))) for k in range(poly.n_vertices)]))]
+    placed, _, _, _ = place_on_edge(poly, draw(st.sampled_from(edges)))
+    v = placed.vertices
+    scaled = ConvexPolygon(v * (0.1 / float(np.ptp(v[:, 0]))))
+    width, height = (float(x) for x in np.ptp(scaled.vertices, axis=0))
+    fingers = height * draw(_f(1.2, 2.2))
+    thickness = draw(st.sampled_from((0.0, 0.0, 0.001, 0.004)))
+    return scaled, scaled.centroid, PlanarHand(width * draw(_f(1.3, 2.2)), fingers, fingers, thickness)
+
+
+# --- the lifting phase (grasp_opt.planning.simulate) ------------------------------------------
+@st.composite
+def planar_twists(draw) -> tuple[tuple[float, float, float], np.ndarray, float]:
+    """``(pose, twist, dt)``: a planar pose ``(x, y, theta)`` (m, rad), a twist ``(v_x, v_y, omega)``
+    at the centre of mass (|v| <= 1 m/s, |omega| <= 5 rad/s, omega exactly 0 or below 1e-7 rad/s a
+    quarter of the time each: the translation and series branches) and a step dt in (0, 2] s."""
+    pose = (draw(_f(-1.0, 1.0)), draw(_f(-1.0, 1.0)), draw(_f(-np.pi, np.pi)))
+    omega = draw(st.one_of(st.just(0.0), _f(-1e-7, 1e-7), _f(-5.0, 5.0), _f(-5.0, 5.0)))
+    return pose, np.array([draw(_f(-1.0, 1.0)), draw(_f(-1.0, 1.0)), omega]), draw(_f(1e-3, 2.0))

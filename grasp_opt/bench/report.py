@@ -1,0 +1,321 @@
+"""The benchmark report: ``report.md``, ``report.html`` and PNG figures from a sweep's records.
+
+Per problem set: what its instances are; success and correct-outcome rates kept apart; times as
+shifted geometric means (shift stated, also normalised to the best configuration = 1.0) with
+medians and 90th percentiles beside them; accuracy against the references; a Dolan–Moré
+performance profile and an accuracy-vs-time figure. The header states the machine, the package
+versions, the executor and the time limit. Every table is preceded by a one-line title.
+
+Time statistics count a run whose outcome is not correct (failed, wrong, or over its time limit)
+at its time limit, so no configuration looks fast by failing (as qpbenchmark does).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter, defaultdict
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..solvers.base import PRESETS
+from ..solvers.registry import backends
+from .document import Bullets, Document, Heading, Image, Paragraph, Table, to_html, to_markdown
+from .environment import machine, versions
+from .problems import SETS
+from .stats import SHIFTS, percentile, performance_ratios, shifted_geometric_mean
+from .tasks import ACCURACY
+
+Config = tuple[str, str]  # (solver, preset)
+
+
+@dataclass
+class ReportInfo:
+    """What the report says about how the records were made."""
+
+    suite: str = ""
+    executor: str = ""
+    timeout: float | None = None
+    planned: int | None = None
+    sets: tuple[str, ...] = ()
+    notes: list[str] = field(default_factory=list)
+    command: str = ""
+    elapsed: float | None = None
+
+
+# --- formatting -------------------------------------------------------------------------------
+def _pct(k: int, n: int) -> str:
+    return "—" if n == 0 else f"{100.0 * k / n:.0f}%"
+
+
+def _ms(seconds: float | None) -> str:
+    if seconds is None or not math.isfinite(seconds):
+        return "—"
+    ms = 1e3 * seconds
+    return f"{ms:.0f}" if ms >= 1000 else f"{ms:.3g}"
+
+
+def _sci(value: float | None) -> str:
+    return "—" if value is None or not math.isfinite(value) else f"{value:.1e}"
+
+
+def _ratio(value: float, best: float) -> str:
+    return "—" if not (math.isfinite(value) and math.isfinite(best)) or best <= 0 else f"{value / best:.2f}"
+
+
+def _configs(records: Iterable[dict[str, Any]]) -> list[Config]:
+    order = {name: i for i, name in enumerate(backends())}
+    seen = {(r["solver"], r["preset"]) for r in records}
+    return sorted(seen, key=lambda c: (order.get(c[0], 99), PRESETS.index(c[1]) if c[1] in PRESETS else 9))
+
+
+def _by_config(records: Iterable[dict[str, Any]]) -> dict[Config, list[dict[str, Any]]]:
+    out: dict[Config, list[dict[str, Any]]] = defaultdict(list)
+    for r in records:
+        out[(r["solver"], r["preset"])].append(r)
+    return out
+
+
+def _values(runs: list[dict[str, Any]], key: str) -> list[float]:
+    """The runs' times (``key``) for the statistics: measured where the outcome is correct, the
+    time limit where it is not (failures count at the limit); none when ``key`` is never
+    measured for these runs (an enumeration has no single solver time)."""
+    if not any(r.get(key) is not None for r in runs):
+        return []
+    return [float(r[key]) if r["correct"] else float(r["timeout"]) for r in runs if not r["correct"] or r.get(key) is not None]
+
+
+# --- tables -----------------------------------------------------------------------------------
+def outcome_rows(records: list[dict[str, Any]]) -> list[tuple[str, ...]]:
+    rows = []
+    for (solver, preset), runs in _by_config(records).items():
+        n = len(runs)
+        wrong = Counter(f"{r['expected']}→{r['outcome']}" for r in runs if not r["correct"] and not r["timed_out"])
+        rows.append((solver, preset, str(n), _pct(sum(r["success"] for r in runs), n), _pct(sum(r["correct"] for r in runs), n),
+                     _pct(sum(r["accurate"] for r in runs), n), str(sum(r["timed_out"] for r in runs)),
+                     ", ".join(f"{k} ×{v}" for k, v in wrong.most_common(3)) or "—"))
+    return _sorted_rows(rows)
+
+
+def time_rows(records: list[dict[str, Any]]) -> list[tuple[str, ...]]:
+    groups = _by_config(records)
+    sgm = {c: {k: shifted_geometric_mean(_values(runs, k), SHIFTS[k]) for k in ("solve_time", "wall_time")} for c, runs in groups.items()}
+    best = {k: min((v[k] for v in sgm.values() if math.isfinite(v[k])), default=math.nan) for k in ("solve_time", "wall_time")}
+    rows = []
+    for c, runs in groups.items():
+        solve, wall = _values(runs, "solve_time"), _values(runs, "wall_time")
+        setup = [float(r["setup_time"]) for r in runs if r.get("setup_time") is not None]
+        rows.append((c[0], c[1], _ms(sgm[c]["solve_time"]), _ratio(sgm[c]["solve_time"], best["solve_time"]),
+                     _ms(percentile(solve, 50)), _ms(percentile(solve, 90)), _ms(sgm[c]["wall_time"]),
+                     _ratio(sgm[c]["wall_time"], best["wall_time"]), _ms(percentile(wall, 50)), _ms(percentile(wall, 90)),
+                     _ms(percentile(setup, 50))))
+    return _sorted_rows(rows)
+
+
+_ACCURACY_KEYS = ("objective_error", "twist_error", "primal_residual", "dual_residual", "duality_gap", "energy_residual")
+
+
+def accuracy_rows(records: list[dict[str, Any]]) -> list[tuple[str, ...]]:
+    rows = []
+    for (solver, preset), runs in _by_config(records).items():
+        good = [r for r in runs if r["correct"] and r.get("objective") is not None]
+        cells = [solver, preset, str(len(good))]
+        for key in _ACCURACY_KEYS:
+            values = [float(r[key]) for r in good if r.get(key) is not None]
+            if key in ("objective_error", "twist_error"):
+                cells += [_sci(percentile(values, 50)), _sci(max(values, default=None))]
+            else:
+                cells.append(_sci(max(values, default=None)))
+        rows.append(tuple(cells))
+    return _sorted_rows(rows)
+
+
+def enumeration_rows(records: list[dict[str, Any]]) -> list[tuple[str, ...]]:
+    """Whole enumerations: programs solved per run and how often the least power agrees with
+    the reference's (within :data:`ACCURACY`)."""
+    rows = []
+    for (solver, preset), runs in _by_config(records).items():
+        programs = [float(r["programs"]) for r in runs if r.get("programs") is not None]
+        optimal = [r for r in runs if r["expected"] == "optimal"]
+        agree = sum(1 for r in optimal if r["correct"] and r.get("objective_error") is not None and r["objective_error"] <= ACCURACY)
+        rows.append((solver, preset, str(len(runs)), f"{percentile(programs, 50):.0f}" if programs else "—",
+                     f"{max(programs):.0f}" if programs else "—", _pct(agree, len(optimal))))
+    return _sorted_rows(rows)
+
+
+def _sorted_rows(rows: list[tuple[str, ...]]) -> list[tuple[str, ...]]:
+    order = {name: i for i, name in enumerate(backends())}
+    return sorted(rows, key=lambda r: (order.get(r[0], 99), PRESETS.index(r[1]) if r[1] in PRESETS else 9))
+
+
+OUTCOME_HEADER = ("solver", "preset", "runs", "success", "correct outcome", f"accurate (≤ {ACCURACY:g})", "timed out",
+                  "wrong outcomes (expected→claimed)")
+OUTCOME_ALIGN = "llrrrrrl"
+TIME_HEADER = ("solver", "preset", "solve SGM (ms)", "solve SGM / best", "solve median", "solve p90", "wall SGM (ms)",
+               "wall SGM / best", "wall median", "wall p90", "setup median")
+ENUMERATION_HEADER = ("solver", "preset", "runs", "programs solved (median)", "programs solved (max)",
+                      f"least power agrees with the reference (≤ {ACCURACY:g})")
+ACCURACY_HEADER = ("solver", "preset", "runs", "objective error median", "objective error max", "twist error median",
+                   "twist error max", "primal residual max", "dual residual max", "gap max", "energy residual max")
+
+
+# --- profiles ---------------------------------------------------------------------------------
+def profile_times(records: list[dict[str, Any]], key: str) -> tuple[dict[Config, dict[str, float | None]], int, int]:
+    """Per configuration, its time (``key``) on each problem (instance x formulation) it got right
+    and None where it did not, over the problems *every* configuration ran; and how many
+    problems that is of how many."""
+    by: dict[Config, dict[str, float | None]] = defaultdict(dict)
+    for r in records:
+        t = r.get(key) if r["correct"] else None
+        by[(r["solver"], r["preset"])][f"{r['instance']}|{r['formulation']}"] = None if t is None else float(t)
+    problems = set.intersection(*(set(p) for p in by.values())) if by else set()
+    everything = set().union(*(set(p) for p in by.values())) if by else set()
+    return {c: {p: per[p] for p in problems} for c, per in by.items()}, len(problems), len(everything)
+
+
+# --- the document -----------------------------------------------------------------------------
+def _header(doc: Document, records: list[dict[str, Any]], info: ReportInfo) -> None:
+    m, v = machine(), versions()
+    hosts = sorted({r.get("host", "?") for r in records})
+    instances = {r["instance"] for r in records}
+    partial = info.planned is not None and len(records) < info.planned
+    doc.add(Paragraph(f"Generated {time.strftime('%Y-%m-%d %H:%M:%S')} from {len(records)} runs of {len(instances)} instances"
+                      + (f" — **partial: {len(records)} of {info.planned} planned runs** (resume the sweep to finish)" if partial else "")
+                      + (f"; suite `{info.suite}`" if info.suite else "") + (f"; executor {info.executor}" if info.executor else "")
+                      + (f"; {info.elapsed:.0f} s" if info.elapsed is not None else "") + "."))
+    if info.command:
+        doc.add(Paragraph(f"Command: `{info.command}`"))
+    doc.add(Bullets((
+        f"Machine: {m['platform']}, {m['cpu']}, {m['cpus']} CPUs ({m['usable_cpus']} usable), Python {m['python']}; "
+        f"records from host(s) {', '.join(hosts)}.",
+        "Packages: " + ", ".join(f"{k} {val}" for k, val in v.items()) + ".",
+        (f"Time limit per run: {info.timeout:g} s" if info.timeout else "Time limit per run: as recorded")
+        + ": the solver's own time-limit option where it has one; the local executor's worker processes also kill a run "
+        "still going at twice its limit plus 10 s; any run over its limit counts as failed.",
+        f"Shifted geometric means (SGM), exp(mean(log(t + s))) − s, use the shift s = {SHIFTS['solve_time'] * 1e6:g} µs for "
+        f"solver-reported times and {SHIFTS['wall_time'] * 1e6:g} µs for wall times (each about the run-to-run spread of that "
+        "time for one LP solved again and again); SGM / best divides by the best configuration's. Every time statistic "
+        "counts a run whose outcome is not correct at its time limit.",
+        *info.notes,
+    )))
+
+
+def _definitions(doc: Document) -> None:
+    doc.add(Heading("How to read this report"), Bullets((
+        "**success**: the solver ended with an answer it calls accurate (no failure, no time limit, no *_inaccurate status), right or wrong.",
+        "**correct outcome**: the claimed outcome is the right one — optimal / jam / unstable (motion LPs and enumerations), "
+        "optimal / infeasible / unbounded (a per-mode program), closure / not_closure — within the time limit. The right outcome is "
+        "the generator's where its construction guarantees one, else the reference solve's.",
+        f"**accurate**: correct, and where there is an optimum its objective within {ACCURACY:g} of the reference's "
+        "(relative, floored at 1).",
+        "**objective error**: |objective − reference| / max(1, |reference|); **twist error**: max(|Δv|, L|Δω|) over the reference "
+        "twist's size (floored at 1 mm/s), only where the reference twist is provably unique.",
+        "**residuals**, each over max(1, its magnitude), recomputed from the data: motion LPs — grasp-opt's duality report "
+        "(primal and dual feasibility, objective gap, energy identity 59); per-mode programs — the largest constraint violation "
+        "and the energy identity with friction; closure LP — violation, stationarity and gap. — means not computed for that program.",
+        "**solve** time is the solver's own report (cvxpy's `solver_stats.solve_time`); **wall** is the whole run through grasp-opt "
+        "(loading parameters, the solve, reading and checking the answer); **setup** is cvxpy's per-solve parameter-to-matrix "
+        "time on the cached program (the one-off canonicalization is done before timing).",
+        "The references' own rows (HIGHS/default on the LPs, CLARABEL/high on the SOCPs) compare a solve with itself; "
+        "the closed-form set (`closed_form.json`) holds the references to answers derived by hand (tests/test_bench.py).",
+        "**performance profile** (Dolan–Moré): for each configuration, the fraction of problems (instance × formulation) it "
+        "solved correctly within τ times the fastest correct configuration's time; the value at the right edge is its share "
+        "solved at all.",
+    )))
+
+
+def _set_section(doc: Document, name: str, records: list[dict[str, Any]], out_dir: Path, figures: bool) -> None:
+    problem_set = SETS.get(name)
+    doc.add(Heading(f"Set `{name}`: {problem_set.title if problem_set else name}"))
+    if problem_set is not None and problem_set.pending:
+        doc.add(Paragraph(f"**Pending.** {problem_set.pending}."))
+        return
+    if not records:
+        doc.add(Paragraph("No runs recorded for this set."))
+        return
+    instances = {r["instance"]: r for r in records}
+    sources = Counter(r["source"] for r in instances.values())
+    sizes = sorted({r["n_contacts"] for r in instances.values()})
+    expected = Counter(r["expected"] for r in instances.values())
+    disagree = {r["instance"] for r in records if r["expected"] and r.get("reference_outcome") and r["reference_outcome"] != r["expected"]}
+    refs = sorted({r["reference_solver"] for r in records if r.get("reference_solver")})
+    text = (f"{len(instances)} instances ({', '.join(f'{k}: {v}' for k, v in sources.items())}), {sizes[0]}–{sizes[-1]} contacts; "
+            f"formulations {', '.join(sorted({r['formulation'] for r in records}))}; correct outcomes "
+            f"{', '.join(f'{k} {v}' for k, v in sorted(expected.items(), key=str))}; references {', '.join(refs) or '—'}.")
+    if problem_set is not None:
+        text = f"{problem_set.description[:1].upper()}{problem_set.description[1:]}. " + text
+    if disagree:
+        text += f" The reference disagrees with the construction on {len(disagree)} instance(s) (the construction is trusted)."
+    checked = {r["instance"]: r.get("reference_confirmed") for r in records if r.get("reference_confirmed") is not None}
+    if checked:
+        doubted = sorted(k for k, ok in checked.items() if not ok)
+        text += (f" {len(checked)} reference(s) with no construction behind them were cross-checked by a second solver"
+                 + (f"; {len(doubted)} disagree (their truth is uncertain): {', '.join(f'`{d}`' for d in doubted[:5])}" if doubted
+                    else ", which agrees on every one") + ".")
+    doc.add(Paragraph(text))
+    doc.add(Table(f"{name}: outcomes", OUTCOME_HEADER, tuple(outcome_rows(records)), OUTCOME_ALIGN))
+    doc.add(Table(f"{name}: time per run (ms; failures at the time limit)", TIME_HEADER, tuple(time_rows(records))))
+    doc.add(Table(f"{name}: accuracy of the correct runs with an optimum", ACCURACY_HEADER, tuple(accuracy_rows(records))))
+    if any(r["kind"] == "enumeration" for r in records):
+        doc.add(Table(f"{name}: programs per enumeration and agreement of the least power", ENUMERATION_HEADER,
+                      tuple(enumeration_rows([r for r in records if r["kind"] == "enumeration"]))))
+    if not figures:
+        return
+    solvers = list(backends())
+    panels, counts = [], []
+    for key, label in (("wall_time", "wall time"), ("solve_time", "solver-reported time")):
+        times, used, total = profile_times(records, key)
+        if key == "solve_time" and all(t is None for per in times.values() for t in per.values()):
+            continue
+        panels.append((f"{label} ({used} of {total} problems, run by every configuration)", performance_ratios(times)))
+        counts.append(used)
+    from .plots import accuracy_figure, profile_figure
+
+    if panels and max(counts) > 0:
+        path = profile_figure(out_dir / f"{name}_profile.png", f"{name}: performance profiles", panels, solvers)
+        doc.add(Image(path.name, f"{name} performance profiles"))
+    points: dict[Config, list[tuple[float, float]]] = defaultdict(list)
+    for r in records:
+        if r["correct"] and r.get("objective_error") is not None and r.get("wall_time"):
+            points[(r["solver"], r["preset"])].append((float(r["wall_time"]), float(r["objective_error"])))
+    if points:
+        path = accuracy_figure(out_dir / f"{name}_accuracy.png", f"{name}: objective error against wall time", points, solvers)
+        doc.add(Image(path.name, f"{name} accuracy against time"))
+
+
+def build_document(records: list[dict[str, Any]], out_dir: Path, info: ReportInfo, figures: bool = True) -> Document:
+    doc = Document(f"grasp-opt solver benchmark{f' — suite {info.suite}' if info.suite else ''}")
+    _header(doc, records, info)
+    _definitions(doc)
+    doc.add(Heading("All sets"))
+    doc.add(Table("all sets: outcomes", OUTCOME_HEADER, tuple(outcome_rows(records)), OUTCOME_ALIGN))
+    doc.add(Table("all sets: time per run (ms; failures at the time limit)", TIME_HEADER, tuple(time_rows(records))))
+    by_set: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for r in records:
+        by_set[r["set"]].append(r)
+    names = [s for s in SETS if s in by_set or s in info.sets or SETS[s].pending] + sorted(set(by_set) - set(SETS))
+    for name in names:
+        _set_section(doc, name, by_set.get(name, []), out_dir, figures)
+    return doc
+
+
+def write_report(records: Sequence[dict[str, Any]], out_dir: Path, info: ReportInfo | None = None) -> dict[str, Path]:
+    """Write ``report.md``, ``report.html`` and the figures into ``out_dir``; returns their paths.
+    Without matplotlib the figures are left out and the report says so."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    info = info or ReportInfo()
+    try:
+        import matplotlib  # noqa: F401
+
+        figures = True
+    except ImportError:
+        figures = False
+        info.notes.append("matplotlib is not installed: no figures (pip install 'grasp-opt[plot]')")
+    doc = build_document(list(records), out_dir, info, figures)
+    md, page = out_dir / "report.md", out_dir / "report.html"
+    md.write_text(to_markdown(doc))
+    page.write_text(to_html(doc))
+    return {"markdown": md, "html": page, **{p.stem: p for p in sorted(out_dir.glob("*.png"))}}

@@ -1,0 +1,59 @@
+"""Planning for the paper's hand (§3): the hand of Figs. 17–18, contact detection, the contact
+Jacobian and the closure tests.
+
+* :mod:`.hand` — :class:`PlanarHand`, :class:`HandConfiguration` (conventions in its docstring),
+  forward kinematics and the links;
+* :mod:`.contacts` — exact contact detection between a convex polygon, the links and the support,
+  and interference (signed distances);
+* :mod:`.jacobian` — the contact Jacobian (``J_n theta_dot`` of eq. 47) and :func:`grasp_problem`,
+  the forward object motion problem of an object held in the hand;
+* :mod:`.closure` — form closure (eq. 68), force closure under gravity (eqs. 1–2) and the
+  lifting-phase-plane test (eqs. 70, 19, 79);
+* :mod:`.pre_liftoff` — the pre-liftoff planner (§3.1): :func:`plan_initial_grasps` gives the
+  :class:`InitialGrasp` s in the translation region, most robust first;
+* :mod:`.lifting` (with :mod:`.simulate` and :mod:`.strategies`) — the lifting phase (§3.2):
+  :func:`lift` simulates the pusher, roll or combined strategy to a :class:`LiftingResult`;
+* :mod:`.planner` — :func:`plan`, both phases chained: the initial grasps best first and the
+  strategies in the paper's order, to a :class:`Plan` (its JSON: ``Plan.as_dict()``);
+* :mod:`.plan_output` — the plan's key frames, LPP trajectory plot, animated GIF and JSON files
+  (matplotlib); :mod:`.cli_plan` — ``grasp-opt plan``.
+"""
+
+from .closure import ClosureResult, LPPResult, force_closure, form_closure, friction_edges, lpp_columns, lpp_test
+from .contacts import (
+    DetectedContact,
+    Interference,
+    Support,
+    body_contacts,
+    detect_contacts,
+    interference,
+    penetration_depth,
+    signed_distance,
+    support_contacts,
+)
+from .hand import FINGER1, FINGER2, LINKS, PALM, HandConfiguration, PlanarHand, Segment
+from .jacobian import grasp_problem, hand_velocity, normal_jacobian, point_jacobian, with_hand_velocities
+from .lifting import (
+    CombinedStrategy,
+    LiftingResult,
+    LiftingStep,
+    ObjectPose,
+    Outcome,
+    PusherStrategy,
+    RollStrategy,
+    SimulationSettings,
+    Strategy,
+    lift,
+)
+from .planner import PAPER_ORDER, Attempt, Plan, Primitive, default_hand, plan, resting_pose
+from .pre_liftoff import InitialGrasp, Robustness, plan_initial_grasps, squeeze
+
+__all__ = [
+    "FINGER1", "FINGER2", "LINKS", "PALM", "PAPER_ORDER", "Attempt", "ClosureResult", "CombinedStrategy", "DetectedContact",
+    "HandConfiguration", "InitialGrasp", "Interference", "LPPResult", "LiftingResult", "LiftingStep", "ObjectPose", "Outcome",
+    "Plan", "PlanarHand", "Primitive", "PusherStrategy", "Robustness", "RollStrategy", "Segment", "SimulationSettings",
+    "Strategy", "Support", "body_contacts", "default_hand", "detect_contacts", "force_closure", "form_closure", "friction_edges",
+    "grasp_problem", "hand_velocity", "interference", "lift", "lpp_columns", "lpp_test", "normal_jacobian", "penetration_depth",
+    "plan", "plan_initial_grasps", "point_jacobian", "resting_pose", "signed_distance", "squeeze", "support_contacts",
+    "with_hand_velocities",
+]

@@ -1,0 +1,66 @@
+"""``grasp-opt plan``: plan the manipulation of an object in a scenario file (paper §3).
+
+    grasp-opt plan SCENARIO [--out DIR] [--json] [--solver NAME]
+
+The scenario has an ``[object]`` and an optional ``[plan]`` table (:func:`grasp_opt.scenario.
+load_plan_scenario`). With ``--out DIR`` it writes ``DIR/plan.json`` (the plan's JSON),
+``DIR/keyframes.png``, ``DIR/lpp.png`` and ``DIR/plan.gif`` (:mod:`.plan_output`). It prints a
+short summary, or with ``--json`` the plan's JSON (the same as ``DIR/plan.json``) on one line.
+Exit codes: 0 a plan was found, 1 none was (the reason is in the output and the files are still
+written), 2 a user mistake (one line ``grasp-opt: error: ...``, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..errors import GraspOptError, ScenarioError
+
+EXIT_OK, EXIT_NO_PLAN, EXIT_USAGE = 0, 1, 2
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", metavar="SCENARIO", help="TOML or JSON scenario file with an [object] and an optional [plan] table")
+    p.add_argument("--out", metavar="DIR", default=None, help="write plan.json, keyframes.png, lpp.png and plan.gif into DIR")
+    p.add_argument("--json", action="store_true", help="print the plan's JSON (one line) instead of the summary")
+    p.add_argument("--solver", default=None, help="solver for the motion and closure LPs (default: the first installed)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from .._stdio import native_stdout_to_stderr
+    from ..scenario import load_plan_scenario
+    from ..solvers import get
+
+    path = args.scenario
+    try:
+        get(args.solver)
+        scenario = load_plan_scenario(path)
+        with native_stdout_to_stderr():
+            plan = scenario.plan(solver=args.solver)
+    except GraspOptError as exc:  # one line on standard error, exit 2 (grasp_opt.cli.main)
+        where = "" if isinstance(exc, ScenarioError) and exc.field == str(path) else f"{path}: "
+        raise GraspOptError(f"{where}{exc}") from exc
+    written = _write(plan, Path(args.out)) if args.out else {}
+    if args.json:
+        print(json.dumps(plan.as_dict()))
+    else:
+        print(f"{path}: {plan.summary()}")
+        if written:
+            print("  wrote " + ", ".join(str(p) for p in written.values()))
+    return EXIT_OK if plan.success else EXIT_NO_PLAN
+
+
+def _write(plan, folder: Path) -> dict[str, Path]:
+    from .plan_output import OUTPUTS, write_json, write_outputs
+
+    try:
+        try:
+            import matplotlib  # noqa: F401  (the figures need it)
+        except ImportError as exc:
+            done = write_json(plan, folder / OUTPUTS["json"])
+            raise GraspOptError(f"the figures need matplotlib ({exc}): pip install 'grasp-opt[plot]' ({done} was written)") from exc
+        return write_outputs(plan, folder)
+    except OSError as exc:
+        raise GraspOptError(f"{folder}: cannot be written ({exc.strerror or exc}) — check the folder and permissions") from exc

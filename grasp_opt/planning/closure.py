@@ -1,0 +1,374 @@
+"""Closure tests of a planar grasp (paper §3): form closure, force closure under gravity, and the
+lifting-phase-plane (LPP) test of §3.2.
+
+**Form closure** (eq. 68, :func:`form_closure`): ``W_n^T q_dot >= 0`` has only ``q_dot = 0``. By
+Stiemke's alternative this holds iff ``rank W_n = m`` and some ``c > 0`` has ``W_n c = 0`` (the
+columns positively span R^m); the rank is computed here (SVD of ``W_n`` with moments divided by
+the grasp's length scale) and the rest by the LP ``formulations/form_closure_lp.py`` on the
+velocity side of (68): no admitted motion separates any contact. Its multipliers give the
+certificate ``c > 0`` (see :func:`form_closure`). Needs at least m + 1 = 4 contacts in the plane.
+
+**Force closure under gravity** (eqs. 1–2, :func:`force_closure`): ``-g_ext`` is in the cone C+
+of the contact wrenches, by the LP ``formulations/force_closure_lp.py``. ``strict=True`` asks for
+every force > 0 (all contacts maintained); ``friction=True`` replaces each contact with
+``mu > 0`` by the two edges of its friction cone (eq. 79 with both signs).
+
+Both are written about the centre of mass, so their margins depend neither on the reference
+point nor on units; a solver failure is a status (``closed=False``, ``failed=True``), never an
+exception.
+
+**The LPP test** (:func:`lpp_test`, eqs. 70, 19, 79). About the centre of mass, with gravity
+along -y, the equilibrium (1) of three contacts reads ``sum c_i y_i = (0, mg, 0)`` with the
+columns ``y_i = (cos psi_i, sin psi_i, d_i)`` (eq. 70; ``d_i = (r_i - com) x n_i``). Its first and
+third rows say that the LPP points ``p_i = (cos psi_i, d_i)`` have a positive combination equal to
+the origin; the second that this combination lifts the weight. Hence, exactly:
+
+    there is c > 0 (all three) with W_n c = -g_ext
+        <=>  (i)  the origin is strictly inside the LPP triangle (barycentric coordinates
+                  lambda_i > 0 of the origin, for a non-degenerate triangle), and
+             (ii) V = sum_i lambda_i sin psi_i > 0,
+
+(then ``c = mg lambda / V``; conversely the rows of any such c give (i) and (ii)). By Cramer's
+rule ``V = det[cos; d; sin] / det[cos; d; 1]``, and ``det[cos; d; sin] = sum_cyclic d_i
+sin(psi_j - psi_k)``. When two of the contacts are on one flat finger (``psi_5 = psi_1``, the
+lifting phase of §3.2) this reduces to ``-sign(cos psi_1) sin(psi_1 - psi_2) > 0``: with finger 1
+on the right (``cos psi_1 < 0``, eq. 7) that is the paper's eq. (19), ``sin(psi_1 - psi_2) > 0``
+(with finger 1 on the left the inequality reverses). For three contacts on three different links
+eq. (19) alone is *not* the condition; ``closed`` always uses the exact (ii) and ``eq19`` reports
+the paper's inequality for the designated finger pair (``psi_1``: the contact on finger 1, the
+right finger; ``psi_2``: the one on finger 2, the pusher). The paper's "(1) the LPP triangle
+encloses the origin and (2) eq. 19" is therefore exact for the grasps it is stated for.
+
+*Friction* (eq. 79). A sliding contact's force lies on one edge of its friction cone: with the
+tangent ``t = (n_y, -n_x)`` of :mod:`grasp_opt.conventions` and the relative sliding velocity
+``v_t = (v_obj - v_hand) . t``, friction on the object is ``-mu c_n sign(v_t) t``, and
+``n - mu t`` is parallel to ``R(+alpha) n`` (``alpha = atan mu``; ``R(alpha) n = cos(alpha) n -
+sin(alpha) t``). So the edge angle is ``psi_i + sign(v_t) alpha``: for the object sliding *up*
+finger 1 on the right (``n = (-1, 0)``, ``t = (0, 1)``, ``v_t > 0``) it is ``psi_1 + alpha``, the
+paper's choice for contacts 1 and 5. The moment of an edge column is that of the edge direction,
+``d~_i = (r_i - com) x n~_i`` — the paper writes ``d_i`` in eq. (79) but defines it as "the moment
+arm of the i-th contact force", which is the rotated force's, not the normal's. At ``mu = 0`` the
+edges are the normals (eq. 70), and eq. (19) on the edge angles is the paper's eq. (40).
+
+*OCR notes.* Eq. (79)'s "i in (1, 5)" is the set {1, 5} (contacts 1 and 5 on finger 1). In the
+roll-strategy paragraph after Fig. 23 the contacts are 1, 2 and 5 ("d_i; i in {1, 2, 5}"), so
+"d_1 and d_3 have opposite signs" and "y_1 and y_3 move toward the left" must read d_5 and y_5
+(contact 3 is a support contact, gone in the lifting phase).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contacts import Contact
+from ..conventions import cross2, default_gravity
+from ..errors import ValidationError
+from ..formulation import get_formulation
+from ..formulations.force_closure_lp import unit_load
+from ..formulations.form_closure_lp import scaled_wrench_normal, verdict
+from ..motion import _require, compiled_program
+from ..problem import MotionProblem
+from ..solvers.registry import get as get_backend
+from ..status import SolverStatus
+from .hand import FINGER1, FINGER2
+
+#: Relative singular-value threshold for the rank of W_n (moments divided by the grasp's length scale).
+RANK_TOLERANCE = 1e-9
+#: Default margin/residual tolerance, as a multiple of the backend's check tolerance.
+TOLERANCE_FACTOR = 10.0
+
+Grasp = MotionProblem | Sequence[Contact]
+
+
+@dataclass(frozen=True)
+class ClosureResult:
+    """The verdict of a closure test.
+
+    ``kind``: ``"form"``, ``"force"`` or ``"force_strict"``; ``closed``: the grasp has that closure
+    (False also when the solver failed: see ``failed``); ``margin``: form closure — ``min(c) /
+    mean(c)`` of the certificate ``c`` (0 when not closed), force closure — the LP's optimum
+    ``t*`` (see ``formulations/force_closure_lp.py``), None without a solution; ``status``: the
+    solver's status; ``forces``: form closure — the certificate's internal forces ``c`` (mean 1,
+    dimensionless), force closure — normal forces (N, one per column) balancing gravity, or None;
+    ``names``: the columns (contacts, or ``"<name>+"``/``"<name>-"`` friction-cone edges);
+    ``rank``: rank of ``W_n``; ``residual``: the largest equilibrium residual of the forces
+    (scaled units); ``tolerance``: the threshold used on margins and residuals."""
+
+    kind: str
+    closed: bool
+    margin: float | None
+    status: SolverStatus
+    solver: str
+    forces: np.ndarray | None
+    names: tuple[str, ...]
+    rank: int
+    residual: float | None
+    tolerance: float
+    raw_status: str = ""
+    message: str = ""
+
+    @property
+    def failed(self) -> bool:
+        """The solver gave no usable answer: ``closed`` is then no verdict."""
+        return not self.status.has_solution
+
+
+def _problem(grasp: Grasp, com: Sequence[float] | None, mass: float, gravity: Sequence[float] | None) -> MotionProblem:
+    """The grasp as a MotionProblem written about its centre of mass."""
+    if isinstance(grasp, MotionProblem):
+        return grasp.with_reference(None)
+    contacts = tuple(grasp)
+    if not contacts:
+        raise ValidationError("contacts", "is empty", "give at least one contact")
+    if com is None:
+        com = np.mean([c.point for c in contacts], axis=0)
+    return MotionProblem(contacts, mass=mass, com=com, gravity=gravity)
+
+
+def _rank(problem: MotionProblem, length: float) -> int:
+    """Rank of ``W_n`` with its moment row divided by ``length``."""
+    sigma = np.linalg.svd(scaled_wrench_normal(problem, length), compute_uv=False)
+    return int(np.sum(sigma > RANK_TOLERANCE * max(float(sigma[0]), 1e-300)))
+
+
+def _run(kind: str, problem: MotionProblem, solver: str | None, preset: str, tolerance: float | None, **data: float):
+    backend = get_backend(solver)
+    form = get_formulation(kind)
+    _require(backend, form)
+    tol = TOLERANCE_FACTOR * backend.check_tolerance if tolerance is None else float(tolerance)
+    program = compiled_program(form, backend, problem.twist_size, problem.n_contacts)
+    raw = program.run(problem, backend.settings(preset), **data)
+    return backend, program.declaration, raw, tol
+
+
+def _values(declaration, names: tuple[str, ...]) -> tuple[np.ndarray, ...] | None:
+    values = [declaration.variables[n].value for n in names]
+    if any(v is None for v in values):
+        return None
+    return tuple(np.asarray(v, dtype=float).ravel() for v in values)
+
+
+def form_closure(grasp: Grasp, solver: str | None = None, *, preset: str = "default",
+                 tolerance: float | None = None) -> ClosureResult:
+    """Form closure of a frictionless grasp (eq. 68), by the registry's ``form_closure`` LP
+    (``formulations/form_closure_lp.py``: the largest total separation speed admitted by (68),
+    0 iff no motion escapes) and the rank of ``W_n``.
+
+    ``margin``: for a closed grasp, ``min(c) / mean(c)`` in (0, 1] of the Stiemke certificate
+    ``c = 1 + lambda`` (``lambda``: the multipliers of (68); stationarity gives ``W_n c = 0``),
+    a strictly positive internal-force vector returned in ``forces`` (normalised to mean 1) and
+    checked: ``residual`` is ``max |W_n c|`` (scaled). 0 when not closed. It certifies closure; it
+    is not the best such ratio. The verdict needs no threshold (the LP's optimum is 0 or >= 1);
+    ``tolerance`` (default 10 x the backend's check tolerance) only flags, in ``message``, a
+    certificate whose residual exceeds it. ``grasp``: a MotionProblem or a list of Contacts (2D or
+    3D; friction ignored; their centroid is the reference). ``solver``: a registry name (default:
+    the first installed).
+    """
+    problem = _problem(grasp, None, 1.0, None)
+    length = problem.length_scale
+    rank = _rank(problem, length)
+    backend, declaration, raw, tol = _run("form_closure", problem, solver, preset, tolerance, length=length)
+    base = dict(kind="form", status=raw.status, solver=backend.name, names=problem.contact_names, rank=rank,
+                tolerance=tol, raw_status=raw.raw_status, message=raw.message)
+    if not raw.status.has_solution or raw.objective is None:
+        return ClosureResult(closed=False, margin=None, forces=None, residual=None, **base)
+    if not verdict(problem, raw.objective):
+        return ClosureResult(closed=False, margin=0.0, forces=None, residual=None, **base)
+    multipliers = declaration.constraints["separating"].dual_value
+    if multipliers is None:
+        return ClosureResult(closed=True, margin=None, forces=None, residual=None, **base)
+    c = 1.0 + np.maximum(np.asarray(multipliers, dtype=float).ravel(), 0.0)
+    c = c / float(np.mean(c))
+    residual = float(np.max(np.abs(scaled_wrench_normal(problem, length) @ c)))
+    if residual > tol:
+        base["message"] = "; ".join(filter(None, [raw.message, f"certificate residual {residual:.1e} exceeds {tol:.0e}"]))
+    return ClosureResult(closed=True, margin=float(c.min()), forces=c, residual=residual, **base)
+
+
+def friction_edges(contact: Contact, mu: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The two edge directions ``R(+alpha) n`` and ``R(-alpha) n`` of the contact's friction cone,
+    ``alpha = atan(mu)`` (``mu``: default the contact's own)."""
+    alpha = float(np.arctan(contact.mu if mu is None else mu))
+    return _rotate(contact.normal, alpha), _rotate(contact.normal, -alpha)
+
+
+def _rotate(v: np.ndarray, angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+def _edge_problem(problem: MotionProblem) -> MotionProblem:
+    """The grasp with each contact of ``mu > 0`` replaced by its two friction-cone edges (as
+    frictionless 'contacts' whose normals are the edges: their W_n columns are eq. 79's)."""
+    columns: list[Contact] = []
+    for c in problem.contacts:
+        if c.mu > 0:
+            plus, minus = friction_edges(c)
+            columns += [Contact(f"{c.name}+", c.point, plus), Contact(f"{c.name}-", c.point, minus)]
+        else:
+            columns.append(Contact(c.name, c.point, c.normal))
+    return MotionProblem(tuple(columns), problem.mass, problem.com, problem.gravity, problem.shape, None, problem.name)
+
+
+def force_closure(grasp: Grasp, solver: str | None = None, *, com: Sequence[float] | None = None, mass: float = 1.0,
+                  gravity: Sequence[float] | None = None, strict: bool = False, friction: bool = False,
+                  preset: str = "default", tolerance: float | None = None) -> ClosureResult:
+    """Force closure under gravity (eqs. 1–2): ``-g_ext`` in the cone of the contact wrenches,
+    decided by the force-closure LP's margin ``t* > tolerance`` (default: 10 x the backend's check
+    tolerance) with its forces balancing to within the tolerance.
+
+    ``grasp``: a MotionProblem (its mass, com and gravity are used) or a list of Contacts with
+    ``com`` (required: gravity's moment depends on it), ``mass`` (kg) and ``gravity`` (m/s^2).
+    ``strict``: every force > 0 (all contacts maintained: the LPP test's condition);
+    ``friction``: each contact with ``mu > 0`` contributes its two friction-cone edges (eq. 79).
+    """
+    if not isinstance(grasp, MotionProblem) and com is None:
+        raise ValidationError("com", "is missing", "give the centre of mass: gravity's moment about the contacts depends on it")
+    problem = _problem(grasp, com, mass, gravity)
+    if friction:
+        if problem.dim != 2:
+            raise ValidationError("friction", "is planar only", "give a 2D grasp, or friction=False (3D: use the contact-mode SOCP)")
+        problem = _edge_problem(problem)
+    length = problem.object_size
+    rank = _rank(problem, length)
+    backend, declaration, raw, tol = _run("force_closure", problem, solver, preset, tolerance,
+                                          length=length, strict=1.0 if strict else 0.0)
+    values = _values(declaration, ("force", "scale", "margin")) if raw.status.has_solution else None
+    base = dict(kind="force_strict" if strict else "force", status=raw.status, solver=backend.name, names=problem.contact_names,
+                rank=rank, tolerance=tol, raw_status=raw.raw_status, message=raw.message)
+    if values is None:
+        return ClosureResult(closed=False, margin=None, forces=None, residual=None, **base)
+    force, (scale,), (margin,) = values
+    w = scaled_wrench_normal(problem, length)
+    load = unit_load(problem, length)
+    residual = float(np.max(np.abs(w @ force - load * scale)))
+    closed = margin > tol and scale > tol and residual <= tol  # margin > tol: c >= t > tol when strict
+    load_norm = float(np.linalg.norm(np.concatenate([problem.external_wrench[:2], problem.external_wrench[2:] / length])))
+    forces = force / scale * load_norm if scale > tol else None
+    return ClosureResult(closed=bool(closed), margin=float(margin), forces=forces, residual=residual, **base)
+
+
+# --- the lifting phase plane ------------------------------------------------------------------
+@dataclass(frozen=True)
+class LPPResult:
+    """The lifting-phase-plane test of three contacts (see the module docstring).
+
+    ``closed``: the exact criterion — origin strictly inside the LPP triangle (``margin > tol``)
+    and ``vertical > tol`` (the general form of eq. 19): equivalent to force closure with all three
+    forces > 0. ``contains_origin``: (i) alone. ``eq19``: the paper's ``sin(psi_1 - psi_2) > 0``
+    (eq. 40 with friction edges) for the finger pair ``pair`` (None without a pair).
+    ``vertices``: the LPP triangle, rows ``(cos psi~_i, d~_i)`` (d in m); ``columns``: the ``y~_i``
+    of eq. (70)/(79) as rows ``(cos, sin, d)``; ``angles``: ``psi~_i`` (rad, in the frame where
+    gravity points along -y); ``barycentric``: the origin's ``lambda`` (None if ``degenerate``);
+    ``vertical``: ``V = sum lambda_i sin psi~_i``; ``margin``: ``min lambda_i``."""
+
+    closed: bool
+    contains_origin: bool
+    eq19: bool | None
+    vertices: np.ndarray
+    columns: np.ndarray
+    angles: np.ndarray
+    barycentric: np.ndarray | None
+    vertical: float | None
+    margin: float
+    degenerate: bool
+    names: tuple[str, ...]
+    pair: tuple[int, int] | None
+
+
+def _signs(sliding: Sequence[int] | Mapping[str, int] | None, contacts: Sequence[Contact]) -> np.ndarray:
+    if sliding is None:
+        return np.zeros(len(contacts))
+    if isinstance(sliding, Mapping):
+        unknown = sorted(set(sliding) - {c.name for c in contacts})
+        if unknown:
+            raise ValidationError("sliding", f"names unknown contacts {unknown}", "give signs for the grasp's contacts")
+        signs = [sliding.get(c.name, 0) for c in contacts]
+    else:
+        signs = list(sliding)
+        if len(signs) != len(contacts):
+            raise ValidationError("sliding", f"has {len(signs)} signs for {len(contacts)} contacts", "give one sign per contact")
+    return np.sign(np.asarray(signs, dtype=float))
+
+
+def lpp_columns(contacts: Sequence[Contact], com: Sequence[float], gravity: Sequence[float] | None = None,
+                sliding: Sequence[int] | Mapping[str, int] | None = None,
+                mu: float | Sequence[float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(angles, columns)``: the edge angles ``psi~_i = psi_i + s_i alpha_i`` (rad) and the rows
+    ``(cos psi~_i, sin psi~_i, d~_i)`` of eq. (70) — eq. (79) where ``s_i = sign(v_t,i) != 0``
+    (``sliding``: one sign per contact or a mapping name -> sign, default all 0: the normals;
+    ``alpha_i = atan(mu_i)``, ``mu`` default each contact's own). Angles are measured in the frame
+    where ``gravity`` (default ``(0, -9.81)``) points along -y; ``d~_i = (r_i - com) x n~_i``."""
+    contacts = tuple(contacts)
+    if any(c.dim != 2 for c in contacts):
+        raise ValidationError("contacts", "are not planar", "the lifting phase plane is for 2D grasps")
+    com = np.asarray(com, dtype=float)
+    g = default_gravity(2) if gravity is None else np.asarray(gravity, dtype=float)
+    norm = float(np.linalg.norm(g))
+    if norm == 0:
+        raise ValidationError("gravity", "is zero", "the lifting phase plane needs gravity's direction")
+    up = -g / norm
+    side = np.array([up[1], -up[0]])  # +x when gravity is along -y
+    signs = _signs(sliding, contacts)
+    mus = np.array([c.mu for c in contacts]) if mu is None else np.broadcast_to(np.asarray(mu, dtype=float), (len(contacts),))
+    angles, rows = [], []
+    for c, s, m in zip(contacts, signs, mus, strict=True):
+        edge = _rotate(c.normal, float(s) * float(np.arctan(m)))
+        a = float(np.arctan2(edge @ up, edge @ side))
+        angles.append(a)
+        rows.append((np.cos(a), np.sin(a), float(cross2(c.point - com, edge))))
+    return np.array(angles), np.array(rows)
+
+
+def _finger_pair(contacts: Sequence[Contact]) -> tuple[int, int] | None:
+    links = [getattr(c, "link", "") for c in contacts]
+    if FINGER1 in links and FINGER2 in links:
+        return links.index(FINGER1), links.index(FINGER2)
+    return None
+
+
+def lpp_test(grasp: Grasp, *, com: Sequence[float] | None = None, gravity: Sequence[float] | None = None,
+             pair: tuple[int | str, int | str] | None = None, sliding: Sequence[int] | Mapping[str, int] | None = None,
+             mu: float | Sequence[float] | None = None, tol: float = 1e-9) -> LPPResult:
+    """The lifting-phase-plane test (§3.2) of a grasp of exactly three contacts.
+
+    ``grasp``: a MotionProblem (its com and gravity are used) or three Contacts with ``com``.
+    ``pair``: the contacts (indices or names) whose angles are ``psi_1`` (on finger 1, the right
+    finger) and ``psi_2`` (on finger 2, the pusher) in eq. (19); default: the first contacts on
+    links ``finger1`` and ``finger2`` of :class:`~grasp_opt.planning.contacts.DetectedContact`
+    records, else none. ``sliding``/``mu``: friction-cone edges (eq. 79), see :func:`lpp_columns`.
+    ``tol``: the margin on the barycentric coordinates and on ``vertical``.
+    """
+    if isinstance(grasp, MotionProblem):
+        contacts, com, gravity = grasp.contacts, grasp.com, grasp.gravity
+    else:
+        contacts = tuple(grasp)
+        if com is None:
+            raise ValidationError("com", "is missing", "give the centre of mass: the LPP moments are about it")
+    if len(contacts) != 3:
+        raise ValidationError("contacts", f"has {len(contacts)} contacts", "the LPP triangle needs exactly three (use force_closure otherwise)")
+    names = tuple(c.name for c in contacts)
+    angles, columns = lpp_columns(contacts, com, gravity, sliding, mu)
+    vertices = columns[:, [0, 2]]
+    if pair is None:
+        pair_idx = _finger_pair(contacts)
+    else:
+        unknown = [p for p in pair if isinstance(p, str) and p not in names]
+        if unknown:
+            raise ValidationError("pair", f"names unknown contacts {unknown}", f"give two of {list(names)} (or their indices)")
+        pair_idx = tuple(names.index(p) if isinstance(p, str) else int(p) for p in pair)
+    eq19 = None if pair_idx is None else bool(np.sin(angles[pair_idx[0]] - angles[pair_idx[1]]) > 0)
+    lifted = np.vstack([vertices.T, np.ones(3)])  # rows: cos, d, 1
+    area2 = float(np.linalg.det(lifted))  # twice the triangle's signed area
+    scale = 1.0 + float(np.max(np.abs(vertices[:, 1])))
+    if abs(area2) <= 1e-12 * scale:
+        return LPPResult(False, False, eq19, vertices, columns, angles, None, None, 0.0, True, names, pair_idx)
+    barycentric = np.linalg.solve(lifted, np.array([0.0, 0.0, 1.0]))
+    vertical = float(barycentric @ columns[:, 1])
+    margin = float(barycentric.min())
+    inside = margin > tol
+    return LPPResult(bool(inside and vertical > tol), bool(inside), eq19, vertices, columns, angles, barycentric, vertical,
+                     margin, False, names, pair_idx)

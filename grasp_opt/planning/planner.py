@@ -1,0 +1,449 @@
+"""The manipulation planner of §3: from an object resting on the support to an enveloping grasp.
+
+:func:`plan` chains the two phases of the paper:
+
+1. **pre-liftoff** (§3.1, :func:`~grasp_opt.planning.pre_liftoff.plan_initial_grasps`): the
+   feasible initial grasps — one finger flat on an edge, the other touching the object in the
+   translation region T — ranked by robustness, best first;
+2. **lifting** (§3.2, :func:`~grasp_opt.planning.lifting.lift`): from each initial grasp in that
+   order, the strategies in the paper's order — the *pusher* strategy, then, "if direct
+   application of the pusher strategy fails (Fig. 22)", the *roll* strategy, then the *combined*
+   one (Fig. 24) — each simulated quasi-statically until form closure or a failure.
+
+It stops at the first success and keeps every attempt with its outcome and reason. Everything is
+deterministic: the same input gives the same plan (and the same JSON).
+
+**The hand.** Given, or by default sized to the object (:func:`default_hand`): palm
+``PALM_FACTOR = 1.6`` x the object's width, both fingers ``FINGER_FACTOR = 1.5`` x its height
+(extents in the resting pose), thin links. Long enough fingers to lie along a side edge and reach
+over it, a palm wide enough to straddle the object; on a sample of 40 random convex 4- to 7-gons
+resting on their most stable edge this hand found a plan for 39 (the tests hold it to the shipped
+example and three other polygons).
+
+**The object** rests on ``support`` (default the table ``y = 0``) along one edge; with ``rest_on
+= k`` it is first placed on edge ``k`` (:func:`resting_pose`). Its pose in the plan is that of its
+centre of mass, ``(x, y, theta)``, with ``theta`` measured from the resting pose.
+
+**The plan** (:class:`Plan`): the initial grasp, the primitive motions (:class:`Primitive`: runs
+of steps under one hand primitive, with the hand's joint trajectory), the predicted contact states
+and normal forces at each step, the LPP trajectory (eq. 70), success or the reason for failure,
+and every :class:`Attempt`. A failed plan reports the steps of its last attempt. ``as_dict()`` is
+the JSON of ``grasp-opt plan`` (see :mod:`.plan_output` for the figures).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from ..errors import ValidationError
+from ..geometry import ConvexPolygon
+from ..liftability import EdgePoint, place_on_edge
+from .contacts import SUPPORT, TABLE, Support, support_contacts
+from .hand import HandConfiguration, PlanarHand
+from .lifting import STRATEGIES, LiftingResult, LiftingStep, SimulationSettings, lift
+from .pre_liftoff import InitialGrasp, _support_edge, plan_initial_grasps
+
+#: The default hand's palm length, as a multiple of the object's width (its x extent at rest).
+PALM_FACTOR = 1.6
+#: The default hand's finger lengths, as a multiple of the object's height (its y extent at rest).
+FINGER_FACTOR = 1.5
+#: The order in which §3.2 tries the lifting strategies.
+PAPER_ORDER = ("pusher", "roll", "combined")
+#: Names of the hand coordinates, in the order of :class:`HandConfiguration`.
+COORDINATES = ("x", "y", "theta_p", "theta1", "theta2")
+
+
+def default_hand(polygon: ConvexPolygon) -> PlanarHand:
+    """The hand sized to ``polygon`` in its resting pose: palm ``PALM_FACTOR`` x its width, both
+    fingers ``FINGER_FACTOR`` x its height."""
+    v = polygon.vertices
+    width, height = float(np.ptp(v[:, 0])), float(np.ptp(v[:, 1]))
+    return PlanarHand(PALM_FACTOR * width, FINGER_FACTOR * height, FINGER_FACTOR * height)
+
+
+def resting_pose(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float] | None = None,
+                 rest_on: int | None = None, support: Support = TABLE) -> tuple[ConvexPolygon, np.ndarray, int]:
+    """``(polygon, com, support_edge)`` of the object at rest on ``support``: as given (it must lie
+    on the support along an edge), or first placed on edge ``rest_on`` (the com moves with it).
+    Raises :class:`~grasp_opt.ValidationError` (fields ``polygon``, ``com``, ``rest_on``)."""
+    poly = polygon if isinstance(polygon, ConvexPolygon) else ConvexPolygon(polygon)
+    c = None if com is None else np.asarray(com, dtype=float)
+    if c is not None and (c.shape != (2,) or not np.all(np.isfinite(c))):
+        raise ValidationError("com", f"is {np.asarray(com).tolist()}", "give the centre of mass as (x, y) in metres, or None for the centroid")
+    if rest_on is not None:
+        if isinstance(rest_on, bool) or not isinstance(rest_on, (int, np.integer)) or not 0 <= rest_on < poly.n_vertices:
+            raise ValidationError("rest_on", f"is {rest_on!r}", f"give an edge index from 0 to {poly.n_vertices - 1}")
+        poly, c, _, _ = place_on_edge(poly, int(rest_on), c)
+        shift = np.array([0.0, support.height])
+        poly, c = poly.transformed(np.eye(2), shift), c + shift
+    c = poly.centroid if c is None else c
+    size = float(np.max(np.linalg.norm(poly.vertices - poly.centroid, axis=1)))
+    edge = _support_edge(poly, support, size)
+    a, b = poly.edge(edge)
+    if not (poly.distance_to_boundary(c) > 1e-9 * size and min(a[0], b[0]) < c[0] < max(a[0], b[0])):
+        raise ValidationError("com", f"{c.tolist()} is not strictly inside the object above its support edge {edge}",
+                              "give a centre of mass inside the polygon, strictly between the support vertices (else it tips on its own)")
+    return poly, c, edge
+
+
+def strategy_order(strategies: str | Sequence[str] | None) -> tuple[str, ...]:
+    """The strategies to try, in order (None: the paper's order); names are checked."""
+    if strategies is None:
+        return PAPER_ORDER
+    names = (strategies,) if isinstance(strategies, str) else tuple(strategies)
+    if not names:
+        raise ValidationError("strategy", "is empty", f"give one or more of {', '.join(PAPER_ORDER)}, or omit it for the paper's order")
+    for name in names:
+        if name not in STRATEGIES:
+            raise ValidationError("strategy", f"names {name!r}", f"give one or more of {', '.join(PAPER_ORDER)}")
+    if len(set(names)) != len(names):
+        raise ValidationError("strategy", f"repeats a name in {list(names)}", "give each strategy once")
+    return names
+
+
+# --- records ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Attempt:
+    """One lifting simulation: from initial grasp ``grasp`` (its index in :attr:`Plan.grasps`, None
+    for a given configuration) under ``strategy``; ``result`` is the whole run."""
+
+    grasp: int | None
+    strategy: str
+    result: LiftingResult = field(repr=False, compare=False)
+
+    @property
+    def success(self) -> bool:
+        return self.result.success
+
+    @property
+    def outcome(self) -> str:
+        return self.result.outcome.value
+
+    @property
+    def reason(self) -> str:
+        return self.result.reason
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"rank": None if self.grasp is None else self.grasp + 1, "strategy": self.strategy, "success": self.success, "outcome": self.outcome,
+                "reason": self.reason, "steps": len(self.result.steps), "lift_off_step": self.result.lift_off_step}
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """A run of consecutive steps under one hand primitive (``label``: ``"squeeze(finger2)"``,
+    ``"push(finger1)"``, ``"roll"``, ``"overroll"``, ``"envelop"``, ... or ``"slide"`` for a guarded
+    slide, during which the hand is still and the object slides down a finger). ``steps``: their
+    indices; ``times`` (s) and ``joints`` (rows ``(x, y, theta_p, theta1, theta2)``): the hand's
+    joint trajectory at the start of each step and at the end of the last; ``rates``: per step."""
+
+    label: str
+    steps: tuple[int, ...]
+    times: np.ndarray
+    joints: np.ndarray
+    rates: np.ndarray
+
+    def as_dict(self) -> dict[str, Any]:
+        trajectory = {"t": self.times.tolist(), **{name: self.joints[:, i].tolist() for i, name in enumerate(COORDINATES)}}
+        return {"label": self.label, "first_step": self.steps[0], "last_step": self.steps[-1], "t_start": float(self.times[0]),
+                "t_end": float(self.times[-1]), "rates": [_named(r) for r in self.rates], "trajectory": trajectory}
+
+
+def primitives(steps: Sequence[LiftingStep]) -> tuple[Primitive, ...]:
+    """The primitive motions of a run: its executed steps (``dt > 0``, or a slide) grouped by label."""
+    groups: list[list[LiftingStep]] = []
+    for s in steps:
+        if s.dt <= 0 and not s.slide:
+            continue
+        if groups and _label(groups[-1][-1]) == _label(s) and groups[-1][-1].index == s.index - 1:
+            groups[-1].append(s)
+        else:
+            groups.append([s])
+    out = []
+    for group in groups:
+        last = group[-1]
+        after = steps[last.index + 1].hand if last.index + 1 < len(steps) else last.hand
+        times = [s.time for s in group] + [last.time + last.dt]
+        joints = [s.hand.as_array() for s in group] + [after.as_array()]
+        rates = np.zeros((len(group), 5)) if group[0].slide else np.array([s.rates for s in group], dtype=float)
+        out.append(Primitive(_label(group[0]), tuple(s.index for s in group), np.array(times),
+                             np.array(joints), rates))
+    return tuple(out)
+
+
+def _label(step: LiftingStep) -> str:
+    return "slide" if step.slide else step.phase
+
+
+def lpp_trajectory(steps: Sequence[LiftingStep], include_support: bool = False) -> dict[str, dict[str, Any]]:
+    """Each contact's LPP vertex ``y_i = (cos psi_i, d_i)`` (eq. 70) over the steps where it exists:
+    name -> ``{"link", "steps": [...], "points": (k, 2) array}`` (support contacts only if asked)."""
+    out: dict[str, dict[str, Any]] = {}
+    for s in steps:
+        for c in s.contacts:
+            if c.link == SUPPORT and not include_support:
+                continue
+            entry = out.setdefault(c.name, {"link": c.link, "steps": [], "points": []})
+            entry["steps"].append(s.index)
+            entry["points"].append(c.lpp)
+    for entry in out.values():
+        entry["points"] = np.array(entry["points"], dtype=float).reshape(-1, 2)
+    return out
+
+
+def _named(q: Sequence[float] | np.ndarray) -> dict[str, float]:
+    return {name: float(v) for name, v in zip(COORDINATES, q, strict=True)}
+
+
+def _contact(point: Sequence[float], normal: Sequence[float], link: str) -> dict[str, Any]:
+    return {"point": [float(x) for x in point], "normal": [float(x) for x in normal], "link": link}
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A manipulation plan (see the module docstring).
+
+    ``success``/``reason``; the scene: ``polygon`` (at rest, world frame), ``com``, ``mass``,
+    ``hand`` and ``hand_rule`` (``"given"`` or the default rule), ``mu``, ``support``,
+    ``support_edge``, ``name``; the search: ``strategies`` (the order tried), ``grasps`` (the
+    feasible initial grasps, best first; empty when a configuration was given), ``rejected`` (the
+    (finger, edge) pairs with no grasp, with reasons), ``initial_config`` (a given configuration, or
+    None), ``attempts`` in order; ``chosen``: the index in ``attempts`` of the successful attempt
+    (the last one when none succeeded; None without any attempt)."""
+
+    success: bool
+    reason: str
+    polygon: ConvexPolygon
+    com: np.ndarray
+    mass: float
+    hand: PlanarHand
+    hand_rule: str
+    mu: float
+    support: Support
+    support_edge: int
+    strategies: tuple[str, ...]
+    grasps: tuple[InitialGrasp, ...]
+    rejected: tuple[InitialGrasp, ...]
+    initial_config: HandConfiguration | None
+    attempts: tuple[Attempt, ...]
+    chosen: int | None
+    name: str = ""
+
+    # --- what was chosen ------------------------------------------------------------------
+    @property
+    def attempt(self) -> Attempt | None:
+        return None if self.chosen is None else self.attempts[self.chosen]
+
+    @property
+    def result(self) -> LiftingResult | None:
+        """The lifting run of the plan (the last attempt's when none succeeded)."""
+        return None if self.attempt is None else self.attempt.result
+
+    @property
+    def strategy(self) -> str | None:
+        return None if self.attempt is None else self.attempt.strategy
+
+    @property
+    def initial_grasp(self) -> InitialGrasp | None:
+        """The pre-liftoff grasp the plan starts from (None for a given configuration)."""
+        a = self.attempt
+        return None if a is None or a.grasp is None else self.grasps[a.grasp]
+
+    @property
+    def steps(self) -> tuple[LiftingStep, ...]:
+        return () if self.result is None else self.result.steps
+
+    @property
+    def events(self) -> tuple:
+        return () if self.result is None else self.result.events
+
+    @property
+    def final(self) -> LiftingStep | None:
+        return None if self.result is None else self.result.final
+
+    @property
+    def primitives(self) -> tuple[Primitive, ...]:
+        return primitives(self.steps)
+
+    def lpp_trajectory(self, include_support: bool = False) -> dict[str, dict[str, Any]]:
+        return lpp_trajectory(self.steps, include_support)
+
+    @property
+    def duration(self) -> float:
+        """The plan's time (s) at the hand's rates (1 rad/s, or 1 object size per second for a raise)."""
+        return 0.0 if not self.steps else float(self.steps[-1].time)
+
+    # --- JSON ---------------------------------------------------------------------------------
+    def _initial_dict(self) -> dict[str, Any] | None:
+        a = self.attempt
+        if a is None:
+            return None
+        config = a.result.steps[0].hand
+        contacts = [{"name": c.name, **_contact(c.point, c.normal, c.link)} for c in a.result.steps[0].contacts]
+        out: dict[str, Any] = {"source": "given" if a.grasp is None else "pre_liftoff", "rank": None if a.grasp is None else a.grasp + 1,
+                               "hand": _named(config.as_array()), "contacts": contacts}
+        g = self.initial_grasp
+        if g is not None:
+            r = g.robustness
+            out.update({"flat_finger": g.flat_finger, "edge": g.edge, "kind": g.kind, "feature": g.feature,
+                        "other_points": [({"edge": p.edge, "s": p.s} if isinstance(p, EdgePoint) else {"vertex": p.vertex, "angle": p.angle})
+                                         for p in g.other_points],
+                        "normal_angle": g.normal_angle, "score": g.score,
+                        "robustness": {"l2g": r.l2g, "l5g": r.l5g, "dpsi1": list(r.dpsi1),
+                                       "dpsi2": None if r.dpsi2 is None else list(r.dpsi2), "ds2": None if r.ds2 is None else list(r.ds2),
+                                       "link_margin": r.link_margin, "joint_margin": r.joint_margin}})
+        return out
+
+    def _final_dict(self) -> dict[str, Any]:
+        s = self.final
+        if s is None:  # no attempt: the object at rest on the support
+            contacts = [_contact(c.point, c.normal, c.link) for c in support_contacts(self.polygon, self.support)]
+            return {"object_pose": [float(self.com[0]), float(self.com[1]), 0.0], "contacts": contacts, "form_closure": False}
+        return {"object_pose": [float(x) for x in s.pose.as_array()], "contacts": [_contact(c.point, c.normal, c.link) for c in s.contacts],
+                "form_closure": bool(s.form_closure and s.lifted)}
+
+    @staticmethod
+    def _step_dict(s: LiftingStep) -> dict[str, Any]:
+        d = s.as_dict()
+        d["object_pose"] = d.pop("pose")
+        d["hand"] = _named(s.hand.as_array())
+        d["rates"] = _named(s.rates)
+        d["primitive"] = d.pop("phase")
+        for c in d["contacts"]:
+            c["state"] = c.pop("interaction")
+        return d
+
+    def as_dict(self) -> dict[str, Any]:
+        """The plan as JSON-ready data (equal dicts for equal plans):
+
+        * ``success`` (bool), ``reason`` (str);
+        * ``initial_grasp``: the hand configuration and contacts the lifting starts from, and for a
+          pre-liftoff grasp its ``rank`` (1: the most robust), flat finger, edge, contact kind and
+          robustness (None when there was no grasp);
+        * ``steps``: every state of the chosen run — ``time``, ``dt``, ``primitive``, ``rates`` and
+          ``hand`` (by coordinate name), ``object_pose``, ``contacts`` (name, link, kind, world point
+          and inward normal, gap, normal force ``force`` in N, ``state`` maintained/separating, LPP
+          vertex ``lpp``), ``status``, ``twist``, the LPP triangle ``lpp``, ``force_closure``,
+          ``form_closure``, ``lifted``, ``flat_link``, ``slide``, ``events``, ``penetration``;
+        * ``final``: ``object_pose`` = ``(x, y, theta)`` of the centre of mass (theta from the resting
+          pose), ``contacts`` as ``{"point", "normal", "link"}`` (world frame, inward normals) and
+          ``form_closure`` (an enveloping grasp, lifted off the support);
+        * and ``strategy``, ``attempts`` (rank, strategy, success, outcome, reason, steps),
+          ``events``, ``primitives`` (:meth:`Primitive.as_dict`) and ``scene`` (the object at rest and
+          in its body frame, the hand and how it was chosen, ``mu``, the support, the strategies, the
+          rejected (finger, edge) pairs and the simulation's tolerances)."""
+        r = self.result
+        tolerances = None if r is None else {"penetration_tol": r.penetration_tol, "contact_tol": r.contact_tol, "max_step": r.max_step}
+        scene = {"name": self.name,
+                 "object": {"vertices": self.polygon.vertices.tolist(), "com": self.com.tolist(), "mass": self.mass,
+                            "support_edge": self.support_edge, "body_vertices": (self.polygon.vertices - self.com).tolist()},
+                 "hand": {"palm_length": self.hand.palm_length, "finger1_length": self.hand.finger1_length,
+                          "finger2_length": self.hand.finger2_length, "thickness": self.hand.thickness, "rule": self.hand_rule},
+                 "mu": self.mu, "support": {"height": self.support.height, "x_min": self.support.x_min, "x_max": self.support.x_max},
+                 "strategies": list(self.strategies), "grasps_found": len(self.grasps), "tolerances": tolerances,
+                 "rejected": [{"flat_finger": g.flat_finger, "edge": g.edge, "reason": g.reason} for g in self.rejected]}
+        return {"success": self.success, "reason": self.reason, "initial_grasp": self._initial_dict(),
+                "steps": [self._step_dict(s) for s in self.steps], "final": self._final_dict(),
+                "strategy": self.strategy, "attempts": [a.as_dict() for a in self.attempts],
+                "events": [e.as_dict() for e in self.events], "primitives": [p.as_dict() for p in self.primitives], "scene": scene}
+
+    def to_json(self, indent: int | None = None) -> str:
+        return json.dumps(self.as_dict(), indent=indent)
+
+    def summary(self) -> str:
+        """A few lines for a person: the verdict, the grasp, the primitives, the attempts."""
+        lines = [f"{'plan found' if self.success else 'NO PLAN'}: {self.reason}"]
+        h = self.hand
+        lines.append(f"  hand: palm {h.palm_length:.4g} m, finger1 {h.finger1_length:.4g} m, finger2 {h.finger2_length:.4g} m ({self.hand_rule}); mu = {self.mu:g}")
+        if self.steps:
+            labels = [p.label for p in self.primitives]
+            lines.append(f"  {len(self.steps)} steps, t = {self.duration:.4g} s: {' -> '.join(labels) or '(none)'}")
+            shown = [e for e in self.events if e.kind not in ("phase", "contact_broken")]
+            if shown:
+                lines.append("  events: " + "; ".join(f"{e.kind} at step {e.step}" + (f" ({', '.join(e.contacts)})" if e.contacts else "") for e in shown))
+            f = self._final_dict()
+            x, y, th = f["object_pose"]
+            lines.append(f"  final: object at ({x:.4g}, {y:.4g}) m, {math.degrees(th):.3g} deg; form closure {f['form_closure']} with "
+                         + ", ".join(c.name for c in self.final.contacts))
+        tried = ", ".join(f"{'given' if a.grasp is None else f'grasp {a.grasp + 1}'}/{a.strategy}: {a.outcome}" for a in self.attempts)
+        lines.append(f"  attempts ({len(self.attempts)}): {tried or 'none'}")
+        return "\n".join(lines)
+
+
+# --- the planner --------------------------------------------------------------------------------
+def _grasp_text(g: InitialGrasp) -> str:
+    where = f"vertex {g.feature}" if g.kind in ("vertex", "tip-vertex") else f"edge {g.feature}"
+    return f"finger {g.flat_finger} flat on edge {g.edge}, finger {g.other_finger} {g.kind} contact on {where}"
+
+
+def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float] | None = None, hand: PlanarHand | None = None,
+         mu: float = 0.0, support: Support = TABLE, *, mass: float = 1.0, rest_on: int | None = None,
+         strategies: str | Sequence[str] | None = None, initial: HandConfiguration | None = None, max_grasps: int | None = None,
+         settings: SimulationSettings | None = None, solver: str | None = None, name: str = "") -> Plan:
+    """Plan the manipulation of ``polygon`` (centre of mass ``com``, default its centroid; ``mass``
+    kg) from rest on ``support`` to an enveloping grasp (see the module docstring).
+
+    ``hand``: default :func:`default_hand`. ``mu``: friction at every contact (the pre-liftoff
+    planner then uses the conservative friction translation region). ``rest_on``: first place the
+    polygon on this edge. ``strategies``: a name or the names to try, in order (default
+    :data:`PAPER_ORDER`). ``initial``: start the lifting phase from this hand configuration instead
+    of the pre-liftoff planner's grasps. ``max_grasps``: try at most this many initial grasps.
+    ``settings``: the simulation's tolerances and limits (its ``mu`` and ``solver`` are replaced by
+    these arguments'). Raises :class:`~grasp_opt.ValidationError` on bad input; a plan that cannot
+    be found is ``success=False`` with the reason.
+    """
+    poly, c, support_edge = resting_pose(polygon, com, rest_on, support)
+    if not (isinstance(mu, (int, float, np.integer, np.floating)) and math.isfinite(float(mu)) and float(mu) >= 0):
+        raise ValidationError("mu", f"is {mu!r}", "give a friction coefficient >= 0 (0: frictionless)")
+    if max_grasps is not None and (isinstance(max_grasps, bool) or not isinstance(max_grasps, (int, np.integer)) or max_grasps < 1):
+        raise ValidationError("max_grasps", f"is {max_grasps!r}", "give a whole number >= 1, or None for every grasp")
+    order = strategy_order(strategies)
+    hand_rule = "given" if hand is not None else f"default: palm {PALM_FACTOR:g} x width, fingers {FINGER_FACTOR:g} x height"
+    hand = default_hand(poly) if hand is None else hand
+    base = settings or SimulationSettings()
+    sim = replace(base, mu=float(mu), solver=solver if solver is not None else base.solver)
+
+    rejected: tuple[InitialGrasp, ...] = ()
+    if initial is None:
+        found = plan_initial_grasps(poly, hand, com=c, mu=float(mu), support=support, include_rejected=True, solver=solver)
+        grasps = tuple(g for g in found if g.feasible)
+        rejected = tuple(g for g in found if not g.feasible)
+        starts = [(i, g.config) for i, g in enumerate(grasps[:max_grasps])]
+    else:
+        grasps, starts = (), [(None, initial)]
+
+    attempts: list[Attempt] = []
+    for index, config in starts:
+        for strategy in order:
+            result = lift(poly, hand, config, strategy, com=c, mass=mass, support=support, settings=sim)
+            attempts.append(Attempt(index, strategy, result))
+            if result.success:
+                break
+        if attempts[-1].success:
+            break
+
+    common = dict(polygon=poly, com=c, mass=float(mass), hand=hand, hand_rule=hand_rule, mu=float(mu), support=support,
+                  support_edge=support_edge, strategies=order, grasps=grasps, rejected=rejected, initial_config=initial, name=name)
+    if not attempts:
+        why = "; ".join(f"finger {g.flat_finger} on edge {g.edge}: {g.reason}" for g in rejected) or "no edge to lay a finger on"
+        return Plan(False, f"no feasible initial grasp (pre-liftoff, §3.1): {why}", attempts=(), chosen=None, **common)
+    last = attempts[-1]
+    start = "the given configuration" if last.grasp is None else f"initial grasp {last.grasp + 1} of {len(grasps)} ({_grasp_text(grasps[last.grasp])})"
+    if last.success:
+        failed = len(attempts) - 1
+        before = f" after {failed} failed attempt{'s' * (failed != 1)}" if failed else ""
+        reason = f"{last.strategy} strategy from {start}{before}: {last.reason}"
+    else:
+        tried = f"{len(starts)} initial grasp{'s' * (len(starts) != 1)}" if initial is None else "the given configuration"
+        reason = (f"no strategy ({', '.join(order)}) reached form closure from {tried} ({len(attempts)} attempts); "
+                  f"the last, {last.strategy} from {start}: {last.reason}")
+    return Plan(last.success, reason, attempts=tuple(attempts), chosen=len(attempts) - 1, **common)
+
+
+__all__ = ["Attempt", "COORDINATES", "FINGER_FACTOR", "PALM_FACTOR", "PAPER_ORDER", "Plan", "Primitive", "default_hand",
+           "lpp_trajectory", "plan", "primitives", "resting_pose", "strategy_order"]

@@ -1,0 +1,339 @@
+"""The lifting-phase strategies of §3.2, as rules that pick the next hand primitive from the state.
+
+A strategy is a pure rule: ``start()`` gives its initial memory, and ``next(view, memory)``
+returns ``(motion, memory, reason)`` — a :class:`~grasp_opt.planning.simulate.HandMotion` for the
+next step (None to stop, with the ``reason``) and the new memory. The simulator calls it at every
+step with a :class:`~grasp_opt.planning.simulate.StepView`, so a rate may depend on the state
+("rise if needed"). The *flat finger* is the one on which the object translates (two maintained
+contacts of a common normal, e.g. finger 1 with contacts 1 and 5 in Fig. 18); the *pusher* is the
+other one. Closing is positive for both joints (:mod:`~grasp_opt.planning.hand`): finger 2 closes
+counter-clockwise, finger 1 clockwise.
+
+* :class:`PusherStrategy` — "one finger as a pusher, holding the other finger fixed": the pusher
+  closes at ``rate`` (rad/s) while the flat finger holds. The squeeze that lifts the object off the
+  support (a grasp in the translation region, §3.1) is the same primitive. After the jump E -> F of
+  Fig. 21 (the simulator's ``pusher_switch`` event: the object now translates on the other finger)
+  the fingers exchange roles: "the first finger now acts as the pusher, rotating clockwise".
+* :class:`RollStrategy` — "the finger angles are fixed as the palm is rotated (and translated
+  upward if necessary)": after lifting the object by ``lift_clearance`` (squeezing with the pusher,
+  or raising the hand with the fingers fixed), the palm turns at ``rate`` in the sense that tilts
+  the flat finger's tip up (clockwise when the flat finger is finger 1, on the right), so the object
+  eventually slides down it toward the palm (the simulator's guarded slide). The palm rises just
+  enough that no point of the hand or the object within ``clearance`` of the support descends.
+  Once the object touches the palm the palm turns ``overroll`` more ("after slightly more
+  rotation", §3.2): exactly at the finger's horizontal the palm carries no load, and the LP's
+  answer there is degenerate (the object may drift off the palm at no cost in power).
+* :class:`CombinedStrategy` (Fig. 24) — the pusher until the pusher's LPP vertex ``y2`` reaches
+  the ``cos psi`` axis (``d2 = 0``, a guard), then the roll. If pushing moves ``d2`` away from 0 (or
+  ``d2`` is already 0) the roll starts at once.
+
+**Which contact breaks at a jump** (Fig. 21). With finger 1 vertical the valid region has a
+simple reading: finger 1's forces are horizontal, so the finger-2 force line must cross the
+centre of mass's vertical at a height ``h2 = (p_y - c_y) + (c_x - p_x) tan psi_2`` between the
+heights of finger 1's two contacts (the moment balance about that crossing point). When finger 2
+becomes flush with an edge, the new contact lies a distance ``s > 0`` farther from the hinge along
+finger 2, and ``h_new - h_old = -s / cos psi_2 < 0``: a jump always *lowers* the line. If it stays
+above finger 1's lower contact the old finger-2 contact breaks (C -> D); if it drops below, finger
+1's *upper* contact breaks and the object translates on finger 2 (E -> F; the paper's "fifth
+contact ... on finger 1"). The tests construct both.
+
+All three end with the *envelopment*: once the object touches the palm, every finger holding fewer
+than two contacts closes until the grasp has form closure (where the simulator stops).
+
+**The roll's sufficient condition** (§3.2, OCR "d1 and d3" read d1 and d5, the contacts on finger
+1). In this package's LPP (``cos psi`` to the right, ``d`` up; finger 1 on the right so
+``cos psi_1 < 0``) the vertices of contacts 1 and 5 lie on the left and ``y2`` on the right — the
+paper's figure is the mirror image ("y2 is always on the left side"). During the roll the object
+does not move relative to the hand, so every ``d_i`` is constant and the vertices move horizontally:
+turning the hand by ``-a`` maps ``psi_i`` to ``psi_i - a``. With ``d2 = 0``, ``y2 = (cos(psi_2 - a), 0)``
+with ``cos(psi_2 - a) > 0`` for all ``a < psi_2 + pi/2``, and the segment ``y1 y5`` crosses the
+``cos psi`` axis at ``cos(psi_1 - a) < 0`` for all ``a < psi_1 - pi/2`` (finger 1 not yet
+horizontal) iff ``d1`` and ``d5`` have opposite signs. So the origin stays strictly inside the
+triangle, and ``sin(psi_1 - psi_2)`` (eq. 19) is invariant, until finger 1 is horizontal (as
+``psi_1 - psi_2 < pi``, finger 1 gets there first); then the object slides down finger 1 — which it
+does without tipping, again because ``d1 d5 < 0``. The same argument with ``d2 != 0`` requires
+``d2 cos(psi_1 - a) / cos(psi_2 - a)`` to stay between ``d1`` and ``d5``: the condition is
+sufficient, not necessary.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from ..conventions import cross2
+from .contacts import DetectedContact
+from .hand import FINGER1, FINGER2, PALM
+from .jacobian import hand_velocity
+from .simulate import HandMotion, Snapshot, StepView
+
+_JOINT = {FINGER1: 3, FINGER2: 4}
+
+
+def other(finger: str) -> str:
+    """The other finger."""
+    return FINGER2 if finger == FINGER1 else FINGER1
+
+
+def closing(finger: str, rate: float) -> tuple[float, float, float, float, float]:
+    """Rates closing ``finger`` at ``rate`` (rad/s), everything else still."""
+    q = [0.0] * 5
+    q[_JOINT[finger]] = float(rate)
+    return tuple(q)  # type: ignore[return-value]
+
+
+def moment_arm(contact: DetectedContact, com: np.ndarray) -> float:
+    """``d_i = (r_i - com) x n_i`` (m): the contact's LPP ordinate (eq. 70)."""
+    return float(cross2(contact.point - com, contact.normal))
+
+
+def clearance(snapshot: Snapshot) -> float:
+    """Height (m) of the object's lowest point above the support (inf without one)."""
+    s = snapshot.support
+    if s is None:
+        return math.inf
+    if not s.finite:
+        return float(snapshot.polygon.vertices[:, 1].min() - s.height)
+    from .contacts import signed_distance
+
+    return float(signed_distance(snapshot.polygon, s.vertices))
+
+
+def touches_palm(view: StepView) -> bool:
+    return any(c.link == PALM for c in view.contacts)
+
+
+def envelop(view: StepView, rate: float) -> HandMotion | None:
+    """Close every finger holding fewer than two contacts (None when there is none to close)."""
+    q = [0.0] * 5
+    for finger in (FINGER1, FINGER2):
+        if len(view.snapshot.on(finger)) < 2:
+            q[_JOINT[finger]] = float(rate)
+    if not any(q):
+        return None
+    return HandMotion(tuple(q), "envelop")  # type: ignore[arg-type]
+
+
+def rise_rate(snapshot: Snapshot, rates: tuple[float, ...], band: float) -> float:
+    """The palm's upward speed (m/s) that keeps every point of the hand and of the object within
+    ``band`` of the support from descending under ``rates`` (the object taken as carried by the
+    palm, as it is during the roll), plus a gentle return toward ``band / 2``."""
+    s = snapshot.support
+    if s is None:
+        return 0.0
+    hand, config = snapshot.hand, snapshot.config
+    points = [(p, PALM) for p in snapshot.polygon.vertices]
+    for link, (vertices, _) in hand.bodies(config).items():
+        points += [(p, link) for p in vertices]
+    need, lowest = 0.0, math.inf
+    for p, link in points:
+        height = float(p[1] - s.height)
+        lowest = min(lowest, height)
+        if height < band:
+            need = max(need, -float(hand_velocity(hand, config, rates, p, link)[1]))
+    spin = abs(rates[2]) + abs(rates[3]) + abs(rates[4])
+    return need + max(0.0, band / 2 - lowest) * spin
+
+
+@dataclass(frozen=True)
+class Memory:
+    """A strategy's memory: its ``phase``, the roll's ``sense`` (+1 CCW, -1 CW), the palm angle
+    ``target`` of the over-roll and, in the combined strategy, the last ``(contact, d2)`` seen on the
+    pusher."""
+
+    phase: str = "start"
+    sense: int = 0
+    last: tuple[str, float] | None = None
+    target: float | None = None
+
+
+Decision = tuple[HandMotion | None, Memory, str | None]
+
+
+class Strategy:
+    """Base: ``name``, ``start()`` and ``next(view, memory)`` (see the module docstring)."""
+
+    name = "strategy"
+    rate: float = 1.0
+
+    def start(self) -> Memory:
+        return Memory()
+
+    def next(self, view: StepView, memory: Any) -> Decision:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _envelop(self, view: StepView, memory: Memory) -> Decision:
+        motion = envelop(view, self.rate)
+        if motion is None:
+            return None, memory, "the object touches the palm and both fingers lie flat on it, without form closure"
+        return motion, replace(memory, phase="envelop"), None
+
+    def _push(self, view: StepView, memory: Memory, guard=None) -> Decision:
+        flat = view.flat_link
+        if flat is None:
+            return None, memory, "no finger lies flat on the object (two contacts of a common normal): there is no pusher strategy"
+        pusher = other(flat)
+        label = f"{'push' if view.lifted else 'squeeze'}({pusher})"
+        return HandMotion(closing(pusher, self.rate), label, guard), replace(memory, phase="push"), None
+
+    def _roll(self, view: StepView, memory: Memory, clearance_band: float) -> Decision:
+        sense = memory.sense
+        if sense == 0:
+            flat = view.flat_link
+            if flat is None:
+                return None, memory, "no finger lies flat on the object: nothing to roll the object down"
+            sense = -1 if flat == FINGER1 else 1  # tilt the flat finger's tip up: the object slides toward the palm
+        base = (0.0, 0.0, sense * self.rate, 0.0, 0.0)
+        up = rise_rate(view.snapshot, base, clearance_band)
+        phase = memory.phase if memory.phase == "overroll" else "roll"
+        return (HandMotion((0.0, up, sense * self.rate, 0.0, 0.0), "roll", allow_slide=True),
+                replace(memory, phase=phase, sense=sense), None)
+
+    def _after_palm(self, view: StepView, memory: Memory, overroll: float, band: float) -> Decision:
+        """The object has reached the palm during the roll: keep rolling ``overroll`` (rad) more, so
+        that gravity presses it into the corner of the flat finger and the palm ("after slightly
+        more rotation", §3.2), then envelop."""
+        if memory.phase == "roll":
+            if overroll <= 0:
+                return self._envelop(view, memory)
+            memory = replace(memory, phase="overroll", target=view.snapshot.config.theta_p + memory.sense * overroll)
+        if memory.phase == "overroll":
+            sense, target = memory.sense, float(memory.target)
+            if view.guard_hit is None and (view.snapshot.config.theta_p - target) * sense < 0:
+                motion, memory, why = self._roll(view, memory, band)
+
+                def guard(s: Snapshot) -> float:
+                    return (s.config.theta_p - target) * sense
+
+                return HandMotion(motion.rates, "overroll", guard), memory, why
+        return self._envelop(view, memory)
+
+    def _lift(self, view: StepView, memory: Memory, how: str, height: float) -> Decision | None:
+        """Lift the object ``height`` above the support (None once it is)."""
+        if memory.phase not in ("start", "liftoff") or view.guard_hit is not None or clearance(view.snapshot) >= height - view.contact_tol:
+            return None
+
+        def guard(s: Snapshot) -> float:
+            return clearance(s) - height
+
+        if how == "raise":
+            motion = HandMotion((0.0, self.rate * view.size, 0.0, 0.0, 0.0), "raise", guard)
+        else:
+            flat = view.flat_link
+            if flat is None:
+                return None, memory, "no finger lies flat on the object: cannot squeeze it off the support"
+            motion = HandMotion(closing(other(flat), self.rate), f"squeeze({other(flat)})", guard)
+        return motion, replace(memory, phase="liftoff"), None
+
+
+@dataclass(frozen=True)
+class PusherStrategy(Strategy):
+    """The pusher strategy (Fig. 21): the pusher closes at ``rate`` (rad/s), the flat finger holds."""
+
+    rate: float = 1.0
+    name = "pusher"
+
+    def next(self, view: StepView, memory: Memory) -> Decision:
+        if touches_palm(view):
+            return self._envelop(view, memory)
+        return self._push(view, memory)
+
+
+@dataclass(frozen=True)
+class RollStrategy(Strategy):
+    """The roll strategy (Fig. 23): lift the object ``lift_clearance`` off the support (``liftoff =
+    "squeeze"``: the pusher closes; ``"raise"``: the hand rises), then turn the palm at ``rate``
+    (rad/s) with the finger angles fixed, rising as needed to keep ``clearance`` from the support
+    (lengths default to 0.01 and 0.1 of the object's size); once the object has slid to the palm,
+    turn ``overroll`` (rad) more and envelop."""
+
+    rate: float = 1.0
+    liftoff: str = "squeeze"
+    lift_clearance: float | None = None
+    clearance: float | None = None
+    overroll: float = 0.1
+    name = "roll"
+
+    def next(self, view: StepView, memory: Memory) -> Decision:
+        band = self.clearance or 0.1 * view.size
+        if memory.phase == "envelop" or (touches_palm(view) and memory.phase in ("roll", "overroll")):
+            return self._after_palm(view, memory, self.overroll, band)
+        lift = self._lift(view, memory, self.liftoff, self.lift_clearance or 0.01 * view.size)
+        if lift is not None:
+            return lift
+        return self._roll(view, memory, band)
+
+
+@dataclass(frozen=True)
+class CombinedStrategy(Strategy):
+    """The combined strategy (Fig. 24): push until ``d2 = 0`` on the pusher, then roll (see
+    :class:`RollStrategy` for ``clearance`` and ``overroll``)."""
+
+    rate: float = 1.0
+    clearance: float | None = None
+    overroll: float = 0.1
+    name = "combined"
+
+    def next(self, view: StepView, memory: Memory) -> Decision:
+        band = self.clearance or 0.1 * view.size
+        if memory.phase in ("roll", "overroll") and touches_palm(view) or memory.phase == "overroll":
+            return self._after_palm(view, memory, self.overroll, band)
+        if touches_palm(view):
+            return self._envelop(view, memory)
+        if memory.phase == "roll":
+            return self._roll(view, memory, band)
+        flat = view.flat_link
+        if flat is None:
+            return None, memory, "no finger lies flat on the object: there is no pusher strategy"
+        pusher = other(flat)
+        on = view.snapshot.on(pusher)
+        if len(on) != 1:
+            return self._push(view, memory)  # the pusher is not (yet) on a single contact: keep squeezing
+        contact = on[0]
+        d2 = moment_arm(contact, view.snapshot.com)
+        if view.lifted:
+            reached = view.guard_hit is not None or abs(d2) <= view.contact_tol
+            away = self._moving_away(memory, contact, d2, pusher, view.snapshot.com, view.contact_tol)
+            if reached or away:
+                return self._roll(view, replace(memory, phase="roll"), band)
+
+        def guard(s: Snapshot) -> float:
+            mine = s.on(pusher)
+            same = [c for c in mine if c.name == contact.name] or list(mine)
+            return moment_arm(same[0], s.com) if same else math.nan
+
+        motion, new, why = self._push(view, memory, guard if view.lifted else None)
+        return motion, replace(new, last=(contact.name, d2)), why
+
+    def _moving_away(self, memory: Memory, contact: DetectedContact, d2: float, pusher: str, com: np.ndarray, tol: float) -> bool:
+        """Does pushing move ``d2`` away from 0? From the last step on the same contact; else, for
+        a vertex of the object on the pusher's face of an object that translates, from
+        ``d(d2)/dt = psi_dot (r . n)`` (``psi_dot``: the pusher's world rate, +rate for finger 2)."""
+        if memory.last is not None and memory.last[0] == contact.name:
+            return abs(d2) > abs(memory.last[1]) + 1e-3 * tol
+        if "@v" in contact.name and ":" not in contact.name:
+            psi_dot = self.rate if pusher == FINGER2 else -self.rate
+            rate = psi_dot * float((contact.point - com) @ contact.normal)
+            return d2 * rate > 0
+        return False
+
+
+STRATEGIES = {"pusher": PusherStrategy, "roll": RollStrategy, "combined": CombinedStrategy}
+
+
+def strategy(name: str | Strategy, **options: Any) -> Strategy:
+    """A strategy by name (``"pusher"``, ``"roll"``, ``"combined"``) with its options, or the given one."""
+    if isinstance(name, Strategy):
+        return name
+    from ..errors import ValidationError
+
+    if name not in STRATEGIES:
+        raise ValidationError("strategy", f"is {name!r}", f"give one of {', '.join(STRATEGIES)}")
+    return STRATEGIES[name](**options)
+
+
+__all__ = ["CombinedStrategy", "Memory", "PusherStrategy", "RollStrategy", "STRATEGIES", "Strategy", "clearance", "closing",
+           "envelop", "moment_arm", "other", "rise_rate", "strategy", "touches_palm"]

@@ -1,0 +1,305 @@
+"""The solver benchmark (grasp_opt.bench): seeded generators, references held to closed forms,
+resuming an interrupted sweep without losing or duplicating a record, the wall-clock guard, the
+Dask executor against the local one, the report, the profile statistics and the CLI's errors.
+Wall-clock times are never asserted."""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grasp_opt.bench import closed_form
+from grasp_opt.bench.executors import InlineExecutor, ProcessExecutor, make_executor
+from grasp_opt.bench.instances import Instance, load_set, problem_to_scenario, with_references
+from grasp_opt.bench.problems import SETS, generate, supported_3d
+from grasp_opt.bench.records import append_record, load_records
+from grasp_opt.bench.report import ReportInfo, write_report
+from grasp_opt.bench.runner import read_results, run_sweep
+from grasp_opt.bench.stats import performance_ratios, profile, shifted_geometric_mean
+from grasp_opt.bench.suites import SETS_DIR
+from grasp_opt.bench.tasks import VOLATILE_FIELDS, plan, record_key, task_key
+from grasp_opt.cli import main
+from grasp_opt.errors import GraspOptError
+from grasp_opt.solvers import available
+
+LP_SOLVERS = [s for s in ("CLARABEL", "HIGHS") if s in available()]
+
+
+@pytest.fixture(scope="module")
+def closed() -> list[Instance]:
+    """The closed-form instances with their references (solved once for the module)."""
+    return [with_references(i) for i in closed_form.instances()]
+
+
+@pytest.fixture(scope="module")
+def tiny_tasks(closed) -> list[dict]:
+    """A dozen runs: two 2D motion LPs (both formulations) and one closure LP, two solvers."""
+    chosen = [i for i in closed if i.family in ("lever-rule", "squeeze-jam", "square-two-per-edge")]
+    return plan(chosen, LP_SOLVERS, ["default"], timeout=30.0)
+
+
+# --- generators -------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", [s for s in SETS if SETS[s].build is not None])
+def test_generators_are_seeded_and_deterministic(name):
+    sizes = (3, 4) if name == "mode_enumeration" else (3, 7, 20)
+    first, again, other = generate(name, sizes, 2, 0), generate(name, sizes, 2, 0), generate(name, sizes, 2, 1)
+    assert [i.to_dict() for i in first] == [i.to_dict() for i in again]
+    assert [i.digest for i in first] != [i.digest for i in other]
+    assert len({i.id for i in first}) == len(first)
+    # A size's instances do not depend on which other sizes are asked for.
+    assert [i.to_dict() for i in generate(name, sizes[1:], 2, 0)] == [i.to_dict() for i in first if i.n_contacts in sizes[1:]]
+    for i in first:
+        assert i.motion_problem.n_contacts == i.n_contacts and i.n_contacts in sizes
+        assert Instance.from_dict(json.loads(json.dumps(i.to_dict()))) == i
+
+
+@pytest.mark.parametrize("name", ["lp2d", "lp3d", "closure_lp"])
+def test_constructed_outcomes_are_confirmed_by_the_references(name):
+    """Optimal, JAM (a Farkas certificate), UNSTABLE (an escaping motion), closure: guaranteed by
+    construction, and HiGHS agrees on every one."""
+    instances = [with_references(i) for i in generate(name, (3, 6, 18, 40), 1, 3)]
+    expected = {i.expected for i in instances if i.expected}
+    assert expected >= ({"closure", "not_closure"} if name == "closure_lp" else {"optimal", "jam", "unstable"})
+    for i in instances:
+        ref = i.reference(i.formulations[0])
+        assert ref is not None and ref.solver == "HIGHS"
+        assert i.expected is None or ref.agrees, (i.id, i.expected, ref.outcome)
+
+
+@pytest.mark.parametrize("name", ["friction_mode_lp2d", "friction_mode_socp3d"])
+def test_pushed_boxes_per_mode_answers_match_their_closed_forms(name):
+    """Translation at mu m g v below h = w/(2 mu), tipping at m g w v/(2h) above; the other mode infeasible."""
+    boxes = [with_references(i) for i in generate(name, (3, 5, 12), 2, 0) if i.closed_form]
+    assert {i.closed_form["outcome"] for i in boxes} == {"optimal", "infeasible"}
+    for i in boxes:
+        ref = i.reference(i.formulations[0])
+        assert ref.outcome == i.expected == i.closed_form["outcome"], i.id
+        if "objective" in i.closed_form:
+            assert ref.objective == pytest.approx(i.closed_form["objective"], rel=1e-8), i.id
+
+
+def test_references_match_the_closed_forms(closed):
+    assert {i.set for i in closed} == {"lp2d", "lp3d", "closure_lp", "mode_enumeration", "friction_mode_lp2d", "friction_mode_socp3d"}
+    for i in closed:
+        for formulation in i.formulations:
+            ref = i.reference(formulation)
+            assert ref.outcome == i.closed_form["outcome"], i.id
+            if "objective" in i.closed_form:
+                assert ref.objective == pytest.approx(i.closed_form["objective"], rel=1e-6, abs=1e-9), i.id
+            for name, force in i.closed_form.get("forces", {}).items():
+                assert ref.extra["forces"][name] == pytest.approx(force, rel=1e-7), (i.id, name)
+    lever = next(i for i in closed if i.family == "lever-rule")
+    assert sum(lever.closed_form["forces"].values()) == pytest.approx(2.0 * 9.81)  # the lever rule balances the weight
+
+
+def test_shipped_sets_load_with_references_and_the_closed_form_file_is_current():
+    files = sorted(SETS_DIR.glob("*.json"))
+    assert {f.name for f in files} >= {"closed_form.json", "frozen_small.json", "frozen_large.json"}
+    for f in files:
+        instances = load_set(f)
+        assert instances and all(i.source == f.name and i.references for i in instances)
+        assert {i.set for i in instances} <= set(SETS)
+    shipped = {i.id: i.digest for i in load_set(SETS_DIR / "closed_form.json")}
+    assert shipped == {i.id: i.digest for i in closed_form.instances()}, "rerun python benchmarks/make_sets.py"
+
+
+# --- resuming ---------------------------------------------------------------------------------
+def _keys(path: Path) -> list[tuple]:
+    """The key of every complete record line in the file, duplicates included."""
+    keys = []
+    for line in path.read_text().splitlines():
+        try:
+            keys.append(record_key(json.loads(line)))
+        except json.JSONDecodeError:
+            continue  # a line cut short
+    return keys
+
+
+def test_a_sweep_stopped_by_limit_resumes_without_losing_or_duplicating(tmp_path, tiny_tasks):
+    path = tmp_path / "results.jsonl"
+    first = run_sweep(tiny_tasks, path, InlineExecutor(), progress=False, limit=3)
+    assert first.limited and first.written == 3 and len(_keys(path)) == 3
+    kept = path.read_text()
+    second = run_sweep(tiny_tasks, path, InlineExecutor(), progress=False)
+    assert second.resumed == 3 and second.written == len(tiny_tasks) - 3 and second.complete
+    assert path.read_text().startswith(kept)  # finished records are never rewritten
+    assert sorted(_keys(path)) == sorted(task_key(t) for t in tiny_tasks)  # each run exactly once
+    assert run_sweep(tiny_tasks, path, InlineExecutor(), progress=False).written == 0
+
+
+def test_an_interrupted_sweep_in_worker_processes_resumes_where_it_stopped(tmp_path, tiny_tasks):
+    """Ctrl-C (a KeyboardInterrupt after the second record) stops the workers; a line cut short
+    by a kill is ignored; the rerun finishes the rest and each run is recorded once."""
+    path = tmp_path / "results.jsonl"
+    seen = []
+
+    def interrupt(record):
+        seen.append(record)
+        if len(seen) == 2:
+            raise KeyboardInterrupt
+
+    with ProcessExecutor(jobs=1) as executor:
+        sweep = run_sweep(tiny_tasks, path, executor, progress=False, on_record=interrupt)
+    assert sweep.interrupted and sweep.written == 2 and len(_keys(path)) == 2
+    assert not multiprocessing.active_children()  # the worker was stopped
+    with path.open("a") as f:
+        f.write('{"schema": 1, "set": "lp2d", "instance": "cut sh')  # a record cut short mid-write
+    again = run_sweep(tiny_tasks, path, InlineExecutor(), progress=False)
+    assert again.resumed == 2 and again.complete and not again.interrupted
+    assert sorted(_keys(path)) == sorted(task_key(t) for t in tiny_tasks)
+    assert all(r["correct"] for r in read_results(path))
+
+
+def test_records_carry_the_documented_fields(tmp_path, tiny_tasks):
+    path = tmp_path / "r.jsonl"
+    run_sweep(tiny_tasks[:4], path, InlineExecutor(), progress=False)
+    for r in read_results(path):
+        assert {"solver_status", "outcome", "expected", "success", "correct", "accurate", "objective",
+                "primal_residual", "dual_residual", "duality_gap", "energy_residual", "objective_error", "twist_error",
+                "solve_time", "wall_time", "setup_time", "timed_out", "timeout", "preset", "formulation"} <= set(r)
+        assert r["correct"] and r["success"] and r["wall_time"] > 0 and r["setup_time"] is not None
+        if r["expected"] == "optimal":
+            assert r["objective_error"] <= 1e-6 and r["primal_residual"] <= 1e-6 and r["energy_residual"] <= 1e-6
+
+
+# --- time limits ------------------------------------------------------------------------------
+def test_the_wall_clock_guard_kills_a_run_over_its_limit_and_the_next_one_runs(closed):
+    box = supported_3d(np.random.default_rng(0), 4, (0.3, 0.8))  # (2 + 8)^4 modes: seconds of programs
+    slow = Instance(set="mode_enumeration", id="slow", kind="enumeration", problem=problem_to_scenario(box.problem),
+                    formulations=("contact_mode_3d",), expected="optimal", directions=8)
+    quick = next(i for i in closed if i.family == "lever-rule")
+    tasks = plan([slow], ["CLARABEL"], ["default"], timeout=0.01) + plan([quick], ["CLARABEL"], ["default"], timeout=30.0)[:1]
+    with ProcessExecutor(jobs=1, slack=0.3) as executor:
+        records = {r["instance"]: r for r in executor.imap(tasks)}
+    killed, after = records[slow.id], records[quick.id]
+    assert killed["timed_out"] and killed["outcome"] == "failed" and not killed["correct"] and "wall-clock guard" in killed["message"]
+    assert after["correct"] and not after["timed_out"]
+
+
+def test_a_run_over_its_limit_in_process_is_flagged_and_counted_as_failed(closed):
+    """Inline, a run cannot be stopped: past its limit it is flagged. ECOS has no time-limit
+    option, so it finishes and its answer is kept, but the run counts as failed."""
+    if "ECOS" not in available():
+        pytest.skip("needs ECOS (pip install 'grasp-opt[solvers]')")
+    lever = next(i for i in closed if i.family == "lever-rule")
+    record = next(InlineExecutor().imap(plan([lever], ["ECOS"], ["default"], timeout=1e-9)[:1]))
+    assert record["timed_out"] and not record["correct"] and not record["success"]
+    assert record["outcome"] == "optimal" and "time limit" in record["message"]
+
+
+# --- Dask -------------------------------------------------------------------------------------
+def _stable(records: list[dict]) -> dict[tuple, dict]:
+    return {record_key(r): {k: v for k, v in r.items() if k not in VOLATILE_FIELDS} for r in records}
+
+
+def test_the_dask_executor_produces_the_local_executors_records(tmp_path, tiny_tasks):
+    pytest.importorskip("distributed")
+    local = run_sweep(tiny_tasks, tmp_path / "local.jsonl", InlineExecutor(), progress=False)
+    with make_executor("dask", workers=2) as executor:
+        assert executor.describe().startswith("dask (a LocalCluster on 127.0.0.1")
+        remote = run_sweep(tiny_tasks, tmp_path / "dask.jsonl", executor, progress=False)
+    assert remote.complete and not remote.interrupted
+    a, b = _stable(local.records), _stable(remote.records)
+    assert a.keys() == b.keys()
+    for key in a:
+        assert a[key].keys() == b[key].keys()
+        for field, value in a[key].items():
+            other = b[key][field]
+            if isinstance(value, float):
+                assert other == pytest.approx(value, rel=1e-9, abs=1e-12), (key, field)
+            elif isinstance(value, list):
+                assert other == pytest.approx(value, rel=1e-9, abs=1e-12), (key, field)
+            else:
+                assert other == value, (key, field)
+
+
+def test_without_dask_the_error_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed now raises ImportError
+    with pytest.raises(GraspOptError, match=r"grasp-opt\[dask\]"):
+        make_executor("dask")
+
+
+# --- report and statistics --------------------------------------------------------------------
+def test_the_report_writes_markdown_html_and_figures(tmp_path, tiny_tasks):
+    sweep = run_sweep(tiny_tasks, tmp_path / "results.jsonl", InlineExecutor(), progress=False)
+    paths = write_report(sweep.records, tmp_path, ReportInfo(suite="test", timeout=30.0, planned=sweep.planned,
+                                                              sets=("lp2d", "closure_lp")))
+    md, page = paths["markdown"].read_text(), paths["html"].read_text()
+    for text in ("s = 10 µs for solver-reported times and 100 µs for wall times", "Set `lp2d`", "Set `closure_lp`", "**lp2d: outcomes**", "correct outcome", "success",
+                 "wall SGM / best", "Set `planning`", "Pending", "Packages: grasp-opt", "CPUs"):
+        assert text in md, text
+    assert "<table>" in page and "lp2d_profile.png" in page and "<code>lp2d</code>" in page
+    for name in ("lp2d_profile", "lp2d_accuracy", "closure_lp_profile"):
+        assert paths[name].stat().st_size > 1000
+
+
+def test_dolan_more_ratios_and_profiles_on_a_hand_made_example():
+    # Three problems, two solvers: A is fastest on p1 and p2 and fails p3; B is twice as slow on p1.
+    times = {"A": {"p1": 1.0, "p2": 2.0, "p3": None}, "B": {"p1": 2.0, "p2": 2.0, "p3": 4.0}}
+    ratios = performance_ratios(times)
+    assert ratios == {"A": [1.0, 1.0, math.inf], "B": [2.0, 1.0, 1.0]}
+    assert profile(ratios["A"], [1.0, 2.0, 100.0]) == pytest.approx([2 / 3, 2 / 3, 2 / 3])
+    assert profile(ratios["B"], [1.0, 1.5, 2.0]) == pytest.approx([2 / 3, 2 / 3, 1.0])
+    # A problem nobody solved stays in the denominator.
+    assert performance_ratios({"A": {"p": None}, "B": {"p": None}}) == {"A": [math.inf], "B": [math.inf]}
+
+
+def test_shifted_geometric_mean():
+    assert shifted_geometric_mean([1.0, 3.0], shift=1.0) == pytest.approx(math.sqrt(8.0) - 1.0)
+    assert shifted_geometric_mean([2.0, 8.0], shift=0.0) == pytest.approx(4.0)
+    assert math.isnan(shifted_geometric_mean([]))
+
+
+def test_records_files_skip_a_cut_line_and_repeated_keys(tmp_path):
+    path = tmp_path / "x.jsonl"
+    append_record(path, {"schema": 1, "k": 1})
+    path.write_text(path.read_text() + '{"schema": 1, "k"')  # cut short, no newline
+    append_record(path, {"schema": 1, "k": 2})
+    append_record(path, {"schema": 1, "k": 2, "again": True})
+    assert [r["k"] for r in load_records(path, key=lambda r: r["k"], schema=1)] == [1, 2]
+
+
+# --- command line -----------------------------------------------------------------------------
+@pytest.mark.parametrize("argv, message", [
+    (["--solvers", "NOPE"], "unknown solver 'NOPE'"),
+    (["--scheduler", "tcp://127.0.0.1:1"], "--scheduler needs --executor dask"),
+    (["--timeout", "0"], "--timeout must be a positive"),
+    (["--jobs", "-1"], "--jobs must be"),
+    (["--report-only"], "no results to report"),
+])
+def test_bench_usage_errors_are_one_line_and_exit_2(tmp_path, capsys, argv, message):
+    assert main(["bench", "--out", str(tmp_path / "out"), *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("grasp-opt: error:") and message in err and "\n" not in err
+
+
+def test_bench_rejects_an_unknown_suite_with_exit_2(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["bench", "--suite", "huge", "--out", str(tmp_path)])
+    assert exit_info.value.code == 2 and "invalid choice" in capsys.readouterr().err
+
+
+def test_bench_command_resumes_and_reports(tmp_path, capsys):
+    out = tmp_path / "b"
+    args = ["bench", "--suite", "quick", "--out", str(out), "--sets", "closure_lp", "--solvers", "HIGHS", "--presets", "default",
+            "--jobs", "0", "--no-progress"]
+    assert main([*args, "--limit", "4"]) == 0
+    assert len(_keys(out / "results.jsonl")) == 4
+    capsys.readouterr()
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert ", 4 resumed)" in text and "report:" in text
+    keys = _keys(out / "results.jsonl")
+    assert len(keys) == len(set(keys)) > 4
+    assert main([*args, "--fresh", "--limit", "2"]) == 0  # --fresh starts the file anew
+    assert len(_keys(out / "results.jsonl")) == 2
+    assert main(args) == 0
+    md = (out / "report.md").read_text()
+    assert "Set `closure_lp`" in md and "partial" not in md
+    assert main(["bench", "--out", str(out), "--report-only"]) == 0
