@@ -84,6 +84,12 @@ def _mode_velocity_constraints(P: dict[str, cp.Parameter], twist: cp.Variable) -
     return out
 
 
+_WRENCH_TANGENT = ("wrench_tangent0", "wrench_tangent1")
+_SLIDE_MU = ("slide_mu0", "slide_mu1")
+# 3D: the Parameters set to ``sliding`` x the columns of [slide | sector_lo | sector_hi].
+_SECTOR_KEYS = ("facet_normal0", "facet_normal1", "sector_lo0", "sector_lo1", "sector_hi0", "sector_hi1")
+
+
 class ContactModeLP(Formulation):
     name = "contact_mode"
     title = "Per-mode program of the forward object motion problem with Coulomb friction (2D LP)"
@@ -145,22 +151,22 @@ class ContactModeLP(Formulation):
             raise TypeError(f"{self.name} needs a mode: load(declaration, problem, selectors=mode_selectors(...))")
         p = declaration.parameters
         p["wrench_normal"].value = problem.wrench_normal
+        slide_mu = selectors["slide_mu"]
         for a, w in enumerate(problem.tangent_wrenches):
-            p[f"wrench_tangent{a}"].value = w
-            p[f"slide_mu{a}"].value = selectors["slide_mu"][:, a]
-        if problem.dim == 3:
-            sliding = selectors["sliding"]
-            for a in range(2):
-                p[f"facet_normal{a}"].value = sliding * selectors["slide"][:, a]
-                p[f"sector_lo{a}"].value = sliding * selectors["sector_lo"][:, a]
-                p[f"sector_hi{a}"].value = sliding * selectors["sector_hi"][:, a]
+            p[_WRENCH_TANGENT[a]].value = w
+            p[_SLIDE_MU[a]].value = slide_mu[:, a]
+        if problem.dim == 3:  # the sliding contacts' facet normals and sector bounds, in one product
+            sector = selectors["sliding"][:, None] * np.concatenate(
+                (selectors["slide"], selectors["sector_lo"], selectors["sector_hi"]), axis=1)
+            for k, key in enumerate(_SECTOR_KEYS):
+                p[key].value = sector[:, k]
             p["facet_mu"].value = selectors["facet_mu"]
         p["external_wrench"].value = problem.external_wrench
         p["hand_normal_velocity"].value = problem.hand_normal_velocity
         p["mu"].value = problem.friction
         p["power_weights"].value = np.zeros(problem.n_contacts) if feasibility_only else problem.hand_normal_velocity
-        for key in ("separating", "sliding"):
-            p[key].value = selectors[key]
+        p["separating"].value = selectors["separating"]
+        p["sliding"].value = selectors["sliding"]
         for key, value in mode_rows(problem, selectors).items():
             p[key].value = value
 

@@ -111,27 +111,125 @@ def mode_selectors(modes: tuple[Mode | None, ...], mu: np.ndarray, axes: int = 1
     return out
 
 
+#: ``mode_rows``'s row kinds per tangent axis count, in the order of its output.
+_ROW_KINDS = {1: ("maintained_normal", "sticking_tangent0", "sliding_forward"),
+              2: ("maintained_normal", "sticking_tangent0", "sticking_tangent1", "sliding_forward", "sliding_lo", "sliding_hi")}
+_ROW_KEYS = {axes: tuple((f"{kind}_T", f"{kind}_velocity") for kind in kinds) for axes, kinds in _ROW_KINDS.items()}
+_ZERO = np.zeros(1)
+
+
+def _row_terms(axes: int) -> list[tuple[tuple, tuple, tuple]]:
+    """Each row of ``mode_rows`` as three terms ``coefficient x data`` summed as ``(x0 + x1) + x2``,
+    in the floating-point order of the term-by-term formulas. A coefficient is a selector
+    (``("m",)``, ``("st",)``, ``("d", a)``, ``("lo", a)``, ``("hi", a)``) or ``("zero",)``; a datum
+    is ``(axis, sign)``: ``sign`` times the velocity data of ``axis`` (0 the normal, ``1 + a``
+    tangent axis ``a``), or times the constant 1 for ``axis = None``. ``0 x -1 = -0.0`` is the
+    exact additive identity (it leaves every value, and every zero's sign, unchanged);
+    ``0 x +1 = +0.0`` is the ``0`` that ``sum()`` starts from."""
+    nothing = (("zero",), (None, -1.0))
+    rows = [((("m",), (0, 1.0)), nothing, nothing)]
+    rows += [((("st",), (1 + a, 1.0)), nothing, nothing) for a in range(axes)]
+    # sum(d_a W_a^T) = (0 + d_0 W_t^T) + d_1 W_o^T
+    second = (("d", 1), (2, 1.0)) if axes == 2 else nothing
+    rows.append(((("zero",), (None, 1.0)), (("d", 0), (1, 1.0)), second))
+    if axes == 2:
+        rows.append(((("lo", 0), (2, 1.0)), (("lo", 1), (1, -1.0)), nothing))  # lo_0 W_o^T - lo_1 W_t^T
+        rows.append(((("hi", 1), (1, 1.0)), (("hi", 0), (2, -1.0)), nothing))  # hi_1 W_t^T - hi_0 W_o^T
+    return rows
+
+
+_ROW_MAPS: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def _row_maps(axes: int, n: int, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For one shape (built once): every output entry's three coefficients, as indices into
+    :func:`mode_rows`' flat selectors, and three data factors, as indices into
+    :func:`_flat_velocity_data` and signs. The output is the rows (K, n, size) then the
+    right-hand sides (K, n), flattened: K n (size + 1) entries."""
+    key = (axes, n, size)
+    if key in _ROW_MAPS:
+        return _ROW_MAPS[key]
+    i, t = np.arange(n), np.arange(size)
+    base = {"m": 0, "st": n, "d": 2 * n, "lo": 2 * n + axes * n, "hi": 2 * n + 2 * axes * n}
+    zero = 2 * n + (3 if axes == 2 else 1) * axes * n  # the constant 0 after the selectors
+    rows_end = (1 + axes) * size * n  # the data: W_n, W_a (each size x n, row-major), then J theta_dot
+    one = rows_end + (1 + axes) * n  # ... then the constant 1
+    coef_T, coef_V, data_T, data_V, sign_T, sign_V = [], [], [], [], [], []
+    for row in _row_terms(axes):
+        terms = []
+        for (source, *a), (axis, sign) in row:
+            c = np.full(n, zero) if source == "zero" else base[source] + (i * axes + a[0] if a else i)
+            if axis is None:
+                dT, dV = np.full((n, size), one), np.full(n, one)
+            else:
+                dT, dV = axis * size * n + t[None, :] * n + i[:, None], rows_end + axis * n + i
+            terms.append((np.repeat(c, size), c, dT.ravel(), dV, np.full(n * size, sign), np.full(n, sign)))
+        for store, k in ((coef_T, 0), (coef_V, 1), (data_T, 2), (data_V, 3), (sign_T, 4), (sign_V, 5)):
+            store.append(np.array([term[k] for term in terms]))
+    maps = (np.concatenate(coef_T + coef_V, axis=1), np.concatenate(data_T + data_V, axis=1),
+            np.concatenate(sign_T + sign_V, axis=1))
+    for a in maps:
+        a.setflags(write=False)
+    _ROW_MAPS[key] = maps
+    return maps
+
+
+def _flat_velocity_data(problem: MotionProblem) -> np.ndarray:
+    """``W_n``, ``W_t`` (, ``W_o``), ``J_n theta_dot``, ``J_t theta_dot`` (, ``J_o theta_dot``), 1, flat."""
+    return np.concatenate((problem.wrench_normal, *problem.tangent_wrenches, problem.hand_normal_velocity,
+                           *problem.hand_tangent_velocities, (1.0,)), axis=None)
+
+
+def mode_row_data(problem: MotionProblem) -> np.ndarray:
+    """The data side of :func:`mode_rows` for one problem, (3, L): every output entry's three
+    data factors (a sign times a datum; the sign's product is exact). Cached on the problem as
+    ``MotionProblem.mode_row_data``."""
+    size, n = problem.wrench_normal.shape
+    _, data, signs = _row_maps(len(problem.tangent_wrenches), n, size)
+    out = _flat_velocity_data(problem)[data]
+    out *= signs
+    return out
+
+
 def mode_rows(problem: MotionProblem, selectors: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """The selected rows of the mode's velocity constraints, as Parameter values.
 
     The selectors multiply data that is itself a Parameter (``W_n^T``, ``J_n theta_dot``);
-    baking their product into one Parameter keeps the programs DPP."""
-    wn_t, bn = problem.wrench_normal.T, problem.hand_normal_velocity
-    wa_t = [w.T for w in problem.tangent_wrenches]
-    ba = problem.hand_tangent_velocities
-    m, st, d = selectors["maintained"], selectors["sticking"], selectors["slide"]
-    rows = {"maintained_normal_T": m[:, None] * wn_t, "maintained_normal_velocity": m * bn}
-    for a, (w, b) in enumerate(zip(wa_t, ba, strict=True)):
-        rows[f"sticking_tangent{a}_T"] = st[:, None] * w
-        rows[f"sticking_tangent{a}_velocity"] = st * b
-    # Sliding along d: the tangential velocity has a nonnegative component along d (in 3D, d is
-    # the sector's centre) ...
-    rows["sliding_forward_T"] = sum(d[:, [a]] * w for a, w in enumerate(wa_t))
-    rows["sliding_forward_velocity"] = sum(d[:, a] * b for a, b in enumerate(ba))
-    if len(wa_t) == 2:  # ... and, in 3D, lies in the sector: lo x v >= 0 and v x hi >= 0.
-        lo, hi = selectors["sector_lo"], selectors["sector_hi"]
-        rows["sliding_lo_T"] = lo[:, [0]] * wa_t[1] - lo[:, [1]] * wa_t[0]
-        rows["sliding_lo_velocity"] = lo[:, 0] * ba[1] - lo[:, 1] * ba[0]
-        rows["sliding_hi_T"] = hi[:, [1]] * wa_t[0] - hi[:, [0]] * wa_t[1]
-        rows["sliding_hi_velocity"] = hi[:, 1] * ba[0] - hi[:, 0] * ba[1]
-    return rows
+    baking their product into one Parameter keeps the programs DPP. Rows (``*_T``, shape
+    (n, twist_size)) and right-hand sides (``*_velocity``, shape (n,)), with ``m``, ``st``,
+    ``d``, ``lo``, ``hi`` the selectors ``maintained``, ``sticking``, ``slide``, ``sector_lo``,
+    ``sector_hi``:
+
+    * ``maintained_normal``: ``m W_n^T``, ``m J_n theta_dot``;
+    * ``sticking_tangent{a}``: ``st W_a^T``, ``st J_a theta_dot`` per tangent axis ``a``;
+    * ``sliding_forward``: ``sum_a d_a W_a^T``, ``sum_a d_a J_a theta_dot``: the tangential
+      velocity has a nonnegative component along ``d`` (in 3D, the sector's centre) ...
+    * 3D, ``sliding_lo`` / ``sliding_hi``: ... and lies in the sector, ``lo x v >= 0`` and
+      ``v x hi >= 0``: ``lo_0 W_o^T - lo_1 W_t^T`` and ``hi_1 W_t^T - hi_0 W_o^T`` (and the same
+      of the hand velocities).
+
+    All of it is one gather, one product and two sums over flat arrays (the data side cached on
+    the problem, the index maps per shape); every product and sum is the one of the formulas
+    above, in the same floating-point order, so the values are exactly theirs, bit for bit."""
+    data = problem.mode_row_data  # (3, L)
+    size, n = problem.wrench_normal.shape
+    axes = len(problem.tangent_wrenches)
+    d = selectors["slide"]
+    if axes == 2:
+        flat = np.concatenate((selectors["maintained"], selectors["sticking"], d, selectors["sector_lo"],
+                               selectors["sector_hi"], _ZERO), axis=None)
+    else:
+        flat = np.concatenate((selectors["maintained"], selectors["sticking"], d, _ZERO), axis=None)
+    if flat.shape[0] != (2 + (3 if axes == 2 else 1) * axes) * n + 1 or d.shape != (n, axes):
+        raise ValueError(f"the selectors do not match the problem's {n} contacts with {axes} tangent axes")
+    terms = flat[_row_maps(axes, n, size)[0]]
+    terms *= data
+    out = terms[0]
+    out += terms[1]
+    out += terms[2]
+    kinds = len(_ROW_KINDS[axes])
+    T, V = out[:kinds * n * size].reshape(kinds, n, size), out[kinds * n * size:].reshape(kinds, n)
+    result = {}
+    for k, (key_T, key_velocity) in enumerate(_ROW_KEYS[axes]):
+        result[key_T], result[key_velocity] = T[k], V[k]
+    return result

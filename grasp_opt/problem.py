@@ -154,6 +154,14 @@ class MotionProblem:
         return _readonly(np.array([c.hand_normal_velocity for c in self.contacts]))
 
     @cached_property
+    def mode_row_data(self) -> np.ndarray:
+        """The problem's side of :func:`grasp_opt.modes.mode_rows` (the mode's velocity rows):
+        every output entry's data factors, gathered once per problem."""
+        from .modes import mode_row_data  # modes imports this module
+
+        return _readonly(mode_row_data(self))
+
+    @cached_property
     def object_size(self) -> float:
         """The object's size (m) as the grasp sees it: the largest distance from the centre of
         mass to a contact or a vertex. Independent of the reference point and of rigid motions."""

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grasp_opt.bench import closed_form
+from grasp_opt.bench import closed_form, plan_sequences
 from grasp_opt.bench.executors import InlineExecutor, ProcessExecutor, make_executor
 from grasp_opt.bench.instances import Instance, load_set, problem_to_scenario, with_references
 from grasp_opt.bench.problems import SETS, generate, supported_3d
@@ -22,10 +22,11 @@ from grasp_opt.bench.records import append_record, load_records
 from grasp_opt.bench.report import ReportInfo, write_report
 from grasp_opt.bench.runner import read_results, run_sweep
 from grasp_opt.bench.stats import performance_ratios, profile, shifted_geometric_mean
-from grasp_opt.bench.suites import SETS_DIR
+from grasp_opt.bench.suites import SETS_DIR, SUITES, build_instances, restricted
 from grasp_opt.bench.tasks import VOLATILE_FIELDS, plan, record_key, task_key
 from grasp_opt.cli import main
 from grasp_opt.errors import GraspOptError
+from grasp_opt.motion import solve
 from grasp_opt.solvers import available
 
 LP_SOLVERS = [s for s in ("CLARABEL", "HIGHS") if s in available()]
@@ -100,7 +101,8 @@ def test_references_match_the_closed_forms(closed):
 
 def test_shipped_sets_load_with_references_and_the_closed_form_file_is_current():
     files = sorted(SETS_DIR.glob("*.json"))
-    assert {f.name for f in files} >= {"closed_form.json", "frozen_small.json", "frozen_large.json"}
+    assert {f.name for f in files} >= {"closed_form.json", "frozen_small.json", "frozen_large.json", "planning_fig18.json",
+                                       "planning_more.json"}
     for f in files:
         instances = load_set(f)
         assert instances and all(i.source == f.name and i.references for i in instances)
@@ -108,6 +110,45 @@ def test_shipped_sets_load_with_references_and_the_closed_form_file_is_current()
     shipped = {i.id: i.digest for i in load_set(SETS_DIR / "closed_form.json")}
     assert shipped == {i.id: i.digest for i in closed_form.instances()}, "rerun python benchmarks/make_sets.py"
 
+
+
+# --- the planning set -------------------------------------------------------------------------
+def test_planning_instances_round_trip_and_their_references_are_grasp_opts_answers():
+    """Every shipped planning step is a 2D motion LP (both formulations) whose HiGHS reference is
+    what grasp_opt.solve answers for the rebuilt problem; the Fig. 18 run is in quick, thinned."""
+    fig18, more = load_set(SETS_DIR / "planning_fig18.json"), load_set(SETS_DIR / "planning_more.json")
+    assert len(fig18) > 20 and {i.family for i in more} >= {"high_nose/pusher", "high_nose/roll", "box/pusher"}
+    outcomes = set()
+    for i in fig18[::8] + [i for i in more if i.references["velocity"].outcome != "optimal"]:
+        assert i.set == "planning" and i.kind == "motion" and i.formulations == ("velocity", "force") and i.dim == 2
+        assert Instance.from_dict(json.loads(json.dumps(i.to_dict()))) == i
+        ref = i.reference("force")
+        assert ref is i.reference("velocity") and ref.solver == "HIGHS" and ref.confirmed
+        r = solve(i.motion_problem, solver="HIGHS")
+        assert r.status.value == ref.outcome, i.id
+        outcomes.add(ref.outcome)
+        if ref.objective is not None:
+            assert r.objective == pytest.approx(ref.objective, rel=1e-9, abs=1e-12), i.id
+    assert outcomes == {"optimal", "unstable"}  # the high-nosed pentagon's failed pusher and its guarded slide
+    quick = build_instances(restricted(SUITES["quick"], ["planning"]))
+    assert [i.id for i in quick] == [i.id for i in fig18[::5]] and all(i.references for i in quick)
+    full = build_instances(restricted(SUITES["full"], ["planning"]))
+    assert len(full) == len(fig18) + len(more)
+
+
+def test_the_shipped_fig18_planning_set_is_the_planners_current_run():
+    """Rebuilt from the plan's recorded steps, the problems are the shipped ones (and the contacts
+    the simulation recorded), so the file is current with the planner."""
+    shipped = load_set(SETS_DIR / "planning_fig18.json")
+    fresh = plan_sequences.instances(("fig18",))
+    assert [i.id for i in fresh] == [i.id for i in shipped], "rerun python benchmarks/make_sets.py --only planning_fig18.json"
+    for a, b in zip(fresh, shipped, strict=True):
+        pa, pb = a.motion_problem, b.motion_problem
+        assert [c.name for c in pa.contacts] == [c.name for c in pb.contacts], a.id
+        for ca, cb in zip(pa.contacts, pb.contacts, strict=True):
+            for x, y in ((ca.point, cb.point), (ca.normal, cb.normal), (ca.hand_velocity, cb.hand_velocity)):
+                assert np.allclose(x, y, rtol=1e-7, atol=1e-10), a.id
+        assert np.allclose(pa.com, pb.com, atol=1e-10) and pa.mass == pb.mass
 
 # --- resuming ---------------------------------------------------------------------------------
 def _keys(path: Path) -> list[tuple]:
@@ -232,7 +273,7 @@ def test_the_report_writes_markdown_html_and_figures(tmp_path, tiny_tasks):
                                                               sets=("lp2d", "closure_lp")))
     md, page = paths["markdown"].read_text(), paths["html"].read_text()
     for text in ("s = 10 µs for solver-reported times and 100 µs for wall times", "Set `lp2d`", "Set `closure_lp`", "**lp2d: outcomes**", "correct outcome", "success",
-                 "wall SGM / best", "Set `planning`", "Pending", "Packages: grasp-opt", "CPUs"):
+                 "wall SGM / best", "Packages: grasp-opt", "CPUs"):
         assert text in md, text
     assert "<table>" in page and "lp2d_profile.png" in page and "<code>lp2d</code>" in page
     for name in ("lp2d_profile", "lp2d_accuracy", "closure_lp_profile"):

@@ -26,6 +26,9 @@ The form-closure set labels ``closure`` grasps **closure** and ``falling`` ones 
 a ``supported`` polygon with fingers all round may be either, and its reference decides. The
 friction sets put Coulomb friction on the supported scenes (and the box on its table) with ``q0``
 sliding the object along the table; their programs' outcomes come from the reference solves.
+
+The ``planning`` set has no generator here: its instances are the motion problems of recorded planning
+runs (:mod:`.plan_sequences`), shipped as fixed sets.
 """
 
 from __future__ import annotations
@@ -468,9 +471,10 @@ SETS: dict[str, ProblemSet] = {s.name: s for s in (
     ProblemSet("closure_lp", "Form-closure LPs (formulations/form_closure_lp.py, eq. 68)", "closure",
                "form-closed polygons and boxes (closure), falling grasps (not closure), supported polygons with fingers all "
                "round (either: the reference decides)", _closures),
-    ProblemSet("planning", "Problem sequences of a planning run", "motion", "",
-               pending="the benchmark records no planning run yet (the planning issue is not done), so this set "
-                       "stays empty rather than faked"),
+    ProblemSet("planning", "Problem sequences of a planning run (2D velocity and force LPs)", "motion",
+               "the forward object motion problem of every lifting step of grasp_opt.planning.plan runs (Fig. 18's pentagon, "
+               "a higher-nosed pentagon whose pusher attempt fails, a box), rebuilt from the recorded states; shipped as "
+               "benchmarks/sets/planning_*.json (grasp_opt/bench/plan_sequences.py), the references decide"),
 )}
 
 

@@ -26,7 +26,8 @@ SETS_DIR = Path(__file__).resolve().parents[2] / "benchmarks" / "sets"
 @dataclass(frozen=True)
 class Suite:
     """``sizes``: contact counts per problem set; ``count`` draws per family and size;
-    ``fixed``: shipped set files (in :data:`SETS_DIR`) to add; ``timeout`` per run (s)."""
+    ``fixed``: shipped set files (in :data:`SETS_DIR`) to add; ``every``: of these files, take
+    only every k-th instance (file name -> k; the others whole); ``timeout`` per run (s)."""
 
     name: str
     sizes: dict[str, tuple[int, ...]]
@@ -37,6 +38,7 @@ class Suite:
     presets: tuple[str, ...] = PRESETS
     description: str = ""
     sets: tuple[str, ...] = field(default=())
+    every: dict[str, int] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.sets:
@@ -46,14 +48,18 @@ class Suite:
 SUITES: dict[str, Suite] = {s.name: s for s in (
     Suite("quick", {"lp2d": (3, 8, 16, 64), "lp3d": (3, 8, 24), "friction_mode_lp2d": (3, 8, 32),
                     "friction_mode_socp3d": (4, 8, 16), "mode_enumeration": (3,), "closure_lp": (3, 8, 24)},
-          count=1, seed=0, fixed=("closed_form.json", "frozen_small.json"), timeout=10.0,
-          description="one draw per family at a few sizes, the closed-form and small frozen sets"),
+          count=1, seed=0, fixed=("closed_form.json", "frozen_small.json", "planning_fig18.json"), timeout=10.0,
+          every={"planning_fig18.json": 5},
+          description="one draw per family at a few sizes, the closed-form and small frozen sets, and every 5th step "
+                      "of the Fig. 18 planning run"),
     Suite("full", {"lp2d": (3, 4, 6, 8, 12, 16, 24, 32, 48, 64), "lp3d": (3, 4, 6, 8, 12, 18, 24, 32, 48, 64),
                    "friction_mode_lp2d": (3, 4, 6, 8, 12, 16, 24, 32, 48, 64),
                    "friction_mode_socp3d": (3, 4, 6, 8, 12, 16, 24, 32, 48, 64),
                    "mode_enumeration": (3, 4, 5, 6), "closure_lp": (3, 4, 6, 8, 12, 18, 24, 32, 48, 64)},
-          count=3, seed=0, fixed=("closed_form.json", "frozen_small.json", "frozen_large.json"), timeout=60.0,
-          description="three draws per family at every size from 3 to 64 contacts, and every shipped set"),
+          count=3, seed=0, fixed=("closed_form.json", "frozen_small.json", "frozen_large.json", "planning_fig18.json",
+                                  "planning_more.json"), timeout=60.0,
+          description="three draws per family at every size from 3 to 64 contacts, and every shipped set (all steps "
+                      "of every planning run)"),
 )}
 
 
@@ -67,7 +73,8 @@ def signature(suite: Suite, sets_dir: Path | None) -> str:
     files = {name: hashlib.sha1((sets_dir / name).read_bytes()).hexdigest()
              for name in suite.fixed if sets_dir is not None and (sets_dir / name).exists()}
     code = hashlib.sha1(b"".join((Path(__file__).parent / m).read_bytes() for m in _SOURCES)).hexdigest()
-    body = json.dumps([suite.name, suite.sizes, suite.count, suite.seed, suite.sets, files, code], sort_keys=True)
+    body = [suite.name, suite.sizes, suite.count, suite.seed, suite.sets, files, code] + ([suite.every] if suite.every else [])
+    body = json.dumps(body, sort_keys=True)
     return hashlib.sha1(body.encode()).hexdigest()[:16]
 
 
@@ -84,7 +91,7 @@ def build_instances(suite: Suite, sets_dir: Path | None = SETS_DIR, progress: Ca
             if notes is not None:
                 notes.append(f"shipped set {file} not found (looked in {sets_dir}); only the generated instances ran")
             continue
-        instances += [i for i in load_set(path) if i.set in suite.sets]
+        instances += [i for i in load_set(path)[:: suite.every.get(file, 1)] if i.set in suite.sets]
     out = []
     for instance in instances:
         out.append(instance if instance.references else with_references(instance))

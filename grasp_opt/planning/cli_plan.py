@@ -25,7 +25,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", metavar="SCENARIO", help="TOML or JSON scenario file with an [object] and an optional [plan] table")
     p.add_argument("--out", metavar="DIR", default=None, help="write plan.json, keyframes.png, lpp.png and plan.gif into DIR")
     p.add_argument("--json", action="store_true", help="print the plan's JSON (one line) instead of the summary")
-    p.add_argument("--solver", default=None, help="solver for the motion and closure LPs (default: the first installed)")
+    p.add_argument("--solver", default=None, metavar="NAME", help="solver for the motion and closure LPs (default: the first installed)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -34,8 +34,8 @@ def run(args: argparse.Namespace) -> int:
     from ..solvers import get
 
     path = args.scenario
+    get(args.solver)  # an unknown or missing solver: one line, exit 2 (grasp_opt.cli.main)
     try:
-        get(args.solver)
         scenario = load_plan_scenario(path)
         with native_stdout_to_stderr():
             plan = scenario.plan(solver=args.solver)

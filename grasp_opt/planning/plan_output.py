@@ -5,7 +5,8 @@ and the JSON (matplotlib, optional; ``pip install 'grasp-opt[plot]'``).
 * :func:`save_keyframes` — a few states in a row: the support, the object and its centre of mass
   with its weight ``m g``, the hand's links (palm grey, finger 1 blue, finger 2 red; hinges as
   rings), and every contact with its normal force ``c_n n`` as an arrow pushing on the object
-  (a hollow dot: the contact separates). One force scale for all frames (and the GIF).
+  (a hollow dot: the contact separates). One force scale for all frames (and the GIF):
+  :func:`force_scale`.
 * :func:`save_lpp` — the LPP ``(cos psi_i, d_i)`` (eq. 70, about the centre of mass): each
   finger and palm contact's vertex ``y_i`` over the steps (a line per contact, coloured by its link;
   open circle where it appears, filled where it ends), the LPP triangle at a few steps of the
@@ -63,18 +64,28 @@ def _weight(plan: Plan) -> float:
 
 
 def force_scale(plan: Plan) -> float:
-    """Metres of arrow per newton: the largest force of the plan (or the weight) is drawn
-    ``FORCE_FRACTION`` of the object's size long."""
-    forces = [c.force for s in plan.steps for c in s.contacts if c.force is not None]
-    biggest = max([_weight(plan), *forces])
-    return FORCE_FRACTION * _size(plan) / max(biggest, 1e-300)
+    """Metres of arrow per newton: the plan's 95th-percentile force (or the weight, if larger) is
+    drawn ``FORCE_FRACTION`` of the object's size long (arrows beyond 1.5 times that are capped and
+    dashed: a few steps, e.g. squeezing into the palm, may carry much larger forces)."""
+    forces = [c.force for s in plan.steps for c in s.contacts if c.force is not None and c.force > 0]
+    typical = max(_weight(plan), float(np.percentile(forces, 95)) if forces else 0.0)
+    return FORCE_FRACTION * _size(plan) / max(typical, 1e-300)
 
 
-def _bounds(plan: Plan, steps: Sequence[LiftingStep]) -> tuple[np.ndarray, np.ndarray]:
+def _force_length(plan: Plan, force: float, scale: float) -> float:
+    """The drawn length (m) of a force arrow: proportional, capped at 1.5 x ``FORCE_FRACTION`` of the size."""
+    return min(force * scale, 1.5 * FORCE_FRACTION * _size(plan))
+
+
+def scene_bounds(plan: Plan, steps: Sequence[LiftingStep]) -> tuple[np.ndarray, np.ndarray]:
+    """The view ``(lower-left, upper-right)`` (m) that holds the object, the hand, the force arrows
+    and the support at ``steps``."""
     pts = [plan.polygon.vertices]
+    scale = force_scale(plan)
     for s in steps:
         pts.append(plan.result.polygon(s).vertices)
         pts.extend(seg.vertices for seg in plan.hand.links(s.hand).values())
+        pts.extend(np.asarray(c.point) - _force_length(plan, c.force, scale) * np.asarray(c.normal) for c in s.contacts if c.force)
     allp = np.vstack(pts)
     lo, hi = allp.min(axis=0), allp.max(axis=0)
     pad = 0.08 * float(np.max(hi - lo))
@@ -83,32 +94,28 @@ def _bounds(plan: Plan, steps: Sequence[LiftingStep]) -> tuple[np.ndarray, np.nd
     return lo, hi
 
 
+#: Key-frame priorities (lower first): the start and the end, then these events, then the start of a primitive.
+_KEY_PRIORITY = {"lift_off": 1, "pusher_switch": 1, "slide": 1, "contact_gained": 2, "phase": 3}
+
+
 def keyframe_steps(plan: Plan, count: int = 6) -> list[int]:
-    """Indices of up to ``count`` key steps: the start, lift-off, the steps where a contact is
-    gained, the pusher switches or a slide starts, the start of each primitive, and the end —
-    thinned evenly when there are more, the longest gaps halved when there are fewer."""
+    """Indices of up to ``count`` key steps: the start and the end, then lift-off, a pusher switch
+    or a slide, then the steps where a contact is gained, then the starts of the primitives (the
+    earlier first within a kind); when there are fewer, the longest gaps are halved."""
     steps = plan.steps
     if not steps:
         return []
-    marks = {0, len(steps) - 1}
-    if plan.result.lift_off_step is not None:
-        marks.add(plan.result.lift_off_step)
+    rank = {0: 0, len(steps) - 1: 0}
     for e in plan.events:
-        if e.kind in ("contact_gained", "pusher_switch", "slide", "phase") and e.step < len(steps):
-            marks.add(e.step)
-    ordered = sorted(marks)
-    if len(ordered) < count:  # fill the longest gaps with evenly spaced steps
-        while len(ordered) < min(count, len(steps)):
-            gap, at = max((ordered[j + 1] - ordered[j], j) for j in range(len(ordered) - 1))
-            if gap < 2:
-                break
-            ordered.insert(at + 1, ordered[at] + gap // 2)
-        return ordered
-    if len(ordered) == count:
-        return ordered
-    inner = ordered[1:-1]
-    pick = np.linspace(0, len(inner) - 1, count - 2).round().astype(int)
-    return [ordered[0], *sorted({inner[i] for i in pick}), ordered[-1]]
+        if e.kind in _KEY_PRIORITY and e.step < len(steps):
+            rank[e.step] = min(rank.get(e.step, 9), _KEY_PRIORITY[e.kind])
+    ordered = sorted(sorted(rank, key=lambda i: (rank[i], i))[:max(count, 2)])
+    while len(ordered) < min(count, len(steps)):  # fill the longest gaps with evenly spaced steps
+        gap, at = max((ordered[j + 1] - ordered[j], j) for j in range(len(ordered) - 1))
+        if gap < 2:
+            break
+        ordered.insert(at + 1, ordered[at] + gap // 2)
+    return ordered
 
 
 _EVENT_TEXT = {"lift_off": "lift-off", "pusher_switch": "pusher switch", "slide": "slide", "guard": "guard reached",
@@ -117,13 +124,21 @@ _EVENT_TEXT = {"lift_off": "lift-off", "pusher_switch": "pusher switch", "slide"
 
 def _caption(plan: Plan, step: LiftingStep) -> str:
     notes = [f"new contact: {e.link}" if e.kind == "contact_gained" else _EVENT_TEXT.get(e.kind, "")
-             for e in step.events if e.kind not in ("phase", "contact_broken")]
+             for e in step.events if e.kind not in ("phase", "contact_broken") and not (step.slide and e.kind == "slide")]
     phase = "slide" if step.slide else ("form closure" if step.phase == "form_closure" else step.phase)
     notes = [n for n in dict.fromkeys(notes) if n]
-    return f"step {step.index}, t = {step.time:.3g} s\n{phase}\n{', '.join(notes)}"
+    return f"step {step.index}, t = {step.time:.3g} s\n{phase}\n{', '.join(notes) or ' '}"
 
 
 # --- the scene -------------------------------------------------------------------------------------
+def _arrow(ax: Axes, start: np.ndarray, end: np.ndarray, colour: str, width: float, zorder: int, dashed: bool = False) -> None:
+    """An arrow from ``start`` to ``end`` (data units), clipped to the axes."""
+    from matplotlib.patches import FancyArrowPatch
+
+    ax.add_patch(FancyArrowPatch(tuple(start), tuple(end), arrowstyle="-|>", mutation_scale=10, color=colour, lw=width,
+                                 ls="--" if dashed else "-", shrinkA=0, shrinkB=0, zorder=zorder))
+
+
 def draw_state(ax: Axes, plan: Plan, step: LiftingStep | int, *, scale: float | None = None,
                bounds: tuple[np.ndarray, np.ndarray] | None = None, title: str | None = None) -> None:
     """Draw the state of ``step`` on ``ax`` (module docstring); ``scale``: m of arrow per N (default
@@ -134,7 +149,7 @@ def draw_state(ax: Axes, plan: Plan, step: LiftingStep | int, *, scale: float | 
     s = plan.steps[step] if isinstance(step, int) else step
     size = _size(plan)
     scale = force_scale(plan) if scale is None else scale
-    lo, hi = bounds if bounds is not None else _bounds(plan, [s])
+    lo, hi = bounds if bounds is not None else scene_bounds(plan, [s])
     y0 = plan.support.height
     x0, x1 = (lo[0], hi[0]) if plan.support.x_min is None else (plan.support.x_min, plan.support.x_max)
     ax.add_patch(Rectangle((x0, lo[1]), x1 - x0, y0 - lo[1], facecolor="#f6f6f6", edgecolor="#d0d0d0", hatch="////", lw=0.0, zorder=1))
@@ -143,8 +158,7 @@ def draw_state(ax: Axes, plan: Plan, step: LiftingStep | int, *, scale: float | 
     ax.add_patch(PolygonPatch(poly.vertices, closed=True, facecolor=_OBJECT_FACE, edgecolor=_OBJECT_EDGE, lw=1.3, zorder=3))
     com = s.pose.com
     weight = _weight(plan) * scale
-    ax.annotate("", xy=com - np.array([0.0, weight]), xytext=com, zorder=6,
-                arrowprops=dict(arrowstyle="-|>", color=_OBJECT_EDGE, lw=1.2, shrinkA=0, shrinkB=0, mutation_scale=9))
+    _arrow(ax, com, com - np.array([0.0, weight]), _OBJECT_EDGE, 1.2, zorder=6)
     ax.plot(*com, ls="none", marker="o", mfc="white", mec=_INK, mew=1.2, ms=6, zorder=7)
     ax.plot(*com, ls="none", marker="+", color=_INK, ms=6, mew=0.9, zorder=8)
     # the hand
@@ -162,9 +176,8 @@ def draw_state(ax: Axes, plan: Plan, step: LiftingStep | int, *, scale: float | 
         separating = c.interaction == "separating"
         ax.plot(*p, ls="none", marker="o", ms=4.2, mec=_INK, mew=0.8, mfc="white" if separating else _INK, zorder=9)
         if c.force is not None and c.force * scale > 0.01 * size:
-            length = c.force * scale
-            ax.annotate("", xy=p, xytext=p - length * n, zorder=8,
-                        arrowprops=dict(arrowstyle="-|>", color=_FORCE, lw=1.4, shrinkA=0, shrinkB=0, mutation_scale=10))
+            length = _force_length(plan, c.force, scale)
+            _arrow(ax, p - length * n, p, _FORCE, 1.4, zorder=8, dashed=c.force * scale > length)
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
@@ -185,11 +198,11 @@ def _legend_scene() -> list[Any]:
             Line2D([], [], color=_OBJECT_EDGE, lw=1.2, marker="v", ms=5, label="weight $mg$ at the centre of mass")]
 
 
-def _figure(width: float, height: float, dpi: int = 130):
+def _figure(width: float, height: float, dpi: int = 130, layout: str | None = "constrained"):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width, height), dpi=dpi, layout="constrained")
+    fig = Figure(figsize=(width, height), dpi=dpi, layout=layout)
     FigureCanvasAgg(fig)
     return fig
 
@@ -211,18 +224,23 @@ def save_keyframes(plan: Plan, path: str | Path, count: int = 6) -> Path:
     path = _path(path)
     picks = keyframe_steps(plan, count)
     n = max(len(picks), 1)
-    fig = _figure(2.45 * n + 0.3, 3.6)
+    bounds = scene_bounds(plan, [plan.steps[i] for i in picks]) if picks else None
+    aspect = 1.0 if bounds is None else float((bounds[1][1] - bounds[0][1]) / (bounds[1][0] - bounds[0][0]))
+    panel = 2.45 * min(max(aspect, 0.6), 1.6)  # panels 2.45 in wide; fixed margins (in) for the titles and the legend
+    top, bottom = 1.0, 0.4
+    fig = _figure(2.45 * n + 0.3, panel + top + bottom, layout=None)
+    height = panel + top + bottom
+    fig.subplots_adjust(left=0.15 / (2.45 * n + 0.3), right=1 - 0.15 / (2.45 * n + 0.3), bottom=bottom / height, top=1 - top / height, wspace=0.04)
     if not picks:
         ax = fig.add_subplot(1, 1, 1)
         ax.text(0.5, 0.5, plan.reason, ha="center", va="center", wrap=True, fontsize=9)
         ax.set_axis_off()
     else:
-        bounds = _bounds(plan, [plan.steps[i] for i in picks])
         scale = force_scale(plan)
         for j, i in enumerate(picks):
             draw_state(fig.add_subplot(1, n, j + 1), plan, i, scale=scale, bounds=bounds)
-        fig.legend(handles=_legend_scene(), loc="outside lower center", ncol=6, fontsize=7.5, frameon=False)
-    fig.suptitle(_headline(plan), fontsize=10)
+        fig.legend(handles=_legend_scene(), loc="lower center", ncol=6, fontsize=7.5, frameon=False)
+    fig.suptitle(_headline(plan), fontsize=10, y=1 - 0.08 / height, va="top")
     fig.savefig(path)
     return path
 
@@ -287,6 +305,8 @@ def draw_lpp(ax: Axes, plan: Plan, count: int = 4) -> None:
         if e.kind != "contact_gained" or e.link not in (FINGER1, FINGER2) or e.step >= len(plan.steps):
             continue
         s = plan.steps[e.step]
+        if any(c.link == PALM for c in s.contacts):  # the envelopment, not a jump of the LPP triangle
+            continue
         new = next((c for c in s.contacts if c.name in e.contacts), None)
         olds = [c for c in s.contacts if c.link == e.link and c.name not in e.contacts]
         if new is None or not olds:
@@ -350,7 +370,7 @@ def save_gif(plan: Plan, path: str | Path, fps: int = 12, max_frames: int = 90, 
             ax.set_axis_off()
             writer.grab_frame()
             return path
-        bounds = _bounds(plan, plan.steps)
+        bounds = scene_bounds(plan, plan.steps)
         scale = force_scale(plan)
         for i in frames + [frames[-1]] * max(int(round(hold * fps)), 0):
             ax.clear()
@@ -376,4 +396,4 @@ def write_outputs(plan: Plan, folder: str | Path) -> dict[str, Path]:
 
 
 __all__ = ["FORCE_FRACTION", "OUTPUTS", "draw_lpp", "draw_state", "force_scale", "gif_steps", "keyframe_steps", "save_gif",
-           "save_keyframes", "save_lpp", "write_json", "write_outputs"]
+           "save_keyframes", "save_lpp", "scene_bounds", "write_json", "write_outputs"]

@@ -134,7 +134,7 @@ class Attempt:
                 "reason": self.reason, "steps": len(self.result.steps), "lift_off_step": self.result.lift_off_step}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Primitive:
     """A run of consecutive steps under one hand primitive (``label``: ``"squeeze(finger2)"``,
     ``"push(finger1)"``, ``"roll"``, ``"overroll"``, ``"envelop"``, ... or ``"slide"`` for a guarded
@@ -204,9 +204,9 @@ def _contact(point: Sequence[float], normal: Sequence[float], link: str) -> dict
     return {"point": [float(x) for x in point], "normal": [float(x) for x in normal], "link": link}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Plan:
-    """A manipulation plan (see the module docstring).
+    """A manipulation plan (see the module docstring; compare plans by ``to_json()``).
 
     ``success``/``reason``; the scene: ``polygon`` (at rest, world frame), ``com``, ``mass``,
     ``hand`` and ``hand_rule`` (``"given"`` or the default rule), ``mu``, ``support``,
