@@ -194,6 +194,15 @@ def _index(value: Any, where: str, what: str) -> int:
     return int(value)
 
 
+def _number_key(raw: dict, key: str, where: str, fix: str) -> float:
+    """``raw[key]`` as a float; a missing or non-numeric value names ``where.key`` and the fix."""
+    if key not in raw:
+        raise ScenarioError(f"{where}.{key}", "is missing", fix)
+    if not _is_number(raw[key]):
+        raise ScenarioError(f"{where}.{key}", f"is {raw[key]!r}, not a number", fix)
+    return float(raw[key])
+
+
 def _perimeter_point(raw: Any, where: str) -> PerimeterPoint:
     from .liftability import EdgePoint, VertexPoint
 
@@ -204,18 +213,12 @@ def _perimeter_point(raw: Any, where: str) -> PerimeterPoint:
         raise ScenarioError(where, "gives both edge and vertex", "give either {edge = k, s = ...} or {vertex = i, angle = ...}")
     if "vertex" in keys:
         _unknown(keys, _VERTEX_POINT, where)
-        if "angle" not in keys:
-            raise ScenarioError(f"{where}.angle", "is missing", "give the inward contact normal's angle at the vertex (rad, CCW from +x)")
-        if not _is_number(raw["angle"]):
-            raise ScenarioError(f"{where}.angle", f"is {raw['angle']!r}, not a number", "give the contact normal's angle in radians")
-        return VertexPoint(_index(raw["vertex"], f"{where}.vertex", "vertex"), float(raw["angle"]))
+        angle = _number_key(raw, "angle", where, "give the inward contact normal's angle at the vertex (rad, CCW from +x)")
+        return VertexPoint(_index(raw["vertex"], f"{where}.vertex", "vertex"), angle)
     if "edge" in keys:
         _unknown(keys, _EDGE_POINT, where)
-        if "s" not in keys:
-            raise ScenarioError(f"{where}.s", "is missing", "give the position along the edge as s in [0, 1] (0: its start vertex)")
-        if not _is_number(raw["s"]):
-            raise ScenarioError(f"{where}.s", f"is {raw['s']!r}, not a number", "give the edge parameter s in [0, 1]")
-        return EdgePoint(_index(raw["edge"], f"{where}.edge", "edge"), float(raw["s"]))
+        s = _number_key(raw, "s", where, "give the position along the edge as s in [0, 1] (0: its start vertex)")
+        return EdgePoint(_index(raw["edge"], f"{where}.edge", "edge"), s)
     _unknown(keys, _EDGE_POINT | _VERTEX_POINT, where)
     raise ScenarioError(where, "names neither an edge nor a vertex", "give {edge = k, s = ...} or {vertex = i, angle = ...}")
 

@@ -31,7 +31,6 @@ import numpy as np
 
 from ..errors import ValidationError
 from .grasp import LiftabilityGrasp, line_meets_vertical
-from .perimeter import Perimeter
 from .region_set import CODES, NOT_T, Label, LiftabilityRegions, to_original, windows_original
 from .three_point import translation_codes, translation_forms
 
@@ -75,7 +74,7 @@ def friction_translation_region(grasp: LiftabilityGrasp, sliding: str | None = N
     if finger2_slip is not None and sliding is None:
         raise ValidationError("regions.finger2_slip", "is given without a sliding direction", 'also give sliding = "up" or "down"')
     canon = grasp.canonical
-    per = Perimeter(canon.polygon)
+    per = canon.perimeter
     phi = float(np.arctan(grasp.mu))
     psi1 = canon.psi1
     method = f"friction (mu = {grasp.mu:g}" + ("" if sliding is None else f", sliding {sliding}") + ("" if finger2_slip is None else f", finger 2 {finger2_slip}") + ")"

@@ -13,14 +13,13 @@ import numpy as np
 
 from .graphical import graphical_labels_three_point, graphical_labels_two_point
 from .grasp import LiftabilityGrasp
-from .perimeter import Perimeter
 from .region_set import CODES, LABELS, Label, LiftabilityRegions, to_original, windows_original
 
 
 def graphical_partition(grasp: LiftabilityGrasp) -> LiftabilityRegions:
     """Regions of ``grasp`` by the graphical construction of §2.4 (two- or three-point)."""
     canon = grasp.canonical
-    per = Perimeter(canon.polygon)
+    per = canon.perimeter
     windows = canon.windows()
     form = per.form
     forms = [form(nx=1.0), form(nx=np.sin(canon.psi1), ny=-np.cos(canon.psi1))]

@@ -11,12 +11,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..conventions import cross2
 from ..errors import ValidationError
 from ..geometry import ConvexPolygon
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .perimeter import Perimeter
 
 _ANGLE_TOL = 1e-9
 
@@ -222,6 +226,13 @@ class LiftabilityGrasp:
             return n - 1 - c.vertex3, n - 1 - c.vertex4
         return c.vertex3, c.vertex4
 
+    @cached_property
+    def perimeter(self) -> Perimeter:
+        """The original polygon's perimeter pieces (built once; region look-ups and mapping reuse it)."""
+        from .perimeter import Perimeter
+
+        return Perimeter(self.polygon)
+
     def to_canonical(self, point: PerimeterPoint) -> PerimeterPoint:
         return mirror_point(point, self.polygon.n_vertices) if self.mirrored else point
 
@@ -285,6 +296,13 @@ class CanonicalGrasp:
             if float(cross2(p5 - p1, n1)) < 0:  # eq. 20 by renumbering
                 p1, p5, swapped = p5, p1, True
         return cls(poly, p1, n1, poly.vertices[v3].copy(), poly.vertices[v4].copy(), com, v3, v4, p5, swapped, grasp.mu, grasp.length_scale)
+
+    @cached_property
+    def perimeter(self) -> Perimeter:
+        """The canonical polygon's perimeter pieces, built once for every method of this grasp."""
+        from .perimeter import Perimeter
+
+        return Perimeter(self.polygon)
 
     @property
     def psi1(self) -> float:

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from .grasp import EdgePoint, LiftabilityGrasp, PerimeterPoint, VertexPoint
-from .perimeter import Perimeter, Piece
+from .perimeter import Piece
 
 
 class Label(str, Enum):
@@ -111,7 +111,7 @@ class LiftabilityRegions:
 
 
 def _locate(grasp: LiftabilityGrasp, point: PerimeterPoint) -> tuple[str, int, float]:
-    per = Perimeter(grasp.polygon)
+    per = grasp.perimeter
     kinds, index, param = per.locate([point])
     return ("vertex" if kinds[0] else "edge"), int(index[0]), float(param[0])
 
@@ -121,7 +121,7 @@ def to_original(grasp: LiftabilityGrasp, pieces: list[Piece], codes_to_label: di
     n = grasp.polygon.n_vertices
     v3, v4 = grasp.support_vertices
     breaks = {Label.B3: (v3,), Label.B4: (v4,), Label.T: (v3, v4)}
-    cone_lows = Perimeter(grasp.polygon).angle_lo  # each vertex's normal cone starts here, in (-pi, pi]
+    cone_lows = grasp.perimeter.angle_lo  # each vertex's normal cone starts here, in (-pi, pi]
     out = []
     for p in pieces:
         if p.code not in codes_to_label:

@@ -86,7 +86,7 @@ def translation_codes(v: np.ndarray) -> np.ndarray:
 def translation_region(grasp: LiftabilityGrasp, delta1: float = 0.0, delta2: float = 0.0, method: str = "eq. 21") -> LiftabilityRegions:
     """The exact translation region T of a three-point grasp from eq. 21 (only T is listed)."""
     canon = _require_three_point(grasp)
-    per = Perimeter(canon.polygon)
+    per = canon.perimeter
     pieces = per.partition(translation_forms(per, canon, delta1, delta2), translation_codes)
     windows = {k: v for k, v in canon.windows().items() if k in ("q1g", "q5g")}
     return LiftabilityRegions(grasp, method, to_original(grasp, pieces, {T: Label.T}), windows_original(grasp, windows), complete=False)
@@ -117,7 +117,7 @@ def _combination(canon: CanonicalGrasp, per: Perimeter) -> tuple[list[Form], cal
 def three_point_regions(grasp: LiftabilityGrasp) -> LiftabilityRegions:
     """Full three-point regions by combining the two two-point grasps (eqs. 35–39, with J_T)."""
     canon = _require_three_point(grasp)
-    per = Perimeter(canon.polygon)
+    per = canon.perimeter
     forms, codes = _combination(canon, per)
     pieces = per.partition(forms, codes)
     bad = [p for p in pieces if p.code == IMPOSSIBLE]
@@ -132,7 +132,7 @@ def three_point_regions(grasp: LiftabilityGrasp) -> LiftabilityRegions:
 def three_point_labels(grasp: LiftabilityGrasp, points: list[PerimeterPoint]) -> list[Label | None]:
     """The combined three-point label of each point, evaluated directly (None: an 'impossible' combination)."""
     canon = _require_three_point(grasp)
-    per = Perimeter(canon.polygon)
+    per = canon.perimeter
     forms, codes = _combination(canon, per)
     kinds, index, param = per.locate([grasp.to_canonical(p) for p in points])
     return [LABELS[c] if c >= 0 else None for c in codes(per.values(forms, kinds, index, param))]

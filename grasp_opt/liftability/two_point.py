@@ -101,7 +101,7 @@ def two_point_regions(grasp: LiftabilityGrasp) -> LiftabilityRegions:
 
     Uses finger 1 alone: a ``finger5`` of the grasp is ignored (see :func:`three_point_regions`)."""
     canon = grasp.canonical
-    per = Perimeter(canon.polygon)
+    per = canon.perimeter
     tp = two_point_forms(per, canon, canon.p1, canon.psi1)
     pieces = per.partition(tp.forms, two_point_codes)
     windows = {k: v for k, v in canon.windows().items() if k in ("q13", "q14", "q1g")}
@@ -111,7 +111,7 @@ def two_point_regions(grasp: LiftabilityGrasp) -> LiftabilityRegions:
 def two_point_labels(grasp: LiftabilityGrasp, points: list[PerimeterPoint]) -> list[Label]:
     """The closed-form two-point label of each perimeter point (original numbering), evaluated directly."""
     canon = grasp.canonical
-    per = Perimeter(canon.polygon)
+    per = canon.perimeter
     tp = two_point_forms(per, canon, canon.p1, canon.psi1)
     kinds, index, param = per.locate([grasp.to_canonical(p) for p in points])
     codes = two_point_codes(per.values(tp.forms, kinds, index, param))
