@@ -1,22 +1,38 @@
 # Two commands set up a fresh machine: `make demo` and `make test`. Each creates .venv if
-# missing and (re)installs the package when pyproject.toml changes.
+# missing and (re)installs the package when pyproject.toml or constraints.txt changes, with the
+# versions pinned in constraints.txt (`make test-latest`: the newest releases, in .venv-latest).
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
+CONSTRAINTS ?= constraints.txt
 DEMO_OUT ?= out/demo
+# The numerics-heavy tests that `make test-numerics` runs again on other numerical code paths
+# (about 3 minutes on 2 cores), less the slowest ones where those paths matter least: the 3D
+# mode enumerations (7-30 s each; Clarabel, with its own linear algebra, does the work) and the
+# bench's Dask and command-line plumbing.
+NUMERICS_TESTS ?= tests/test_properties.py tests/test_closed_form.py tests/test_bench.py tests/test_pre_liftoff.py \
+                  tests/test_friction.py tests/test_fast_path.py tests/test_batched.py tests/test_mode_rows.py
+NUMERICS_DESELECT ?= tests/test_friction.py::test_3d_pushed_box_translates_below_and_tips_above_w_over_2mu \
+                     tests/test_friction.py::test_3d_block_on_incline_sticks_iff_mu_at_least_tan_alpha \
+                     tests/test_friction.py::test_3d_friction_with_polyhedral_cones_is_lps_an_lp_solver_takes \
+                     tests/test_friction.py::test_3d_friction_results_are_invariant_under_rigid_motions \
+                     tests/test_friction.py::test_ipopt_from_several_starts_finds_no_lower_feasible_power_than_the_enumeration \
+                     tests/test_bench.py::test_the_dask_executor_produces_the_local_executors_records \
+                     tests/test_bench.py::test_bench_command_resumes_and_reports
+LATEST ?= .venv-latest
 
-.PHONY: demo test lint bench clean install install-dev
+.PHONY: demo test test-numerics test-latest lint bench clean install install-dev
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
-$(VENV)/.installed: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[all]'
+$(VENV)/.installed: pyproject.toml $(CONSTRAINTS) | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -c $(CONSTRAINTS) -e '.[all]'
 	touch $@
 
-$(VENV)/.installed-dev: pyproject.toml $(VENV)/.installed
-	$(BIN)/python -m pip install --quiet -e '.[all,dev]'
+$(VENV)/.installed-dev: pyproject.toml $(CONSTRAINTS) $(VENV)/.installed
+	$(BIN)/python -m pip install --quiet -c $(CONSTRAINTS) -e '.[all,dev]'
 	touch $@
 
 install: $(VENV)/.installed
@@ -38,6 +54,23 @@ demo: $(VENV)/.installed
 test: $(VENV)/.installed-dev
 	$(BIN)/python -m pytest --nbmake tests notebooks
 
+## test-numerics: NUMERICS_TESTS again with numpy's baseline SIMD kernels and an older OpenBLAS
+## kernel set (.ci/numerics_env.py), so a test that holds only for this machine's rounding fails here
+test-numerics: $(VENV)/.installed-dev
+	@vars="$$($(BIN)/python .ci/numerics_env.py)" && echo "numerics pass under:" $$vars && \
+	env $$vars OPENBLAS_VERBOSE=2 $(BIN)/python -c "import numpy, scipy.linalg" && \
+	env $$vars $(BIN)/python -m pytest -q -p no:cacheprovider $(NUMERICS_TESTS) $(addprefix --deselect ,$(NUMERICS_DESELECT))
+
+## test-latest: every test and notebook against the newest releases that pyproject.toml allows
+## (no constraints.txt), in a separate venv $(LATEST), upgraded on every run
+test-latest:
+	test -x $(LATEST)/bin/python || $(PYTHON) -m venv $(LATEST)
+	$(LATEST)/bin/python -m pip install --quiet --upgrade pip
+	$(LATEST)/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager -e '.[all,dev]'
+	$(LATEST)/bin/python -m pip freeze --exclude-editable > $(LATEST)/versions.txt
+	@echo "testing against the versions in $(LATEST)/versions.txt"
+	$(LATEST)/bin/python -m pytest --nbmake tests notebooks
+
 lint: $(VENV)/.installed-dev
 	$(BIN)/ruff check .
 
@@ -45,4 +78,4 @@ bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/resolve_vs_rebuild.py
 
 clean:
-	rm -rf $(VENV) out build *.egg-info .pytest_cache .hypothesis
+	rm -rf $(VENV) $(LATEST) out build *.egg-info .pytest_cache .hypothesis

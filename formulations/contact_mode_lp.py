@@ -35,7 +35,7 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
-from grasp_opt.formulation import Declaration, Formulation
+from grasp_opt.formulation import Declaration, Formulation, Role
 from grasp_opt.modes import mode_rows
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus
@@ -92,6 +92,7 @@ _SECTOR_KEYS = ("facet_normal0", "facet_normal1", "sector_lo0", "sector_lo1", "s
 
 class ContactModeLP(Formulation):
     name = "contact_mode"
+    role = Role.PER_MODE
     title = "Per-mode program of the forward object motion problem with Coulomb friction (2D LP)"
     equations = "(46)–(50), (60)–(64)"
     math = ("minimise (J_n theta_dot)' c_n  s.t.  W_n c_n + sum_a W_a c_a = -g_ext, v_n >= 0, ||c_tan|| <= mu c_n, "

@@ -37,7 +37,7 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
-from grasp_opt.formulation import Declaration, Formulation
+from grasp_opt.formulation import Declaration, Formulation, Role
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus
 
@@ -46,6 +46,7 @@ from .form_closure_lp import scaled_wrench_normal
 
 class ForceClosureLP(Formulation):
     name = "force_closure"
+    role = Role.CLOSURE
     title = "Force closure LP: is -g_ext in the cone of the contact wrenches (homogenised, with margin)"
     equations = "(1)–(2)"
     math = ("maximise t  s.t.  W_n c = w s,  c >= lambda t,  s >= t,  1' c + s <= budget   "

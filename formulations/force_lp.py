@@ -20,13 +20,14 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
-from grasp_opt.formulation import Declaration, Formulation
+from grasp_opt.formulation import Declaration, Formulation, Role
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus
 
 
 class ForceLP(Formulation):
     name = "force"
+    role = Role.MOTION
     title = "Force LP (dual) of the frictionless forward object motion problem"
     equations = "(66)–(67)"
     math = "maximise (J_n theta_dot)' c_n  s.t.  g_ext + W_n c_n = 0,  c_n >= 0   [multipliers: q_dot]"

@@ -31,7 +31,7 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
-from grasp_opt.formulation import Declaration, Formulation
+from grasp_opt.formulation import Declaration, Formulation, Role
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus
 
@@ -41,6 +41,7 @@ CLOSURE_THRESHOLD = 0.5
 
 class FormClosureLP(Formulation):
     name = "form_closure"
+    role = Role.CLOSURE
     title = "Form-closure LP: the largest separation admitted by (68) with the joints locked"
     equations = "(68)"
     math = "maximise 1' W_n' q_dot  s.t.  W_n' q_dot >= 0 (68),  W_n' q_dot <= 1   [optimum 0 iff form closure, W_n full rank]"

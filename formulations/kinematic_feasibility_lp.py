@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import cvxpy as cp
 
-from grasp_opt.formulation import Declaration
+from grasp_opt.formulation import Declaration, Role
 from grasp_opt.status import MotionStatus, SolverStatus
 
 from .velocity_lp import VelocityLP
@@ -20,6 +20,7 @@ class KinematicFeasibilityLP(VelocityLP):
     """The velocity LP's declaration with its objective dropped: only (47) is asked."""
 
     name = "kinematic_feasibility"
+    role = Role.FEASIBILITY
     title = "Kinematic feasibility LP of the velocity constraints"
     equations = "(47)"
     math = "find q_dot  s.t.  W_n' q_dot >= J_n theta_dot"

@@ -20,7 +20,7 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
-from grasp_opt.formulation import Declaration
+from grasp_opt.formulation import Declaration, Role
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus
 
@@ -47,16 +47,20 @@ def with_least_motion_objective(feasible: Declaration, extra: dict[str, cp.Const
     the metric ``M`` a new Parameter named "metric" (load it with :func:`least_motion_metric`)."""
     twist = feasible.variables["twist"]
     metric = cp.Parameter((twist.shape[0], twist.shape[0]), name="metric")  # M
-    constraints = {**feasible.constraints, **(extra or {})}
-    problem = cp.Problem(cp.Minimize(cp.sum_squares(metric @ twist)), list(constraints.values()))
+    # M q_dot as a declared variable: then every canonical variable is a declared one, so the
+    # certificate checker can map any backend's answer back to cvxpy's canonical form.
+    scaled_twist = cp.Variable(twist.shape[0], name="scaled_twist")
+    constraints = {**feasible.constraints, **(extra or {}), "metric_map": scaled_twist == metric @ twist}
+    problem = cp.Problem(cp.Minimize(cp.sum_squares(scaled_twist)), list(constraints.values()))
     parameters = {**feasible.parameters, **(extra_parameters or {}), "metric": metric}
-    return Declaration(problem, parameters, feasible.variables, constraints)
+    return Declaration(problem, parameters, {**feasible.variables, "scaled_twist": scaled_twist}, constraints)
 
 
 class LeastMotionQP(VelocityLP):
     """The velocity LP's declaration, with the least-motion objective and its optimum as a bound."""
 
     name = "least_motion"
+    role = Role.TIE_BREAK
     title = "Least-motion twist on the optimal face of the velocity LP"
     equations = "(47), (65)"
     math = "minimise |M q_dot|^2  s.t.  W_n' q_dot >= J_n theta_dot,  -q_dot' g_ext <= P_xc* + slack"

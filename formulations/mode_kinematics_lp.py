@@ -13,7 +13,7 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
-from grasp_opt.formulation import Declaration
+from grasp_opt.formulation import Declaration, Role
 from grasp_opt.modes import mode_rows
 from grasp_opt.problem import MotionProblem
 
@@ -25,6 +25,7 @@ class ModeKinematicsLP(KinematicFeasibilityLP):
     """Reads and maps statuses as the kinematic feasibility LP does (feasible, or JAM)."""
 
     name = "mode_kinematics"
+    role = Role.FEASIBILITY
     title = "Kinematic feasibility of a partial contact-mode assignment (2D)"
     equations = "(47), (60)–(62)"
     math = "find q_dot  s.t.  v_n >= 0, maintained: v_n = 0, sticking: v_t = 0, sliding s: s v_t >= 0"

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from grasp_opt.formulation import Declaration
+from grasp_opt.formulation import Declaration, Role
 from grasp_opt.problem import MotionProblem
 
 from .least_motion_qp import least_motion_metric, with_least_motion_objective
@@ -21,6 +21,7 @@ from .mode_kinematics_lp import ModeKinematicsLP
 
 class ModeLeastMotionQP(ModeKinematicsLP):
     name = "mode_least_motion"
+    role = Role.TIE_BREAK
     title = "Least-motion twist of a contact mode (2D)"
     equations = "(47), (60)–(62)"
     math = "minimise |M q_dot|^2  s.t.  the mode's velocity constraints"

@@ -17,13 +17,14 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
-from grasp_opt.formulation import Declaration, Formulation
+from grasp_opt.formulation import Declaration, Formulation, Role
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus
 
 
 class VelocityLP(Formulation):
     name = "velocity"
+    role = Role.MOTION
     title = "Velocity LP (primal) of the frictionless forward object motion problem"
     equations = "(65) subject to (47)"
     math = "minimise -q_dot' g_ext  s.t.  W_n' q_dot >= J_n theta_dot   [multipliers: c_n >= 0]"

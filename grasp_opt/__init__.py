@@ -5,6 +5,7 @@ The formulation registry is exported as ``available_formulations`` (not ``formul
 name is the subpackage ``grasp_opt.formulations``, which importing would shadow)."""
 
 from .batched import BatchResult, solve_batch, solve_problems
+from .certificate import Certificate, CertificateKind
 from .contacts import Contact, wrench_normal
 from .errors import (
                      DualityCheckError,
@@ -24,6 +25,7 @@ from .friction import FrictionResult, solve_with_friction
 from .geometry import ConvexPolygon
 from .motion import solve
 from .problem import MotionProblem
+from .program import Attempt, ProgramOutcome, ProgramStatus, run_program
 from .result import DualityReport, MotionResult
 from .status import Interaction, MotionStatus, SolverStatus
 
@@ -35,4 +37,5 @@ __all__ = [
     "SolverNotInstalledError", "SolverStatus", "UnknownFormulationError", "UnknownSolverError",
     "BatchResult", "solve_batch", "solve_problems",
     "ValidationError", "available_formulations", "fast_program", "get_formulation", "solve", "wrench_normal",
+    "Attempt", "Certificate", "CertificateKind", "ProgramOutcome", "ProgramStatus", "run_program",
 ]

@@ -89,8 +89,9 @@ Twists are reported at the centre of mass, like :func:`grasp_opt.solve` (for arr
 from __future__ import annotations
 
 import itertools
+import operator
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import lru_cache
@@ -98,10 +99,11 @@ from typing import Any
 
 import numpy as np
 
-from .errors import DualityCheckError, ValidationError
-from .status import MotionStatus
+from .errors import ValidationError
+from .result import ResultMixin, result_dict
+from .status import Interaction, MotionStatus
 
-__all__ = ["BatchResult", "FALLBACK_REASONS", "STATUS_CODES", "solve_batch", "solve_problems"]
+__all__ = ["BatchItem", "BatchResult", "FALLBACK_REASONS", "STATUS_CODES", "solve_batch", "solve_problems"]
 
 #: ``status`` codes: ``STATUS_CODES[code]`` is the :class:`MotionStatus`.
 STATUS_CODES: tuple[MotionStatus, ...] = (MotionStatus.OPTIMAL, MotionStatus.JAM, MotionStatus.UNSTABLE,
@@ -151,6 +153,13 @@ class BatchResult:
     least-motion one). ``forces_unique``: the optimal forces are proven unique. ``fallback``:
     solved by :func:`grasp_opt.solve` instead (``reason`` codes, ``FALLBACK_REASONS``).
     ``basis``: (B, 3) the contacts of the reported optimal basis (-1 where none).
+
+    **The result protocol** (:class:`grasp_opt.result.Result`) is per problem: ``batch[i]`` (negative
+    indices too), ``for item in batch`` and :meth:`results` give :class:`BatchItem` objects, each with
+    the fields every grasp-opt result has (``status`` a :class:`MotionStatus`, ``twist``, ``forces``,
+    ``as_dict()`` with the shared keys, ...). The arrays stay the fast, vectorised view.
+    ``contact_names``: the contacts' names (None: ``c0, c1, ...``); ``fallback_solver``: the backend
+    that solved the fallback instances, when recorded.
     """
 
     status: np.ndarray
@@ -162,9 +171,45 @@ class BatchResult:
     fallback: np.ndarray
     reason: np.ndarray
     basis: np.ndarray
+    contact_names: tuple[str, ...] | None = None
+    fallback_solver: str | None = None
 
     def __len__(self) -> int:
         return int(self.status.shape[0])
+
+    def __getitem__(self, index: int) -> BatchItem:
+        """Instance ``index`` as a :class:`BatchItem` (a :class:`grasp_opt.result.Result`)."""
+        n_b = len(self)
+        try:
+            i = operator.index(index)
+        except TypeError as exc:
+            raise TypeError(f"BatchResult indices are integers, not {type(index).__name__} (use the arrays to slice)") from exc
+        if not -n_b <= i < n_b:
+            raise IndexError(f"instance {index} of a batch of {n_b}")
+        i %= n_b
+        names = self.contact_names or tuple(f"c{k}" for k in range(self.normal_forces.shape[1]))
+        status = STATUS_CODES[int(self.status[i])]
+        optimal = status is MotionStatus.OPTIMAL
+        fallback = bool(self.fallback[i])
+        reason = FALLBACK_REASONS[int(self.reason[i])]
+        if fallback:
+            solver = self.fallback_solver or "grasp_opt.solve"
+            message = f"solved by grasp_opt.solve{f' ({self.fallback_solver})' if self.fallback_solver else ''}: {reason}"
+        else:
+            solver, message = BATCH_SOLVER, reason
+        return BatchItem(
+            status=status, solver=solver, contact_names=names,
+            twist=self.twist[i].copy() if optimal else None, normal_forces=self.normal_forces[i].copy() if optimal else None,
+            power=float(self.power[i]) if optimal else None, twist_unique=bool(self.twist_unique[i]) if optimal else None,
+            forces_unique=bool(self.forces_unique[i]) if optimal else None, fallback=fallback, fallback_reason=reason,
+            basis=tuple(names[int(k)] for k in self.basis[i] if k >= 0), message=message)
+
+    def __iter__(self) -> Iterator[BatchItem]:
+        return (self[i] for i in range(len(self)))
+
+    def results(self) -> list[BatchItem]:
+        """Every instance as a :class:`BatchItem`, in order."""
+        return list(self)
 
     @property
     def unique(self) -> np.ndarray:
@@ -186,6 +231,48 @@ class BatchResult:
         out["fallback"] = self.n_fallback
         out["least_motion"] = int(np.count_nonzero((self.status == _OPTIMAL) & ~self.twist_unique))
         return out
+
+
+#: ``BatchItem.solver`` of an instance decided by the basis enumeration itself.
+BATCH_SOLVER = "BASIS_ENUMERATION"
+
+
+@dataclass(frozen=True)
+class BatchItem(ResultMixin):
+    """One instance of a :class:`BatchResult`, as a :class:`grasp_opt.result.Result`.
+
+    ``status``: a :class:`MotionStatus`; ``twist`` (at the centre of mass), ``normal_forces``,
+    ``power``: None unless OPTIMAL; ``solver``: :data:`BATCH_SOLVER` when the enumeration decided
+    it, else the fallback's (``fallback``, ``fallback_reason``); ``basis``: the names of the
+    reported optimal basis's contacts. The enumeration is exact and certifies every verdict it
+    gives by construction (see the module docstring), but it builds no
+    :class:`grasp_opt.certificate.Certificate` and does not keep the contact velocities: so
+    ``certificate`` is None, ``attempts`` ``()``, ``interactions`` None, and no timings.
+    """
+
+    status: MotionStatus
+    solver: str
+    contact_names: tuple[str, ...]
+    twist: np.ndarray | None = None
+    normal_forces: np.ndarray | None = None
+    power: float | None = None
+    twist_unique: bool | None = None
+    forces_unique: bool | None = None
+    fallback: bool = False
+    fallback_reason: str = ""
+    basis: tuple[str, ...] = ()
+    formulation: str = "velocity"
+    interactions: tuple[Interaction, ...] | None = None
+    certificate: Any = None
+    attempts: tuple = ()
+    solve_time: float | None = None
+    wall_time: float | None = None
+    message: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready: the shared keys (:data:`grasp_opt.result.RESULT_KEYS`), then this type's own."""
+        return result_dict(self, power=self.power, twist_unique=self.twist_unique, forces_unique=self.forces_unique,
+                           fallback=self.fallback, fallback_reason=self.fallback_reason, basis=list(self.basis))
 
 
 # --- index tables ---------------------------------------------------------------------------
@@ -714,11 +801,7 @@ class _ArrayProblem:
 def _fill_from_solve(out: dict[str, np.ndarray], i: int, problem: Any, solver: str) -> None:
     from .motion import solve
 
-    try:
-        result = solve(problem, solver=solver)
-    except DualityCheckError:
-        out["status"][i] = _FAILED
-        return
+    result = solve(problem, solver=solver)  # certified: a claim that does not verify is SOLVER_FAILED
     out["status"][i] = STATUS_CODES.index(result.status)
     if result.status is MotionStatus.OPTIMAL:
         out["power"][i] = result.power

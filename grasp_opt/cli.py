@@ -1,7 +1,10 @@
 """The ``grasp-opt`` command line.
 
-Every user mistake (bad file, unknown solver, ...) prints one line ``grasp-opt: error: ...``
-on standard error and exits with code 2; never a traceback.
+Every user mistake (bad file, unknown solver, a flag that does not apply to the scene, ...)
+prints one line ``grasp-opt: error: ...`` on standard error and exits with code 2; never a
+traceback. ``grasp-opt motion`` exits 0 when every file got a verdict, 1 when some result is
+``solver_failed`` (a result, printed like any other: no backend's claim could be certified),
+and 2 when some file or flag was a user error (the other files are still solved).
 """
 
 from __future__ import annotations
@@ -17,11 +20,16 @@ from typing import Any
 import numpy as np
 
 from ._stdio import native_stdout_to_stderr
-from .errors import GraspOptError
+from .errors import DualityCheckError, GraspOptError
 from .formulation import formulations
+from .modes import DEFAULT_DIRECTIONS
 from .status import MotionStatus
 
 EXIT_OK, EXIT_SOLVER_FAILED, EXIT_USAGE = 0, 1, 2
+
+
+class _FlagError(GraspOptError):
+    """A command-line flag that does not apply to the scene it would be used on."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -34,16 +42,19 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     s = sub.add_parser("solvers", help="list the solvers and what each can take")
     s.add_argument("--json", action="store_true", help="one JSON object per solver")
+    s.add_argument("--markdown", action="store_true", help="the solver table of the docs (markdown), from the registry")
     m = sub.add_parser("motion", help="predict the object's motion for one or more scenario files")
     m.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="TOML or JSON scenario files")
     m.add_argument("--solver", default=None, help="solver name (default: the first installed; see `grasp-opt solvers`)")
-    m.add_argument("--formulation", default="velocity", choices=["velocity", "force"], help="primal (velocity) or dual (force) LP")
+    m.add_argument("--formulation", default=None, choices=["velocity", "force"],
+                   help="frictionless scenes: primal (velocity, the default) or dual (force) LP; refused on friction scenes")
     m.add_argument("--preset", default="default", choices=["default", "high", "low"], help="solver settings preset")
     m.add_argument("--json", action="store_true", help="one JSON object per file, one per line")
-    m.add_argument("--directions", type=int, default=8, help="3D friction: sliding sectors per contact (default 8)")
-    m.add_argument("--cone", default="soc", choices=["soc", "polyhedral"],
-                   help="3D friction: exact second-order cone (SOCPs) or polyhedral cone (LPs)")
-    m.add_argument("--plot", metavar="DIR", default=None, help="also draw each scene with its forces and motion into DIR/NAME.png")
+    m.add_argument("--directions", type=int, default=None,
+                   help=f"3D friction scenes only: sliding sectors per contact (default {DEFAULT_DIRECTIONS})")
+    m.add_argument("--cone", default=None, choices=["soc", "polyhedral"],
+                   help="3D friction scenes only: exact second-order cone (SOCPs, the default) or polyhedral cone (LPs)")
+    m.add_argument("--plot", metavar="DIR", default=None, help="also draw each scene (2D, or 3D on a 3D axes) with its forces and motion into DIR/NAME.png")
     from .liftability.cli_regions import add_arguments as add_regions_arguments
 
     add_regions_arguments(sub.add_parser("regions", help="liftability regions of a polygon on a support, touched by finger 1 (paper §2)"))
@@ -59,12 +70,20 @@ def _parser() -> argparse.ArgumentParser:
 def _solvers(args: argparse.Namespace) -> int:
     from .solvers import backends
 
+    if getattr(args, "markdown", False):
+        from .solvers.table import markdown_table
+
+        sys.stdout.write(markdown_table())
+        return EXIT_OK
     rows = []
     for backend in backends().values():
         takes = [f.name for f in formulations().values() if backend.takes(f)]
         rows.append({"name": backend.name, "installed": backend.installed(), "via": backend.via,
                      "cones": sorted(backend.cones), "formulations": takes, "install": backend.install_hint,
-                     "description": backend.description})
+                     "description": backend.description, "check_tolerance": backend.check_tolerance,
+                     "warm_start": backend.warm_start,
+                     "time_limit": backend.time_limit.path if backend.time_limit else None,
+                     "known_issues": [str(issue) for issue in backend.known_issues]})
     if args.json:
         for row in rows:
             print(json.dumps(row))
@@ -96,6 +115,8 @@ def _friction_text(path: str, result: Any) -> str:
              f"{result.subproblems} programs solved, brute force {result.brute_force_subproblems})"]
     if result.method and result.method != "exact":
         lines.append(f"  method: {result.method}")
+    if result.twist_solver and result.twist_solver != result.solver:
+        lines.append(f"  least-motion twists by {result.twist_solver} ({result.solver} takes no QP)")
     if result.status is MotionStatus.OPTIMAL:
         lines.append(f"  twist at com (v, omega): {[round(float(x), 9) for x in result.twist]}")
         lines.append(f"  least power P_xc (eq. 46): {result.power:.9g} W   energy residual: {result.energy_residual:.2e}")
@@ -109,30 +130,73 @@ def _friction_text(path: str, result: Any) -> str:
     return "\n".join(lines)
 
 
+def _check_flags(args: argparse.Namespace, problem: Any) -> None:
+    """Refuse a flag given for a scene it does not apply to (never ignore one silently)."""
+    friction = any(c.mu > 0 for c in problem.contacts)
+    if friction and args.formulation is not None:
+        raise _FlagError(f"--formulation {args.formulation} applies to frictionless scenes; this scene has friction "
+                         "(mu > 0), solved by mode enumeration")
+    for flag, value in (("--directions", args.directions), ("--cone", args.cone)):
+        if value is not None and not (friction and problem.dim == 3):
+            scene = "is frictionless (mu = 0 everywhere)" if not friction else "is 2D (its sliding directions are +t and -t)"
+            raise _FlagError(f"{flag} {value} applies to 3D scenes with friction; this scene {scene}")
+
+
+def _failed(problem: Any, args: argparse.Namespace, exc: DualityCheckError) -> Any:
+    """A SOLVER_FAILED result for a claim that failed its check (a verdict, not a user error)."""
+    from .solvers import get
+
+    solver = get(args.solver).name
+    message = f"the solver's claim failed grasp-opt's check: {exc}"
+    if any(c.mu > 0 for c in problem.contacts):
+        from .friction import FrictionResult
+
+        return FrictionResult(MotionStatus.SOLVER_FAILED, solver, problem.contact_names, message=message)
+    from .result import MotionResult
+    from .status import SolverStatus
+
+    return MotionResult(status=MotionStatus.SOLVER_FAILED, solver_status=SolverStatus.OPTIMAL, raw_status="claimed optimum, check failed",
+                        solver=solver, formulation=args.formulation or "velocity", contact_names=problem.contact_names, message=message)
+
+
 def _motion(args: argparse.Namespace) -> int:
     from .motion import solve
     from .scenario import load_scenario
     from .solvers import get
 
     get(args.solver)  # an unknown or missing solver is one error for the whole run
+    if args.plot:
+        import importlib.util
+
+        if importlib.util.find_spec("matplotlib") is None:
+            raise _FlagError("--plot needs matplotlib (pip install 'grasp-opt[plot]')")
     code = EXIT_OK
+
+    def user_error(path: str, exc: Exception) -> None:  # one line per file; the run goes on
+        nonlocal code
+        code = EXIT_USAGE
+        if args.json:
+            print(json.dumps({"file": path, "error": str(exc)}), flush=True)
+        else:
+            print(f"grasp-opt: error: {path}: {exc}", file=sys.stderr, flush=True)
+
     for path in args.scenarios:
         try:
             problem = load_scenario(path)
-            with native_stdout_to_stderr():
-                if any(c.mu > 0 for c in problem.contacts):
-                    from .friction import solve_with_friction
+            _check_flags(args, problem)
+            try:
+                with native_stdout_to_stderr():
+                    if any(c.mu > 0 for c in problem.contacts):
+                        from .friction import solve_with_friction
 
-                    result = solve_with_friction(problem, solver=args.solver, preset=args.preset,
-                                                 directions=args.directions, cone=args.cone)
-                else:
-                    result = solve(problem, solver=args.solver, formulation=args.formulation, preset=args.preset)
+                        options = {k: v for k, v in (("directions", args.directions), ("cone", args.cone)) if v is not None}
+                        result = solve_with_friction(problem, solver=args.solver, preset=args.preset, **options)
+                    else:
+                        result = solve(problem, solver=args.solver, formulation=args.formulation or "velocity", preset=args.preset)
+            except DualityCheckError as exc:  # a failed certificate is a status, not bad input
+                result = _failed(problem, args, exc)
         except GraspOptError as exc:
-            code = EXIT_USAGE
-            if args.json:
-                print(json.dumps({"file": path, "error": str(exc)}), flush=True)
-            else:
-                print(f"grasp-opt: error: {path}: {exc}", file=sys.stderr, flush=True)
+            user_error(path, exc)
             continue
         if result.status is MotionStatus.SOLVER_FAILED and code == EXIT_OK:
             code = EXIT_SOLVER_FAILED
@@ -141,14 +205,16 @@ def _motion(args: argparse.Namespace) -> int:
         else:
             print(_text(path, result), flush=True)
         if args.plot:
-            _plot(problem, result, Path(args.plot) / f"{Path(path).stem}.png", quiet=args.json)
+            try:
+                _plot(problem, result, Path(args.plot) / f"{Path(path).stem}.png", quiet=args.json)
+            except OSError as exc:  # stderr even with --json: the file's JSON line is already out
+                code = EXIT_USAGE
+                print(f"grasp-opt: error: {path}: --plot {args.plot}: cannot write the figure ({exc.strerror or exc})",
+                      file=sys.stderr, flush=True)
     return code
 
 
 def _plot(problem: Any, result: Any, out: Path, quiet: bool) -> None:
-    if problem.dim != 2:
-        print(f"grasp-opt: note: {out.stem}: no figure (plotting draws 2D scenes only)", file=sys.stderr)
-        return
     from .plotting import save_motion_figure
 
     save_motion_figure(problem, result, out)

@@ -46,20 +46,23 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
 from . import duality
+from .canonical import CanonicalProgram
+from .certificate import ConicData
 from .conventions import shift_twist
 from .duality import EnergyReport
-from .errors import DualityCheckError, SolverCapabilityError, ValidationError
-from .formulation import Declaration, Formulation, get_formulation
+from .errors import SolverCapabilityError, ValidationError
+from .formulation import Formulation, Role, get_formulation
+from .motion_verdict import duality_acceptance, mechanical_verdict
 from .problem import MotionProblem
-from .result import DualityReport, named
+from .program import Attempt, ProgramOutcome, ProgramStatus, RawSolve, certify_claim, validate_tolerance
+from .result import DualityReport, ResultMixin, result_dict
 from .solvers.registry import get as get_backend
-from .status import MotionStatus, SolverStatus
+from .status import Interaction, MotionStatus, SolverStatus
 
 __all__ = ["FastProgram", "FastResult", "fast_program"]
 
@@ -68,8 +71,9 @@ FAST_SOLVERS = ("CLARABEL",)
 
 
 @dataclass(frozen=True)
-class FastResult:
-    """One fast solve: the mechanical outcome, the solver's verdict and the answer.
+class FastResult(ResultMixin):
+    """One fast solve: the mechanical outcome, the solver's verdict and the answer; a
+    :class:`grasp_opt.result.Result`.
 
     ``twist``: at the centre of mass, world frame (as :class:`grasp_opt.MotionResult`), None
     unless OPTIMAL; ``normal_forces``: c_n (N); ``tangential_forces``: per-mode friction
@@ -79,6 +83,14 @@ class FastResult:
     ``kinematic_check``: the kinematic feasibility LP's status when it had to decide JAM or
     UNSTABLE. The twist is the solver's optimal twist: where it is not unique this path does no
     least-motion tie-break (``grasp_opt.solve(..., tie_break=True)`` does).
+
+    The shared protocol's other members: ``solver`` (Clarabel, the one backend this path drives);
+    ``interactions``: None (this path does not read the contact velocities back; ``grasp_opt.solve``
+    does); ``certificate`` and ``attempts``: the certificate of the verdict and the one attempt,
+    when the solve certified it (else None and ``()``); ``wall_time`` None (not measured);
+    ``message`` "".
+    Every field after ``contact_names`` has a plain class-level default: :func:`_result` builds
+    instances without ``__init__`` and relies on attribute lookup falling back to those defaults.
     """
 
     status: MotionStatus
@@ -95,11 +107,27 @@ class FastResult:
     duality: DualityReport | None = None
     energy: EnergyReport | None = None
     kinematic_check: str | None = None
+    solver: str = "CLARABEL"
+    interactions: tuple[Interaction, ...] | None = None
+    certificate: Any = None
+    attempts: tuple = ()
+    wall_time: float | None = None
+    message: str = ""
 
-    @property
-    def forces(self) -> dict[str, float] | None:
-        """Normal force (N) by contact name."""
-        return named(self.contact_names, self.normal_forces)
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready: the shared keys (:data:`grasp_opt.result.RESULT_KEYS`), then this type's own."""
+        tangential = self.tangential_forces
+        return result_dict(
+            self,
+            solver_status=self.solver_status.value,
+            raw_status=self.raw_status,
+            tangential_forces=None if tangential is None else np.asarray(tangential, float).tolist(),
+            objective=self.objective,
+            iterations=self.iterations,
+            duality=None if self.duality is None else self.duality.as_dict(),
+            energy=None if self.energy is None else self.energy.as_dict(),
+            kinematic_check=self.kinematic_check,
+        )
 
 
 def _result(**fields: Any) -> FastResult:
@@ -109,214 +137,6 @@ def _result(**fields: Any) -> FastResult:
     result.__dict__.update(fields)
     return result
 
-
-class _Slot:
-    """Stands in for one cvxpy Parameter: ``value = ...`` writes into the flat parameter vector,
-    in the column-major order of cvxpy's ``get_parameter_vector``."""
-
-    __slots__ = ("name", "shape", "nonneg", "_view")
-
-    def __init__(self, name: str, shape: tuple[int, ...], nonneg: bool, view: np.ndarray) -> None:
-        self.name, self.shape, self.nonneg, self._view = name, shape, nonneg, view
-
-    @property
-    def value(self) -> np.ndarray:
-        return self._view
-
-    @value.setter
-    def value(self, value: Any) -> None:
-        # The checks cvxpy's Parameter.value setter makes (shape, sign), at less cost.
-        if getattr(value, "shape", None) != self.shape and np.shape(value) != self.shape:
-            raise ValidationError(f"parameter {self.name!r}", f"has shape {np.shape(value)}",
-                                  f"give shape {self.shape} (the program's shape)")
-        view = self._view
-        view[...] = value
-        if self.nonneg and view.size and view.min() < 0:
-            raise ValidationError(f"parameter {self.name!r}", "has a negative entry", "give values >= 0")
-
-
-class _Primal:
-    """Stands in for one cvxpy Variable: ``value`` is read from the current solution on demand."""
-
-    __slots__ = ("_owner", "_take", "_sign", "_shape")
-
-    def __init__(self, owner: _ConeProgram, index: np.ndarray, sign: np.ndarray, shape: tuple[int, ...]) -> None:
-        self._owner, self._shape = owner, shape
-        self._take, self._sign = _take(index, sign)
-
-    @property
-    def value(self) -> np.ndarray | None:
-        return _read(self._owner.x, self._take, self._sign, self._shape)
-
-
-class _Dual:
-    """Stands in for one cvxpy Constraint: ``dual_value`` from the current solution on demand
-    (None for a dual that is not a signed slice of Clarabel's z, e.g. a second-order cone's)."""
-
-    __slots__ = ("_owner", "_take", "_sign", "_shape")
-
-    def __init__(self, owner: _ConeProgram, index: np.ndarray | None, sign: np.ndarray | None, shape: tuple[int, ...]) -> None:
-        self._owner, self._shape = owner, shape
-        self._take, self._sign = (None, None) if index is None else _take(index, sign)
-
-    @property
-    def dual_value(self) -> np.ndarray | None:
-        return None if self._take is None else _read(self._owner.z, self._take, self._sign, self._shape)
-
-
-def _take(index: np.ndarray, sign: np.ndarray) -> tuple[slice | np.ndarray, np.ndarray | None]:
-    """A slice (and no sign) where the selection is a contiguous run with signs +1."""
-    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)) and np.all(sign == 1):
-        return slice(int(index[0]), int(index[0]) + index.size), None
-    return index, sign
-
-
-def _read(values: np.ndarray | None, take: slice | np.ndarray, sign: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarray | None:
-    if values is None:
-        return None
-    out = values[take] if sign is None else values[take] * sign
-    return out if len(shape) == 1 else out.reshape(shape, order="F")
-
-
-def _signed_selection(v1: Any, v2: Any, v3: Any, probe3: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """From values of a linear map at the probes ``k + 1``, ``(k + 1)^2`` and ``probe3``: the
-    indices and signs when the map is a signed selection ``v = sign * u[index]``, else None."""
-    try:
-        a, b, c = (np.asarray(v, float).ravel(order="F") for v in (v1, v2, v3))
-    except (TypeError, ValueError):
-        return None
-    if a.shape != b.shape or a.shape != c.shape or np.any(a == 0):
-        return None
-    position = b / a  # = k + 1
-    index = np.rint(position).astype(np.int64) - 1
-    sign = np.rint(a / position)
-    if (not np.allclose(position, index + 1, rtol=0, atol=1e-6) or np.any(np.abs(sign) != 1)
-            or np.any(index < 0) or np.any(index >= probe3.size) or not np.allclose(c, sign * probe3[index], rtol=1e-12, atol=1e-12)):
-        return None
-    return index, sign
-
-
-class _ConeProgram:
-    """A declaration canonicalized once for Clarabel: parameter vector -> (q, A.data, b), and
-    Clarabel's (x, z) -> the declaration's variables and duals, both as cvxpy defines them."""
-
-    def __init__(self, declaration: Declaration) -> None:
-        import cvxpy as cp
-        from cvxpy.lin_ops import lin_op
-        from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import dims_to_solver_cones
-
-        problem = declaration.problem
-        saved = {p.id: p.value for p in problem.parameters()}
-        for p in problem.parameters():  # any valid value: canonicalization needs one, the map does not
-            p.value = np.ones(p.shape)
-        try:
-            data, chain, inverse = problem.get_problem_data(cp.CLARABEL, enforce_dpp=True, solver_opts={})
-        finally:
-            for p in problem.parameters():
-                p.value = saved[p.id]
-        program = data[cp.settings.PARAM_PROB]
-        if getattr(program, "P", None) is not None or getattr(program, "lb_tensor", None) is not None \
-                or getattr(program, "ub_tensor", None) is not None:
-            raise SolverCapabilityError("the fast path takes programs with a linear objective and no variable bounds")
-        dims = data["dims"]
-        if dims.psd or dims.exp or getattr(dims, "p3d", None) or getattr(dims, "pnd", None):
-            raise SolverCapabilityError("the fast path takes zero, nonnegative and second-order cones only")
-        self.cones = dims_to_solver_cones(dims)
-        n, m = int(program.x.size), int(dims.zero + dims.nonneg + sum(dims.soc))
-        self.n, self.m = n, m
-
-        # --- the parameter vector and its slots (cvxpy's get_parameter_vector layout) --------
-        self.p = np.zeros(program.total_param_size + 1)
-        by_id = {p.id: p for p in problem.parameters()}
-        names = {p.id: name for name, p in declaration.parameters.items()}
-        slots: dict[str, _Slot] = {}
-        for pid, col in program.param_id_to_col.items():
-            if pid == lin_op.CONSTANT_ID:
-                self.p[col] = 1.0
-                continue
-            if pid not in by_id or pid not in names:
-                raise SolverCapabilityError(f"canonical parameter {pid} is not one of the declaration's Parameters")
-            param = by_id[pid]
-            size = int(np.prod(param.shape, dtype=np.int64))
-            if program.param_id_to_size[pid] != size:
-                raise SolverCapabilityError(f"parameter {names[pid]!r} was reshaped by canonicalization")
-            view = self.p[col:col + size].reshape(param.shape, order="F")
-            slots[names[pid]] = _Slot(names[pid], tuple(param.shape), bool(param.attributes.get("nonneg")), view)
-        for name in declaration.parameters:
-            if name not in slots:  # a Parameter the canonical program never reads: keep it settable
-                shape = tuple(declaration.parameters[name].shape)
-                slots[name] = _Slot(name, shape, False, np.zeros(shape))
-
-        # --- the affine map p -> [A.data; b; q; d] --------------------------------------------
-        import scipy.sparse as sp
-
-        reduced = program.reduced_A
-        reduced.cache(keep_zeros=False)
-        indices, indptr, (rows, cols) = reduced.problem_data_index
-        if rows != m or cols != n + 1:
-            raise SolverCapabilityError("unexpected canonical data layout")
-        tensor = sp.csr_matrix(reduced.reduced_mat)
-        nnz = int(indptr[n])
-        self.A_indices = np.asarray(indices[:nnz], dtype=np.int64)
-        self.A_indptr = np.asarray(indptr[:n + 1], dtype=np.int64)
-        # cvxpy's tensor gives A x + b in K with its sign for the constraint rows; Clarabel is
-        # given -A (ConicSolver.apply: data[A] = -A) and b as is; b's rows are the entries of the
-        # last column, at their row indices.
-        b_rows = np.asarray(indices[nnz:], dtype=np.int64)
-        scatter = sp.csr_matrix((np.ones(b_rows.size), (b_rows, np.arange(b_rows.size))), shape=(m, b_rows.size))
-        q_tensor = sp.csr_matrix(program.q)  # (n + 1) x p: c and the objective's constant
-        stacked = sp.vstack([-tensor[:nnz], scatter @ tensor[nnz:], q_tensor]).tocsr()
-        stacked.sort_indices()
-        self._a, self._b, self._q = nnz, nnz + m, nnz + m + n  # [0, a) A.data, [a, b) b, [b, q) q, q: d
-        counts = np.diff(stacked.indptr)
-        if np.all(counts <= 1):  # every entry is one parameter times a constant: a gather
-            self._gather_col = np.zeros(stacked.shape[0], dtype=np.int64)
-            self._gather_coef = np.zeros(stacked.shape[0])
-            present = counts == 1
-            self._gather_col[present] = stacked.indices
-            self._gather_coef[present] = stacked.data
-            self._tensor = None
-        else:
-            self._tensor = stacked
-
-        # --- Clarabel's (x, z) -> variables and duals, found through cvxpy's own inverse -------
-        self.x: np.ndarray | None = None
-        self.z: np.ndarray | None = None
-        rng = np.random.default_rng(0)
-        probes_x = [np.arange(1.0, n + 1), np.arange(1.0, n + 1) ** 2, rng.uniform(1.0, 2.0, n)]
-        probes_z = [np.arange(1.0, m + 1), np.arange(1.0, m + 1) ** 2, rng.uniform(1.0, 2.0, m)]
-        solutions = []
-        for k, (px, pz) in enumerate(zip(probes_x, probes_z, strict=True)):
-            fake = SimpleNamespace(status="Solved", x=px.tolist(), z=pz.tolist(), s=[0.0] * m, obj_val=float(k),
-                                   solve_time=0.0, iterations=0)
-            solutions.append(chain.invert(fake, inverse))
-        # cvxpy's value is sign * (obj_val + d), the sign -1 for a maximisation: probes 0 and 1 differ by it.
-        self.objective_sign = float(np.rint(solutions[1].opt_val - solutions[0].opt_val))
-        if abs(self.objective_sign) != 1:
-            raise SolverCapabilityError("could not map Clarabel's objective back to the program's")
-        variables: dict[str, _Primal] = {}
-        for name, var in declaration.variables.items():
-            found = _signed_selection(*(s.primal_vars.get(var.id) for s in solutions), probes_x[2])
-            if found is None:
-                raise SolverCapabilityError(f"variable {name!r} is not a signed slice of Clarabel's x")
-            variables[name] = _Primal(self, found[0], found[1], tuple(var.shape))
-        constraints: dict[str, _Dual] = {}
-        for name, con in declaration.constraints.items():
-            values = [s.dual_vars.get(con.id) for s in solutions]
-            found = None if any(v is None for v in values) else _signed_selection(*values, probes_z[2])
-            constraints[name] = _Dual(self, None if found is None else found[0], None if found is None else found[1],
-                                      tuple(np.shape(values[0])) if found is not None else ())
-        self.declaration = Declaration(problem, slots, variables, constraints)  # type: ignore[arg-type]
-
-    def values(self) -> np.ndarray:
-        """``[A.data; b; q; d]`` for the current parameter vector."""
-        if self._tensor is None:
-            return self._gather_coef * self.p[self._gather_col]
-        return self._tensor @ self.p
-
-    def split(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-        """``(q, A.data, b, d)`` from :meth:`values`."""
-        return values[self._b:self._q], values[:self._a], values[self._a:self._b], float(values[self._q])
 
 
 class FastProgram:
@@ -345,11 +165,15 @@ class FastProgram:
         self.twist_size, self.n_contacts = int(twist_size), int(n_contacts)
         self.preset = preset
         self.options = backend.settings(preset, settings)
-        self._program = _ConeProgram(form.declare(self.twist_size, self.n_contacts))
+        self._program = CanonicalProgram(form.declare(self.twist_size, self.n_contacts))
+        if self._program.quadratic:
+            raise SolverCapabilityError(f"the fast path takes programs with a linear objective; {form.name!r} is a QP "
+                                        "(use grasp_opt.solve or the program layer)")
         self._solver: Any = None
         self._kinematic: FastProgram | None = None
         self._tangential = hasattr(form, "read_tangential")
-        self._statuses: dict[str, tuple[SolverStatus, MotionStatus | None]] = {}
+        self._statuses: dict[str, SolverStatus] = {}
+        self._last_outcome: ProgramOutcome | None = None
 
     # --- canonical data -----------------------------------------------------------------------
     def _check_shape(self, problem: MotionProblem) -> None:
@@ -401,12 +225,18 @@ class FastProgram:
         return solver
 
     # --- solving ------------------------------------------------------------------------------
-    def solve(self, problem: MotionProblem, check: bool = False, tolerance: float | None = None, **data: Any) -> FastResult:
+    def solve(self, problem: MotionProblem, check: bool = True, tolerance: float | None = None, **data: Any) -> FastResult:
         """Solve ``problem`` (of this program's shape); ``data``: the formulation's extra load
-        arguments. ``check``: add the duality report (frictionless programs; raises
-        :class:`DualityCheckError` when an accurate optimum fails it, as :func:`grasp_opt.solve`)
-        or the energy check (per-mode programs). A solver failure is a status, never raised."""
+        arguments. With ``check`` (the default) the verdict is certified from the canonical data
+        through the program layer's one pipeline (:func:`grasp_opt.program.certify_claim`, with
+        Clarabel's native ``x``/``z`` as the certificate vectors) and read by the formulation's
+        role (:mod:`grasp_opt.motion_verdict` for the motion programs); a motion program's optimum
+        also carries the duality report, a per-mode program's the energy check. A claim that does
+        not verify is SOLVER_FAILED (this path drives Clarabel only; ``grasp_opt.solve`` falls
+        back to other backends). ``check=False`` returns Clarabel's raw claim, uncertified (for
+        timing the bare solve). A solver failure is a status, never raised."""
         self._check_shape(problem)
+        tolerance = validate_tolerance(tolerance)
         form, program = self.formulation, self._program
         form.load(program.declaration, problem, **data)
         values = program.values().tolist()
@@ -416,57 +246,99 @@ class FastProgram:
         self._solver.update(q=values[b:q], A=values[:a], b=values[a:b])
         solution = self._solver.solve()
         raw = str(solution.status)
-        known = self._statuses.get(raw)
-        if known is None:
-            status = self.backend.map_status(raw)
-            known = self._statuses[raw] = (status, form.outcome(status))
-        status, outcome = known
-        kinematic_check = None
-        if outcome is None:
-            kinematic_check, outcome = self._kinematic_verdict(problem)
+        status = self._statuses.get(raw)
+        if status is None:
+            status = self._statuses[raw] = self.backend.map_status(raw)
         names = problem.contact_names
+        common = dict(solver_status=status, raw_status=raw, formulation=form.name, contact_names=names,
+                      solve_time=solution.solve_time, iterations=solution.iterations, solver=self.backend.name)
+        objective = program.objective_sign * (solution.obj_val + values[q]) if status.has_solution else None
+        if not check:
+            return self._uncertified(problem, solution, status, objective, common)
+        tol = self.backend.check_tolerance if tolerance is None else tolerance
+        x, z = np.array(solution.x), np.array(solution.z)
+        conic = ConicData(q=np.asarray(values[b:q]), A=program.A_matrix(values[:a]), b=np.asarray(values[a:b]),
+                          cones=program.cone_blocks, objective_constant=values[q], objective_sign=program.objective_sign)
+        verdict, cert, vectors = certify_claim(conic, status, self.backend, tol, form.name, x=x, z=z, native_x=x, native_z=z)
+        rawsolve = RawSolve(status, raw, objective, solution.solve_time, None, solution.solve_time, solution.iterations, "")
+        attempt = Attempt(self.backend.name, status, raw, verdict or ProgramStatus.FAILED, verdict is not None,
+                          "" if verdict is not None else (cert.reason if cert is not None else f"no verdict ({raw})"))
+        outcome = ProgramOutcome(verdict or ProgramStatus.FAILED, rawsolve, program, cert, (attempt,), self.backend.name, form,
+                                 None, **vectors)
+        common["attempts"] = (attempt,)
+        self._last_outcome = outcome
+        if verdict is None:
+            return _result(status=MotionStatus.SOLVER_FAILED, certificate=cert, **common)
+        if form.role is Role.MOTION:
+            ok, why, physics = duality_acceptance(problem)(outcome)
+            if not ok:
+                return _result(status=MotionStatus.SOLVER_FAILED, certificate=cert, **{**common, "attempts": (
+                    Attempt(self.backend.name, status, raw, verdict, False, why),)})
+            mechanical, cert, kinematic_check = mechanical_verdict(problem, form, outcome, self._kinematic_outcome(problem))
+        else:
+            mechanical, kinematic_check = _ROLE_VERDICT[verdict], None
+        if mechanical is not MotionStatus.OPTIMAL:
+            return _result(status=mechanical, certificate=cert, kinematic_check=kinematic_check, **common)
+        twist_ref, forces = outcome.read()
+        program.x, program.z = x, z
+        tangential = form.read_tangential(program.declaration) if self._tangential else None
+        program.x = program.z = None
+        report = energy = None
+        if tangential is not None:
+            energy = duality.energy_check(problem, twist_ref, forces, tangential, tolerance=max(tol, 1e-6) * 10)
+        elif form.role is Role.MOTION:
+            report = duality.check(problem, twist_ref, forces, objective, form.objective_is_primal_power, tol)
+        # At the centre of mass; shift_twist would add exact zeros when the reference is the com.
+        twist = twist_ref if problem.reference is problem.com else shift_twist(twist_ref, problem.reference, problem.com)
+        return _result(status=MotionStatus.OPTIMAL, twist=twist, normal_forces=forces, tangential_forces=tangential,
+                       objective=objective, duality=report, energy=energy, certificate=cert, **common)
+
+    def _uncertified(self, problem: MotionProblem, solution: Any, status: SolverStatus, objective: float | None,
+                     common: dict[str, Any]) -> FastResult:
+        form, program = self.formulation, self._program
+        outcome = form.outcome(status)
+        if outcome is None:
+            kinematic = self._kinematic_program().solve(problem, check=False)
+            common["kinematic_check"] = kinematic.solver_status.value
+            outcome = {MotionStatus.OPTIMAL: MotionStatus.UNSTABLE, MotionStatus.JAM: MotionStatus.JAM}.get(
+                kinematic.status, MotionStatus.SOLVER_FAILED)
         if outcome is not MotionStatus.OPTIMAL:
-            return _result(status=outcome, solver_status=status, raw_status=raw, formulation=form.name, contact_names=names,
-                           solve_time=solution.solve_time, iterations=solution.iterations, kinematic_check=kinematic_check)
+            return _result(status=outcome, **common)
         program.x, program.z = np.array(solution.x), np.array(solution.z)
         twist_ref, forces = form.read(program.declaration)
         tangential = form.read_tangential(program.declaration) if self._tangential else None
         program.x = program.z = None
-        objective = program.objective_sign * (solution.obj_val + values[q])
         if twist_ref is None or forces is None:
-            return _result(status=MotionStatus.SOLVER_FAILED, solver_status=status, raw_status=raw, formulation=form.name,
-                           contact_names=names, objective=objective, solve_time=solution.solve_time, iterations=solution.iterations)
-        report = energy = None
-        if check:
-            tol = self.backend.check_tolerance if tolerance is None else tolerance
-            if tangential is not None:
-                energy = duality.energy_check(problem, twist_ref, forces, tangential, tolerance=max(tol, 1e-6) * 10)
-            else:
-                report = duality.check(problem, twist_ref, forces, objective, form.objective_is_primal_power, tol)
-                if not report.passed and not status.inaccurate:
-                    raise DualityCheckError(
-                        f"{self.backend.name} claimed an optimum of the {form.name} LP that fails the duality check "
-                        f"(worst relative residual {report.worst:.2e} > {tol:.0e}): {report.as_dict()}", report)
-        # At the centre of mass; shift_twist would add exact zeros when the reference is the com.
+            return _result(status=MotionStatus.SOLVER_FAILED, objective=objective, **common)
         twist = twist_ref if problem.reference is problem.com else shift_twist(twist_ref, problem.reference, problem.com)
-        return _result(status=MotionStatus.OPTIMAL, solver_status=status, raw_status=raw, formulation=form.name,
-                       contact_names=names, twist=twist, normal_forces=forces, tangential_forces=tangential,
-                       objective=objective, solve_time=solution.solve_time, iterations=solution.iterations,
-                       duality=report, energy=energy)
+        return _result(status=MotionStatus.OPTIMAL, twist=twist, normal_forces=forces, tangential_forces=tangential,
+                       objective=objective, **common)
 
-    def _kinematic_verdict(self, problem: MotionProblem) -> tuple[str, MotionStatus]:
-        """JAM or UNSTABLE from the kinematic feasibility of (47), as :func:`grasp_opt.solve`."""
+    def _kinematic_program(self) -> FastProgram:
         if self._kinematic is None:
             self._kinematic = FastProgram("kinematic_feasibility", self.twist_size, self.n_contacts,
                                           self.backend.name, self.preset, self.options)
-        verdict = self._kinematic.solve(problem)
-        outcome = {MotionStatus.OPTIMAL: MotionStatus.UNSTABLE, MotionStatus.JAM: MotionStatus.JAM}.get(
-            verdict.status, MotionStatus.SOLVER_FAILED)
-        return verdict.solver_status.value, outcome
+        return self._kinematic
+
+    def _kinematic_outcome(self, problem: MotionProblem) -> Any:
+        """(47)'s certified verdict through a second fast program, for the motion role's reading."""
+
+        def run(tolerance: float | None) -> ProgramOutcome:
+            kinematic = self._kinematic_program()
+            kinematic.solve(problem, tolerance=tolerance)
+            return kinematic._last_outcome
+
+        return run
 
     def __repr__(self) -> str:
         return (f"FastProgram({self.formulation.name!r}, twist_size={self.twist_size}, n_contacts={self.n_contacts}, "
                 f"solver={self.backend.name!r}, variables={self._program.n}, rows={self._program.m})")
+
+
+#: Non-motion roles read a certified program verdict directly (per mode: feasible, impossible,
+#: unbounded power; kinematic feasibility: admissible motion or none).
+_ROLE_VERDICT = {ProgramStatus.OPTIMAL: MotionStatus.OPTIMAL, ProgramStatus.INFEASIBLE: MotionStatus.JAM,
+                 ProgramStatus.UNBOUNDED: MotionStatus.UNSTABLE}
 
 
 def fast_program(formulation: str | Formulation, twist_size: int, n_contacts: int, solver: str = "CLARABEL",

@@ -13,6 +13,7 @@ import importlib
 import pkgutil
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from enum import Enum
 from functools import cache
 
 import cvxpy as cp
@@ -21,6 +22,26 @@ import numpy as np
 from .errors import UnknownFormulationError
 from .problem import MotionProblem
 from .status import MotionStatus, SolverStatus
+
+
+class Role(str, Enum):
+    """What a formulation is for; each role reads a certified program verdict in its own terms."""
+
+    MOTION = "motion"  # the frictionless forward motion problem: OPTIMAL / JAM / UNSTABLE (grasp_opt.solve)
+    FEASIBILITY = "feasibility"  # does (47) (or a mode's velocity constraints) admit any motion?
+    TIE_BREAK = "tie_break"  # least motion on an optimal face (inside grasp_opt.solve / solve_with_friction)
+    PER_MODE = "per_mode"  # one contact-mode program of the friction problem (grasp_opt.solve_with_friction)
+    CLOSURE = "closure"  # form / force closure tests (grasp_opt.planning.closure)
+
+
+#: The public function that runs each role's formulations.
+ROLE_ENTRY_POINTS = {
+    Role.MOTION: "grasp_opt.solve",
+    Role.FEASIBILITY: "grasp_opt.program.run_program (used inside grasp_opt.solve and solve_with_friction)",
+    Role.TIE_BREAK: "grasp_opt.solve(..., tie_break=True) and grasp_opt.solve_with_friction",
+    Role.PER_MODE: "grasp_opt.solve_with_friction",
+    Role.CLOSURE: "grasp_opt.planning.closure.form_closure / force_closure",
+}
 
 
 @dataclass(frozen=True)
@@ -50,6 +71,8 @@ class Formulation(ABC):
     quadratic_objective: bool = False
     #: True when the program's optimal value is the power P_xc, False when it is P_c (the dual's).
     objective_is_primal_power: bool = True
+    #: What the formulation is for (see :class:`Role`).
+    role: Role = Role.MOTION
 
     @abstractmethod
     def declare(self, twist_size: int, n_contacts: int) -> Declaration:

@@ -27,18 +27,19 @@ from typing import Any
 
 import numpy as np
 
+from .certificate import Certificate, CertificateKind
 from .conventions import shift_twist, tangent_basis
 from .duality import EnergyReport, energy_check
 from .errors import SolverCapabilityError, ValidationError
 from .formulation import get_formulation
 from .modes import DEFAULT_DIRECTIONS, ContactMode, Mode, candidate_modes, mode_selectors
-from .motion import compiled_program
 from .problem import MotionProblem
-from .result import named
+from .program import ProgramOutcome, ProgramStatus, attempts_summary, run_program
+from .result import ResultMixin, named, result_dict
 from .solvers.base import Backend
 from .solvers.registry import available, backends
 from .solvers.registry import get as get_backend
-from .status import MotionStatus, SolverStatus
+from .status import Interaction, MotionStatus, SolverStatus
 
 #: Relative power margin within which two modes count as attaining the same minimum.
 POWER_TIE_TOLERANCE = 1e-7
@@ -60,8 +61,8 @@ class ModeSolution:
 
 
 @dataclass(frozen=True)
-class FrictionResult:
-    """The predicted motion with Coulomb friction.
+class FrictionResult(ResultMixin):
+    """The predicted motion with Coulomb friction: a :class:`grasp_opt.result.Result`.
 
     ``modes``: per contact, the mode of the reported solution read back from its motion
     (separating / sticking / sliding with direction +1 along t, -1 against in 2D, an angle in the
@@ -71,6 +72,12 @@ class FrictionResult:
     optimal assignments predict different motions; ``subproblems``: programs solved (velocity
     checks of partial assignments plus per-mode programs) against ``brute_force_subproblems``
     (one per-mode program for each of the prod_i |modes_i| assignments).
+
+    The shared result protocol: ``twist`` at the centre of mass (world frame), ``normal_forces`` /
+    ``forces``; ``interactions`` read from ``modes`` (separating, or maintained: sticking and
+    sliding); ``formulation`` is ``"contact_mode"`` (the per-mode programs of the enumeration);
+    ``solve_time`` (the solvers' own time), ``certificate`` and ``attempts`` keep their defaults
+    (None, None, ``()``) unless the enumeration fills them; ``wall_time``: the whole call (s).
     """
 
     status: MotionStatus
@@ -94,10 +101,20 @@ class FrictionResult:
     wall_time: float | None = None
     message: str = ""
     solutions: tuple[ModeSolution, ...] = field(default=(), repr=False)
+    solve_time: float | None = None
+    certificate: Any = None
+    attempts: tuple = ()
 
     @property
-    def forces(self) -> dict[str, float] | None:
-        return named(self.contact_names, self.normal_forces)
+    def formulation(self) -> str:
+        return "contact_mode"
+
+    @property
+    def interactions(self) -> tuple[Interaction, ...] | None:
+        """Per contact: SEPARATING where the mode separates, else MAINTAINED (sticking or sliding)."""
+        if self.modes is None:
+            return None
+        return tuple(Interaction.SEPARATING if m.kind is ContactMode.SEPARATING else Interaction.MAINTAINED for m in self.modes)
 
     @property
     def energy_residual(self) -> float | None:
@@ -109,23 +126,20 @@ class FrictionResult:
         def mode_dict(modes: tuple[Mode, ...]) -> dict[str, str]:
             return {n: str(m) for n, m in zip(names, modes, strict=True)}
 
-        return {
-            "status": self.status.value, "solver": self.solver, "formulation": "contact_mode",
-            "twist": None if self.twist is None else [float(x) for x in self.twist],
-            "forces": self.forces,
-            "tangential_forces": (named(names, self.tangential_forces) if self.tangential_forces is None or self.tangential_forces.ndim == 1
-                                  else {n: [float(x) for x in f] for n, f in zip(names, self.tangential_forces, strict=True)}),
-            "sliding_directions": None if self.sliding_directions is None else {
+        return result_dict(
+            self,
+            tangential_forces=(named(names, self.tangential_forces) if self.tangential_forces is None or self.tangential_forces.ndim == 1
+                               else {n: [float(x) for x in f] for n, f in zip(names, self.tangential_forces, strict=True)}),
+            sliding_directions=None if self.sliding_directions is None else {
                 n: [float(x) for x in d] for n, d in zip(names, self.sliding_directions, strict=True) if d is not None},
-            "modes": None if self.modes is None else mode_dict(self.modes),
-            "power": self.power, "energy_residual": self.energy_residual,
-            "energy": None if self.energy is None else self.energy.as_dict(),
-            "ambiguous": self.ambiguous, "optimal_modes": [mode_dict(m) for m in self.optimal_modes],
-            "subproblems": self.subproblems, "mode_programs": self.mode_programs,
-            "brute_force_subproblems": self.brute_force_subproblems,
-            "twist_solver": self.twist_solver, "method": self.method, "power_lower_bound": self.power_lower_bound,
-            "message": self.message,
-        }
+            modes=None if self.modes is None else mode_dict(self.modes),
+            power=self.power, energy_residual=self.energy_residual,
+            energy=None if self.energy is None else self.energy.as_dict(),
+            ambiguous=self.ambiguous, optimal_modes=[mode_dict(m) for m in self.optimal_modes],
+            subproblems=self.subproblems, mode_programs=self.mode_programs,
+            brute_force_subproblems=self.brute_force_subproblems,
+            twist_solver=self.twist_solver, method=self.method, power_lower_bound=self.power_lower_bound,
+        )
 
 
 def solve_with_friction(problem: MotionProblem, solver: str | None = None, preset: str = "default",
@@ -149,8 +163,8 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         raise ValidationError("directions", f"is {directions}", "give at least 3 sliding directions per 3D contact")
     start = time.perf_counter()
     backend = get_backend(solver)
-    options = backend.settings(preset, settings)
-    n, dim, size = problem.n_contacts, problem.dim, problem.twist_size
+    backend.settings(preset, settings)  # validated here: a settings typo is the user's error, raised before any solve
+    n, dim = problem.n_contacts, problem.dim
     mu = problem.friction
     axes = dim - 1
     candidates = [candidate_modes(float(m), dim, directions) for m in mu]
@@ -169,45 +183,40 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         raise SolverCapabilityError(f"solver {backend.name} takes no second-order cones; 3D friction with cone='soc' needs "
                                     f"one ({', '.join(b for b in available() if backends()[b].takes(per_mode_form))}), "
                                     "or use cone='polyhedral' (LPs)")
-    kinematics = compiled_program(get_formulation("mode_kinematics"), backend, size, n)
-    per_mode = compiled_program(per_mode_form, backend, size, n)
+    kinematics = get_formulation("mode_kinematics")
     solved = 0
     # (modes, status, least power, c_n, c_tan, twist) per solved assignment
     leaves: list[tuple[tuple[Mode, ...], SolverStatus, float | None, np.ndarray | None, np.ndarray | None, np.ndarray | None]] = []
     failures: list[str] = []
+    proofs: dict[tuple[Mode, ...], Any] = {}  # each leaf's certificate
+    attempts: list[Any] = []  # every per-mode attempt that was not certified, for the report
+
+    def run(form: Any, modes: tuple[Mode | None, ...]) -> ProgramOutcome:
+        # Every per-mode verdict is certified by the program layer (and retried on the next
+        # capable backend when its certificate does not verify).
+        nonlocal solved
+        outcome = run_program(form, problem, backend.name, preset, settings, selectors=mode_selectors(modes, mu, axes))
+        solved += len(outcome.attempts)
+        return outcome
 
     def solve_leaf(modes: tuple[Mode, ...]) -> None:
-        nonlocal solved
-        raw = per_mode.run(problem, options, selectors=mode_selectors(modes, mu, axes))
-        solved += 1
-        c_n = c_t = None
-        status = raw.status
-        if status.is_unbounded or status is SolverStatus.INFEASIBLE_OR_UNBOUNDED:
-            # "Unbounded" certifies only that the dual is infeasible; unbounded power needs the
-            # mode itself to be feasible too.
-            check = per_mode.run(problem, options, selectors=mode_selectors(modes, mu, axes), feasibility_only=True)
-            solved += 1
-            status = SolverStatus.UNBOUNDED if check.status.has_solution else (
-                SolverStatus.INFEASIBLE if check.status.is_infeasible else check.status)
-            if not (status.is_unbounded or status.is_infeasible):
-                failures.append(f"{'/'.join(map(str, modes))}: {check.raw_status}")
-            leaves.append((modes, status, None, None, None, None))
+        outcome = run(per_mode_form, modes)
+        status = _PROGRAM_TO_SOLVER[outcome.status]
+        proofs[modes] = outcome.certificate
+        attempts.extend(outcome.attempts)
+        if outcome.status is ProgramStatus.OPTIMAL:
+            twist, c_n = per_mode_form.read(outcome.program.declaration)
+            c_t = per_mode_form.read_tangential(outcome.program.declaration)
+            leaves.append((modes, status, outcome.raw.objective, c_n, c_t, twist))
             return
-        twist = None
-        if raw.status.has_solution:
-            twist, c_n = per_mode.formulation.read(per_mode.declaration)
-            c_t = per_mode.formulation.read_tangential(per_mode.declaration)
-        elif not (raw.status.is_infeasible or raw.status.is_unbounded):
-            failures.append(f"{'/'.join(map(str, modes))}: {raw.raw_status}")
-        leaves.append((modes, raw.status, raw.objective, c_n, c_t, twist))
+        if outcome.status is ProgramStatus.FAILED:
+            failures.append(f"{'/'.join(map(str, modes))}: {attempts_summary(outcome.attempts) or outcome.raw.raw_status}")
+        leaves.append((modes, status, None, None, None, None))
 
     def visit(prefix: tuple[Mode, ...]) -> None:
-        nonlocal solved
         if prefix and len(prefix) < n:  # a full assignment's own program checks its velocities
-            raw = kinematics.run(problem, options, selectors=mode_selectors(prefix + (None,) * (n - len(prefix)), mu, axes))
-            solved += 1
-            if raw.status.is_infeasible:
-                return  # no completion of this partial assignment can move
+            if run(kinematics, prefix + (None,) * (n - len(prefix))).status is ProgramStatus.INFEASIBLE:
+                return  # certified: no completion of this partial assignment can move
         if len(prefix) == n:
             solve_leaf(prefix)
             return
@@ -215,15 +224,14 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             visit(prefix + (mode,))
 
     # Every mode implies (47), and any motion satisfying (47) fits some mode: (47) infeasible is JAM.
-    root = kinematics.run(problem, options, selectors=mode_selectors((None,) * n, mu, axes))
-    solved += 1
+    root = run(kinematics, (None,) * n)
     if brute_force:
         for modes in itertools.product(*candidates):
             solve_leaf(tuple(modes))
-    elif not root.status.is_infeasible:
+    elif root.status is not ProgramStatus.INFEASIBLE:
         visit(())
-    if root.status.is_infeasible:
-        return FrictionResult(MotionStatus.JAM, backend.name, problem.contact_names, subproblems=solved,
+    if root.status is ProgramStatus.INFEASIBLE:
+        return FrictionResult(MotionStatus.JAM, backend.name, problem.contact_names, certificate=root.certificate, subproblems=solved,
                               mode_programs=len(leaves), brute_force_subproblems=brute_count,
                               wall_time=time.perf_counter() - start,
                               message="no motion satisfies (47): the hand motion is kinematically inadmissible")
@@ -231,13 +239,17 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     base = dict(solver=backend.name, contact_names=problem.contact_names, subproblems=solved,
                 mode_programs=len(leaves), brute_force_subproblems=brute_count)
     note = ("; solver failures in some modes: " + ", ".join(failures[:5])) if failures else ""
-    if any(status.is_unbounded for _, status, *_ in leaves):
+    refused = tuple(a for a in attempts if not a.certified)
+    base["attempts"] = refused
+    unbounded = [leaf for leaf in leaves if leaf[1].is_unbounded]
+    if unbounded:
         return FrictionResult(MotionStatus.UNSTABLE, message="the least power is unbounded in some mode" + note,
-                              wall_time=time.perf_counter() - start, **base)
+                              certificate=proofs.get(unbounded[0][0]), wall_time=time.perf_counter() - start, **base)
     feasible = [leaf for leaf in leaves if leaf[1].has_solution and leaf[2] is not None]
     if not feasible:
         status = MotionStatus.SOLVER_FAILED if failures else MotionStatus.UNSTABLE
         return FrictionResult(status, message="no mode admits equilibrium forces inside the friction cones" + note,
+                              certificate=None if failures else _every_mode_impossible(root, proofs),
                               wall_time=time.perf_counter() - start, **base)
     method, lower_bound = "exact", None
     if dim == 3 and any(_slides(leaf[0], mu) for leaf in feasible):
@@ -285,6 +297,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         tangential_forces=tangential_report(problem, c_t), modes=observed, power=float(power),
         sliding_directions=sliding_directions(problem, observed),
         optimal_modes=tuple(s[0] for s in solutions), ambiguous=ambiguous, energy=energy, method=method,
+        certificate=proofs.get(modes),
         power_lower_bound=lower_bound,
         twist_solver=chooser.name, wall_time=time.perf_counter() - start,
         solutions=tuple(ModeSolution(s[0], float(s[1]), shift_twist(s[2], problem.reference, problem.com), s[3],
@@ -348,6 +361,18 @@ def _refine(problem: MotionProblem, modes: tuple[Mode, ...], twist_ref: np.ndarr
     return sol, ""
 
 
+def _every_mode_impossible(root: ProgramOutcome, proofs: dict[tuple[Mode, ...], Any]) -> Certificate:
+    """(47) admits a motion (the root's certified optimum) and every mode's program is certified
+    infeasible (a Farkas ray each): no mode admits equilibrium forces in the friction cones."""
+    rays = [c for c in proofs.values() if c is not None and c.kind is CertificateKind.PRIMAL_INFEASIBILITY]
+    parts = tuple(c for c in (root.certificate,) if c is not None)
+    verified = bool(parts and parts[0].verified and len(rays) == len(proofs) and all(c.verified for c in rays))
+    worst = max((c.residuals.get("farkas", 0.0) for c in rays), default=0.0)
+    return Certificate(CertificateKind.PRIMAL_INFEASIBILITY, verified, {"modes_infeasible": float(len(rays)),
+                       "modes": float(len(proofs)), "farkas": worst}, max((c.tolerance for c in rays), default=0.0),
+                       source="per-mode Farkas rays", program="contact modes", parts=parts)
+
+
 def tangential_report(problem: MotionProblem, tangential: np.ndarray) -> np.ndarray:
     """Tangential forces as reported: 2D, the intensity along ``t`` per contact (N); 3D, the
     tangential force vector in the world frame per contact (n x 3, N)."""
@@ -369,10 +394,19 @@ def sliding_directions(problem: MotionProblem, modes: tuple[Mode, ...]) -> tuple
 
 def _representative_twist(problem: MotionProblem, chooser: Backend, preset: str, modes: tuple[Mode, ...]) -> np.ndarray | None:
     form = get_formulation("mode_least_motion")
-    program = compiled_program(form, chooser, problem.twist_size, problem.n_contacts)
-    raw = program.run(problem, chooser.settings(preset), selectors=mode_selectors(modes, problem.friction, problem.dim - 1))
-    twist, _ = form.read(program.declaration)
-    return twist if raw.status.has_solution else None
+    selectors = mode_selectors(modes, problem.friction, problem.dim - 1)
+    outcome = run_program(form, problem, chooser.name, preset, fallback=False, selectors=selectors)
+    if outcome.status is not ProgramStatus.OPTIMAL and preset != "high":
+        # As in grasp_opt.solve's tie-break: the optimal face has an empty interior, where a loose
+        # interior-point answer can miss the certificate; ask again, tightly, on any capable backend.
+        outcome = run_program(form, problem, chooser.name, "high", selectors=selectors)
+    twist, _ = form.read(outcome.program.declaration)
+    return twist if outcome.status is ProgramStatus.OPTIMAL else None
+
+
+#: A certified program verdict as the enumeration's leaf status.
+_PROGRAM_TO_SOLVER = {ProgramStatus.OPTIMAL: SolverStatus.OPTIMAL, ProgramStatus.INFEASIBLE: SolverStatus.INFEASIBLE,
+                      ProgramStatus.UNBOUNDED: SolverStatus.UNBOUNDED, ProgramStatus.FAILED: SolverStatus.NUMERICAL_ERROR}
 
 
 def observed_modes(problem: MotionProblem, twist_at_reference: np.ndarray, normal_forces: np.ndarray) -> tuple[Mode, ...]:

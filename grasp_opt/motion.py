@@ -7,161 +7,128 @@ canonicalized once (DPP) and only its Parameters change; see ``benchmarks/resolv
 
 from __future__ import annotations
 
-import time
-import warnings
-from collections import OrderedDict
-from collections.abc import Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from . import duality
+from .certificate import Certificate
 from .conventions import shift_twist
-from .errors import DualityCheckError, SolverCapabilityError
-from .formulation import Declaration, Formulation, get_formulation
+from .errors import ValidationError
+from .formulation import ROLE_ENTRY_POINTS, Formulation, Role, get_formulation
+from .motion_verdict import duality_acceptance, mechanical_verdict
 from .problem import MotionProblem
+from .program import (
+    CompiledProgram,
+    ProgramOutcome,
+    ProgramStatus,
+    RawSolve,
+    attempts_summary,
+    compiled_program,
+    require_capable,
+    run_program,
+    validate_tolerance,
+)
+from .program import _programs as _programs  # the compiled-program cache (tests swap it for an empty one)
 from .result import MotionResult
 from .solvers.base import Backend
 from .solvers.registry import available, backends
 from .solvers.registry import get as get_backend
-from .status import Interaction, MotionStatus, SolverStatus
+from .status import Interaction, MotionStatus
 
 #: Relative slack (of the grasp's velocity scale) below which a contact counts as maintained.
 MAINTAINED_TOLERANCE = 1e-6
 #: Floor (m/s) under that velocity scale, so a static grasp's round-off is not "separating".
 VELOCITY_FLOOR = 1e-3
 FORCE_FLOOR = 1.0  # N: the smallest force scale a load is compared with
-_CACHE_SIZE = 256
-
-
-@dataclass(frozen=True)
-class RawSolve:
-    """What one solver call gave, before any mechanical interpretation."""
-
-    status: SolverStatus
-    raw_status: str
-    objective: float | None
-    solve_time: float | None
-    setup_time: float | None
-    wall_time: float
-    iterations: int | None
-    message: str
-
-
-class CompiledProgram:
-    """One formulation declared for one problem shape and bound to one backend.
-
-    cvxpy caches the canonicalization of a DPP problem per solver, so each (formulation,
-    backend, shape) gets its own cvxpy problem and its own solver instance.
-    """
-
-    def __init__(self, formulation: Formulation, backend: Backend, twist_size: int, n_contacts: int) -> None:
-        self.formulation = formulation
-        self.backend = backend
-        self.declaration: Declaration = formulation.declare(twist_size, n_contacts)
-        self.solver = backend.make_solver()
-
-    def run(self, problem: MotionProblem, settings: Mapping[str, Any], **data: float) -> RawSolve:
-        """Load ``problem`` (and the formulation's extra ``data``) into the Parameters and
-        solve; never raises for a solver's failure."""
-        self.formulation.load(self.declaration, problem, **data)
-        cvx = self.declaration.problem
-        self.solver.last_raw_status = ""
-        message = ""
-        start = time.perf_counter()
-        options = dict(settings)
-        # No warm start unless asked: a result must not depend on which grasp was solved before
-        # (warm-started from an unrelated grasp, HiGHS ends "unknown" and OSQP fails far more often).
-        warm_start = bool(options.pop("warm_start", False))
-        try:
-            with warnings.catch_warnings():
-                # cvxpy's "may be inaccurate" warning: the status says so, visibly.
-                warnings.simplefilter("ignore", UserWarning)
-                cvx.solve(solver=self.solver, warm_start=warm_start, **options)
-        except Exception as exc:  # a solver crash is a status, not a crash of the caller
-            message = f"{type(exc).__name__}: {exc}"
-        wall = time.perf_counter() - start
-        raw = self.solver.last_raw_status
-        status = self.backend.map_status(raw) if raw else SolverStatus.NUMERICAL_ERROR
-        stats = cvx.solver_stats if not message else None
-        objective = float(cvx.value) if status.has_solution and cvx.value is not None else None
-        return RawSolve(
-            status=status, raw_status=raw or "(no status)", objective=objective,
-            solve_time=None if stats is None else stats.solve_time,
-            setup_time=getattr(cvx, "compilation_time", None), wall_time=wall,
-            iterations=None if stats is None else stats.num_iters, message=message,
-        )
-
-
-_programs: OrderedDict[tuple, CompiledProgram] = OrderedDict()
-
-
-def compiled_program(formulation: Formulation, backend: Backend, twist_size: int, n_contacts: int) -> CompiledProgram:
-    """The cached :class:`CompiledProgram` for this formulation, backend and shape (LRU)."""
-    key = (formulation.name, backend.name, twist_size, n_contacts)
-    program = _programs.get(key)
-    if program is None:
-        program = CompiledProgram(formulation, backend, twist_size, n_contacts)
-        _programs[key] = program
-        if len(_programs) > _CACHE_SIZE:
-            _programs.popitem(last=False)
-    else:
-        _programs.move_to_end(key)
-    return program
 
 
 def solve(problem: MotionProblem, solver: str | None = None, formulation: str | Formulation = "velocity",
           preset: str = "default", settings: Mapping[str, Any] | None = None, check: bool = True,
-          tolerance: float | None = None, tie_break: bool = True) -> MotionResult:
+          tolerance: float | None = None, tie_break: bool = True,
+          fallback: bool | Sequence[str] = True) -> MotionResult:
     """Predict the object's quasi-static motion (paper §2.8) with ``solver`` from ``formulation``.
 
-    ``formulation``: ``"velocity"`` (eq. 65 s.t. 47) or ``"force"`` (eqs. 66–67); ``solver``:
-    a name from :func:`grasp_opt.solvers.available` (default: the first installed);
-    ``preset``/``settings``: solver options. The result carries a :class:`DualityReport`;
-    with ``check`` a claimed accurate optimum that fails it raises :class:`DualityCheckError`.
-    With ``tie_break``, when the loaded contacts leave the optimal twist undetermined, the twist
-    of least motion on the optimal face is returned (``formulations/least_motion_qp.py``)
-    instead of whichever optimal twist the solver happened to return.
-    Friction coefficients are ignored here (the frictionless special case).
+    ``formulation``: a motion program, ``"velocity"`` (eq. 65 s.t. 47) or ``"force"`` (eqs.
+    66–67); other roles are refused with the function that runs them. ``solver``: a name from
+    :func:`grasp_opt.solvers.available` (default: the first installed); ``preset``/``settings``:
+    its options (validated: an unknown key is a ValidationError). Every verdict is certified
+    from the problem data (:mod:`grasp_opt.program`): OPTIMAL by the KKT residuals of the
+    canonical program and the duality report (eqs. 47, 59, 65–67), JAM by a Farkas ray of (47),
+    UNSTABLE by a feasible motion and an escaping ray. A claim that does not verify is retried on
+    the next capable backend (``fallback``: True, a list of names, or False), else reported as
+    SOLVER_FAILED with the reasons; ``result.attempts`` lists what was tried. ``check=False``
+    skips certification (the raw claim of one backend, for measuring solvers; ``certificate``
+    is then None). ``tolerance``: the certificates' relative tolerance (default: the backend's
+    ``check_tolerance``). With ``tie_break``, when the loaded contacts leave the optimal twist
+    undetermined, the twist of least motion on the optimal face is returned
+    (``formulations/least_motion_qp.py``). Friction is not part of this program: a problem with
+    ``mu > 0`` is refused (use :func:`grasp_opt.solve_with_friction`).
     """
-    backend = get_backend(solver)
     form = get_formulation(formulation)
-    _require(backend, form)
+    if form.role is not Role.MOTION:
+        raise ValidationError("formulation", f"{form.name!r} is a {form.role.value} program, not a motion program",
+                              f"solve() takes 'velocity' or 'force'; {form.name!r} is run by {ROLE_ENTRY_POINTS[form.role]}")
+    if not isinstance(problem, MotionProblem) and not all(
+            hasattr(problem, a) for a in ("wrench_normal", "external_wrench", "hand_normal_velocity", "contacts")):
+        raise ValidationError("problem", f"is a {type(problem).__name__}", "give a grasp_opt.MotionProblem")
+    friction = [c.name for c in problem.contacts if c.mu > 0]
+    if friction:
+        raise ValidationError("problem", f"has friction (mu > 0 at {', '.join(friction[:3])}{', ...' if len(friction) > 3 else ''}) "
+                              "but solve() is the frictionless program",
+                              "use grasp_opt.solve_with_friction(problem), or set mu = 0 for the frictionless prediction")
+    tolerance = validate_tolerance(tolerance)
+    backend = get_backend(solver)
+    require_capable(backend, form)
     options = backend.settings(preset, settings)
-    program = compiled_program(form, backend, problem.twist_size, problem.n_contacts)
-    raw = program.run(problem, options)
-    tol = backend.check_tolerance if tolerance is None else tolerance
-    notes = [raw.message] if raw.message else []
-    if any(c.mu > 0 for c in problem.contacts):
-        notes.append("friction coefficients ignored: frictionless formulation (see grasp_opt.solve_with_friction)")
+    if not check:
+        return _uncertified(problem, backend, form, options, tolerance, tie_break, preset)
+    outcome = run_program(form, problem, backend.name, preset, settings, fallback=fallback, tolerance=tolerance,
+                          accept=duality_acceptance(problem))
+    return _motion_result(problem, form, outcome, preset, tie_break)
 
-    outcome = form.outcome(raw.status)
-    kinematic_check = None
-    if outcome is None:
-        # The status cannot tell JAM from UNSTABLE: ask whether eq. (47) admits any motion.
-        kinematic_check, outcome = _kinematic_verdict(problem, backend, options)
 
-    base = dict(solver_status=raw.status, raw_status=raw.raw_status, solver=backend.name, formulation=form.name,
+def _base(problem: MotionProblem, form: Formulation, raw: RawSolve, solver: str, attempts: tuple = (),
+          kinematic_check: str | None = None) -> dict[str, Any]:
+    return dict(solver_status=raw.status, raw_status=raw.raw_status, solver=solver, formulation=form.name,
                 contact_names=problem.contact_names, solve_time=raw.solve_time, setup_time=raw.setup_time,
-                wall_time=raw.wall_time, iterations=raw.iterations, kinematic_check=kinematic_check)
-    if outcome is not MotionStatus.OPTIMAL:
-        return MotionResult(status=outcome, message="; ".join(notes), **base)
+                wall_time=raw.wall_time, iterations=raw.iterations, kinematic_check=kinematic_check, attempts=attempts)
 
+
+def _motion_result(problem: MotionProblem, form: Formulation, outcome: ProgramOutcome, preset: str, tie_break: bool) -> MotionResult:
+    raw, solver = outcome.raw, outcome.solver
+    notes = [raw.message] if raw.message and outcome.status is ProgramStatus.FAILED else []
+    failed = attempts_summary(outcome.attempts)
+    if failed:
+        notes.append(f"not certified: {failed}")
+    if outcome.status is ProgramStatus.FAILED:
+        return MotionResult(status=MotionStatus.SOLVER_FAILED, message="; ".join(notes), certificate=outcome.certificate,
+                            **_base(problem, form, raw, solver, outcome.attempts))
+    verdict, certificate, kinematic_check = mechanical_verdict(
+        problem, form, outcome, lambda tol: run_program("kinematic_feasibility", problem, outcome.solver, tolerance=tol))
+    base = _base(problem, form, raw, solver, outcome.attempts, kinematic_check)
+    if verdict is not MotionStatus.OPTIMAL:
+        if verdict is MotionStatus.SOLVER_FAILED and certificate is not None and certificate.reason:
+            notes.append(certificate.reason)
+        return MotionResult(status=verdict, message="; ".join(notes), certificate=certificate, **base)
+    return _optimal_result(problem, form, outcome.program, raw, outcome.certificate, preset, tie_break, notes, base)
+
+
+def _optimal_result(problem: MotionProblem, form: Formulation, program: CompiledProgram, raw: RawSolve,
+                    certificate: Certificate | None, preset: str, tie_break: bool, notes: list[str],
+                    base: dict[str, Any]) -> MotionResult:
     twist_ref, forces = form.read(program.declaration)
     if twist_ref is None or forces is None:
         notes.append("solver reported an optimum without primal or dual values")
         return MotionResult(status=MotionStatus.SOLVER_FAILED, message="; ".join(notes), **base)
+    tol = certificate.tolerance if certificate is not None else program.backend.check_tolerance
     report = duality.check(problem, twist_ref, forces, raw.objective, form.objective_is_primal_power, tol)
-    if check and not report.passed and not raw.status.inaccurate:
-        raise DualityCheckError(
-            f"{backend.name} claimed an optimum of the {form.name} LP that fails the duality check "
-            f"(worst relative residual {report.worst:.2e} > {tol:.0e}): {report.as_dict()}", report)
-
     unique = _twist_unique(problem, forces)
     selection = "unique" if unique else "solver"
     if not unique and tie_break:
-        chosen, note = _least_motion(problem, backend, preset, float(-twist_ref @ problem.external_wrench), report)
+        chosen, note = _least_motion(problem, program.backend, preset, float(-twist_ref @ problem.external_wrench), report)
         if chosen is not None:
             chosen_report = duality.check(problem, chosen, forces, raw.objective, form.objective_is_primal_power, tol)
             if chosen_report.passed or not report.passed:
@@ -176,24 +143,28 @@ def solve(problem: MotionProblem, solver: str | None = None, formulation: str | 
         status=MotionStatus.OPTIMAL, twist=twist, normal_forces=forces,
         interactions=_interactions(problem, twist_ref), power=float(-twist_ref @ problem.external_wrench),
         objective=raw.objective, twist_unique=unique, twist_selection=selection, duality=report,
+        certificate=None if certificate is None else replace(certificate, physics={**certificate.physics, "duality": report.as_dict()}),
         message="; ".join(notes), **base)
 
 
-def _require(backend: Backend, form: Formulation) -> None:
-    if not backend.takes(form):
-        needs = sorted(form.cones) + (["a quadratic objective"] if form.quadratic_objective else [])
-        raise SolverCapabilityError(
-            f"solver {backend.name} takes the cones {sorted(backend.cones)}"
-            f"{' and quadratic objectives' if backend.quadratic_objective else ''} but formulation "
-            f"{form.name!r} needs {', '.join(needs)}; choose another solver")
-
-
-def _kinematic_verdict(problem: MotionProblem, backend: Backend, options: Mapping[str, Any]) -> tuple[str, MotionStatus]:
-    form = get_formulation("kinematic_feasibility")
-    raw = compiled_program(form, backend, problem.twist_size, problem.n_contacts).run(problem, options)
-    verdict = form.outcome(raw.status)
-    outcome = {MotionStatus.OPTIMAL: MotionStatus.UNSTABLE, MotionStatus.JAM: MotionStatus.JAM}.get(verdict, MotionStatus.SOLVER_FAILED)
-    return raw.status.value, outcome
+def _uncertified(problem: MotionProblem, backend: Backend, form: Formulation, options: Mapping[str, Any],
+                 tolerance: float | None, tie_break: bool, preset: str) -> MotionResult:
+    """One backend's raw claim, read mechanically without certificates (``check=False``)."""
+    program = compiled_program(form, backend, problem.twist_size, problem.n_contacts)
+    raw = program.run(problem, options)
+    notes = [raw.message] if raw.message else []
+    outcome = form.outcome(raw.status)
+    kinematic_check = None
+    if outcome is None:
+        kin = compiled_program(get_formulation("kinematic_feasibility"), backend, problem.twist_size, problem.n_contacts)
+        kraw = kin.run(problem, options)
+        kinematic_check = kraw.status.value
+        verdict = get_formulation("kinematic_feasibility").outcome(kraw.status)
+        outcome = {MotionStatus.OPTIMAL: MotionStatus.UNSTABLE, MotionStatus.JAM: MotionStatus.JAM}.get(verdict, MotionStatus.SOLVER_FAILED)
+    base = _base(problem, form, raw, backend.name, (), kinematic_check)
+    if outcome is not MotionStatus.OPTIMAL:
+        return MotionResult(status=outcome, message="; ".join(notes), **base)
+    return _optimal_result(problem, form, program, raw, None, preset, tie_break, notes, base)
 
 
 #: Margin on the optimal power in the least-motion tie-break, relative to the power scale.
@@ -211,17 +182,15 @@ def _least_motion(problem: MotionProblem, backend: Backend, preset: str, power: 
     if chooser is None:
         return None, "twist not unique and no installed solver takes the least-motion QP"
     bound = power + TIE_BREAK_POWER_MARGIN * report.power_scale
-    program = compiled_program(form, chooser, problem.twist_size, problem.n_contacts)
-    raw = program.run(problem, chooser.settings(preset), power_bound=bound)
-    if raw.status.inaccurate and preset != "high":
+    outcome = run_program(form, problem, chooser.name, preset, fallback=False, power_bound=bound)
+    if outcome.status is not ProgramStatus.OPTIMAL and preset != "high":
         # The QP's feasible set has an empty interior (the optimal face), where an interior-point
         # solver's "almost solved" can be percent-level off the least-motion point: ask again, tightly.
-        raw = program.run(problem, chooser.settings("high"), power_bound=bound)
-    twist, _ = form.read(program.declaration)
-    if not raw.status.has_solution or twist is None:
-        return None, f"twist not unique; least-motion tie-break failed ({chooser.name}: {raw.raw_status})"
-    if raw.status.inaccurate:
-        return None, f"twist not unique; least-motion tie-break inaccurate ({chooser.name}: {raw.raw_status})"
+        outcome = run_program(form, problem, chooser.name, "high", fallback=False, power_bound=bound)
+    twist, _ = form.read(outcome.program.declaration)
+    if outcome.status is not ProgramStatus.OPTIMAL or twist is None:
+        why = outcome.certificate.reason if outcome.certificate is not None and outcome.certificate.reason else outcome.raw.raw_status
+        return None, f"twist not unique; least-motion tie-break not certified ({chooser.name}: {why})"
     return twist, f"least_motion ({chooser.name})"
 
 

@@ -1,13 +1,27 @@
-"""Results of the forward object motion problem: frozen, self-describing, self-checked."""
+"""Results of the forward object motion problem: frozen, self-describing, self-checked.
+
+**One result protocol.** :class:`MotionResult` (:func:`grasp_opt.solve`),
+:class:`grasp_opt.FrictionResult` (:func:`grasp_opt.solve_with_friction`),
+:class:`grasp_opt.FastResult` (:meth:`grasp_opt.FastProgram.solve`) and the per-problem items of a
+:class:`grasp_opt.BatchResult` (``batch[i]``, :meth:`grasp_opt.BatchResult.results`) all satisfy
+:class:`Result`: the same names for what a user reads (``status``, ``twist``, ``forces``,
+``interactions``, ``certificate``, ...), and an ``as_dict()`` that starts with the same keys,
+:data:`RESULT_KEYS`, built by one helper, :func:`result_dict`. Each type adds its own keys after
+them (``power``, ``duality``, ``modes``, ...).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from .status import Interaction, MotionStatus, SolverStatus
+
+#: The keys every result's ``as_dict()`` starts with, in this order (:func:`result_dict`).
+RESULT_KEYS: tuple[str, ...] = ("status", "solver", "formulation", "twist", "forces", "interactions", "certified",
+                                "certificate", "attempts", "solve_time", "wall_time", "message")
 
 
 def named(names: tuple[str, ...], values: np.ndarray | None) -> dict[str, float] | None:
@@ -15,6 +29,115 @@ def named(names: tuple[str, ...], values: np.ndarray | None) -> dict[str, float]
     if values is None:
         return None
     return {n: float(v) for n, v in zip(names, values, strict=True)}
+
+
+@runtime_checkable
+class Result(Protocol):
+    """What every grasp-opt motion result offers, whichever path computed it.
+
+    * ``status``: the mechanical outcome, a :class:`MotionStatus` (OPTIMAL, JAM, UNSTABLE,
+      SOLVER_FAILED); a failed certificate is SOLVER_FAILED, never an exception.
+    * ``twist``: (v, omega) at the centre of mass in the world frame (m/s, rad/s; 3 numbers in 2D,
+      6 in 3D), None unless OPTIMAL.
+    * ``normal_forces``: c_n (N), one per contact in ``contact_names`` order; ``forces``: the same
+      by contact name. None unless OPTIMAL.
+    * ``interactions``: per contact, :class:`Interaction` MAINTAINED or SEPARATING (with friction:
+      read from the modes, sticking and sliding are maintained); None unless OPTIMAL, or where the
+      path does not read the velocities back (the fast path).
+    * ``certificate``: the :class:`grasp_opt.certificate.Certificate` that proves the verdict, or
+      None (not certified by this path); ``certified``: it exists and verified; ``attempts``: the
+      backends tried (:class:`grasp_opt.program.Attempt`), in order, or ``()``.
+    * ``solver``: the backend (or method) that answered; ``formulation``: the program it solved.
+    * ``solve_time``: the solver's own time, ``wall_time``: the whole call (s), None when not measured.
+    * ``message``: notes ("" when there are none).
+    * ``as_dict()``: JSON-ready, starting with :data:`RESULT_KEYS`.
+    """
+
+    @property
+    def status(self) -> MotionStatus: ...
+
+    @property
+    def solver(self) -> str: ...
+
+    @property
+    def formulation(self) -> str: ...
+
+    @property
+    def contact_names(self) -> tuple[str, ...]: ...
+
+    @property
+    def twist(self) -> np.ndarray | None: ...
+
+    @property
+    def normal_forces(self) -> np.ndarray | None: ...
+
+    @property
+    def forces(self) -> dict[str, float] | None: ...
+
+    @property
+    def interactions(self) -> tuple[Interaction, ...] | None: ...
+
+    @property
+    def certificate(self) -> Any: ...
+
+    @property
+    def attempts(self) -> tuple: ...
+
+    @property
+    def certified(self) -> bool: ...
+
+    @property
+    def solve_time(self) -> float | None: ...
+
+    @property
+    def wall_time(self) -> float | None: ...
+
+    @property
+    def message(self) -> str: ...
+
+    def as_dict(self) -> dict[str, Any]: ...
+
+
+class ResultMixin:
+    """The protocol's derived members, shared by the result dataclasses: ``forces`` (from
+    ``contact_names`` and ``normal_forces``) and ``certified`` (from ``certificate``)."""
+
+    __slots__ = ()
+
+    @property
+    def forces(self) -> dict[str, float] | None:
+        """Normal force (N) by contact name."""
+        return named(self.contact_names, self.normal_forces)  # type: ignore[attr-defined]
+
+    @property
+    def certified(self) -> bool:
+        """True when the verdict carries a certificate that verified on the problem data."""
+        certificate = self.certificate  # type: ignore[attr-defined]
+        return bool(certificate is not None and certificate.verified)
+
+
+def result_dict(result: Result, **extra: Any) -> dict[str, Any]:
+    """``result``'s JSON-ready summary: the shared keys :data:`RESULT_KEYS` (in that order), then
+    ``extra`` (a type's own keys; a shared key cannot be overridden)."""
+    names, twist, interactions = result.contact_names, result.twist, result.interactions
+    core = {
+        "status": result.status.value,
+        "solver": result.solver,
+        "formulation": result.formulation,
+        "twist": None if twist is None else [float(x) for x in twist],
+        "forces": result.forces,
+        "interactions": None if interactions is None else {n: i.value for n, i in zip(names, interactions, strict=True)},
+        "certified": result.certified,
+        "certificate": None if result.certificate is None else result.certificate.as_dict(),
+        "attempts": [a.as_dict() for a in result.attempts],
+        "solve_time": result.solve_time,
+        "wall_time": result.wall_time,
+        "message": result.message,
+    }
+    clash = sorted(set(core) & set(extra))
+    if clash:
+        raise TypeError(f"result_dict: {clash} are shared keys, filled from the protocol")
+    return {**core, **extra}
 
 
 @dataclass(frozen=True)
@@ -63,7 +186,7 @@ class DualityReport:
 
 
 @dataclass(frozen=True)
-class MotionResult:
+class MotionResult(ResultMixin):
     """The predicted quasi-static motion of the object, or why there is none.
 
     ``status``: the mechanical outcome; ``solver_status`` / ``raw_status``: the solver's own
@@ -79,7 +202,10 @@ class MotionResult:
     (SOLVER)"`` (the optimal twist of least motion, see ``formulations/least_motion_qp.py``) or
     ``"solver"`` (whichever optimal twist the solver returned; tie-break off or failed).
     ``solve_time`` is the solver's own time, ``setup_time`` cvxpy's compilation time, ``wall_time``
-    the whole call (s).
+    the whole call (s). ``certificate``: the :class:`grasp_opt.certificate.Certificate` that proves
+    the verdict, checked from the problem data (None for SOLVER_FAILED, or with ``check=False``);
+    ``attempts``: every backend tried (:class:`grasp_opt.program.Attempt`), in order. A
+    :class:`Result`; ``certified`` and ``forces`` come from :class:`ResultMixin`.
     """
 
     status: MotionStatus
@@ -102,33 +228,27 @@ class MotionResult:
     iterations: int | None = None
     message: str = ""
     kinematic_check: str | None = field(default=None)
-
-    @property
-    def forces(self) -> dict[str, float] | None:
-        """Normal force (N) by contact name."""
-        return named(self.contact_names, self.normal_forces)
+    certificate: Any = None
+    attempts: tuple = ()
 
     @property
     def energy_residual(self) -> float | None:
         return None if self.duality is None else self.duality.energy_residual
 
     def as_dict(self) -> dict[str, Any]:
-        """A JSON-ready summary (the CLI's ``--json`` object, without ``file``)."""
-        return {
-            "status": self.status.value,
-            "solver_status": self.solver_status.value,
-            "raw_status": self.raw_status,
-            "solver": self.solver,
-            "formulation": self.formulation,
-            "twist": None if self.twist is None else [float(x) for x in self.twist],
-            "forces": self.forces,
-            "interactions": None if self.interactions is None else {n: i.value for n, i in zip(self.contact_names, self.interactions, strict=True)},
-            "power": self.power,
-            "energy_residual": self.energy_residual,
-            "twist_unique": self.twist_unique,
-            "twist_selection": self.twist_selection,
-            "duality": None if self.duality is None else self.duality.as_dict(),
-            "solve_time": self.solve_time,
-            "setup_time": self.setup_time,
-            "message": self.message,
-        }
+        """A JSON-ready summary (the CLI's ``--json`` object, without ``file``): the shared keys
+        (:data:`RESULT_KEYS`), then this type's own."""
+        return result_dict(
+            self,
+            solver_status=self.solver_status.value,
+            raw_status=self.raw_status,
+            power=self.power,
+            objective=self.objective,
+            energy_residual=self.energy_residual,
+            twist_unique=self.twist_unique,
+            twist_selection=self.twist_selection,
+            duality=None if self.duality is None else self.duality.as_dict(),
+            setup_time=self.setup_time,
+            iterations=self.iterations,
+            kinematic_check=self.kinematic_check,
+        )

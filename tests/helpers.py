@@ -149,3 +149,96 @@ def examples(weight: float = 1.0) -> int:
     from hypothesis import settings
 
     return max(2, round(settings().max_examples * weight))
+
+
+# --- independent truth (scipy's HiGHS on the raw data, none of grasp-opt's programs) -------------
+@dataclass(frozen=True)
+class Truth:
+    """What a program's answer must be: ``status`` and, when optimal, its optimal ``value``
+    (for the motion programs, the power P_xc in W) and the ``scale`` of the terms that sum to it."""
+
+    status: str  # "optimal" | "infeasible" | "unbounded" (program terms); see motion_status
+    value: float | None = None
+    scale: float = 1.0
+
+    @property
+    def motion_status(self):
+        """The motion problem's verdict: the velocity LP infeasible is JAM, unbounded UNSTABLE."""
+        from grasp_opt import MotionStatus
+
+        return {"optimal": MotionStatus.OPTIMAL, "infeasible": MotionStatus.JAM, "unbounded": MotionStatus.UNSTABLE}[self.status]
+
+
+def _linprog(c, **kw):
+    from scipy.optimize import linprog
+
+    return linprog(c, method="highs", **kw)
+
+
+def velocity_lp_truth(problem: MotionProblem) -> Truth:
+    """The velocity LP (65) s.t. (47), ``min -g'q s.t. W_n' q >= b``, on the raw matrices with
+    scipy's HiGHS: infeasible (JAM), unbounded (UNSTABLE; checked to be feasible first, as
+    unboundedness needs (47) feasible) or optimal with the power ``-g'q*``."""
+    W, g, b = problem.wrench_normal, problem.external_wrench, problem.hand_normal_velocity
+    free = [(None, None)] * W.shape[0]
+    feasible = _linprog(np.zeros(W.shape[0]), A_ub=-W.T, b_ub=-b, bounds=free)
+    if feasible.status == 2:
+        return Truth("infeasible")
+    assert feasible.status == 0, f"scipy could not decide (47): {feasible.message}"
+    res = _linprog(-g, A_ub=-W.T, b_ub=-b, bounds=free)
+    if res.status == 3:
+        return Truth("unbounded")
+    assert res.status == 0, f"scipy could not solve the velocity LP: {res.message}"
+    return Truth("optimal", float(res.fun), float(np.sum(np.abs(g * res.x)) + np.sum(np.abs(b))))
+
+
+def conic_lp_truth(data) -> Truth:
+    """A canonical program ``min q'x (+ d) s.t. A x + s = b, s in K`` (:class:`grasp_opt.certificate.ConicData`)
+    with only zero and nonnegative cones, by scipy's HiGHS: the zero cone's rows are ``A_eq x = b_eq``,
+    the nonnegative ones ``A_ub x <= b_ub``; the value is the program's own (sign and constant applied)."""
+    import scipy.sparse as sp
+
+    assert data.P is None and all(kind in ("zero", "nonneg") for kind, _ in data.cones), data.cones
+    A = sp.csr_matrix(data.A)
+    rows, eq, ub, start = np.arange(data.m), [], [], 0
+    for kind, dim in data.cones:
+        (eq if kind == "zero" else ub).append(rows[start:start + dim])
+        start += dim
+    eq, ub = np.concatenate([[], *eq]).astype(int), np.concatenate([[], *ub]).astype(int)
+    kw = dict(bounds=[(None, None)] * data.n)
+    if eq.size:
+        kw.update(A_eq=A[eq], b_eq=data.b[eq])
+    if ub.size:
+        kw.update(A_ub=A[ub], b_ub=data.b[ub])
+    feasible = _linprog(np.zeros(data.n), **kw)
+    if feasible.status == 2:
+        return Truth("infeasible")
+    assert feasible.status == 0, f"scipy could not decide feasibility: {feasible.message}"
+    res = _linprog(data.q, **kw)
+    if res.status == 3:
+        return Truth("unbounded")
+    assert res.status == 0, f"scipy could not solve the program: {res.message}"
+    value = data.objective_sign * (float(res.fun) + data.objective_constant)
+    return Truth("optimal", value, float(np.sum(np.abs(data.q * res.x))) + abs(data.objective_constant))
+
+
+# --- the program layer's known crash -------------------------------------------------------------
+#: A crash of the program layer the property tests found, not a verdict: when HiGHS ends
+#: "kUnknown", cvxpy's unpacking raises ``ValueError("Cannot unpack invalid solution ...")`` out of
+#: ``CompiledProgram.run`` (neither cvxpy's SolverError nor a declared solver error), so
+#: ``solve()`` raises instead of answering SOLVER_FAILED. Reproduced on
+#: tests/data/highs_unknown_crash.json by a strict xfail in test_solvers.py (a fix makes it fail,
+#: and then this goes); until then :func:`solve_or_crash` counts it as a failure.
+KNOWN_CRASH = "Cannot unpack invalid solution"
+
+
+def solve_or_crash(problem: MotionProblem, **options):
+    """``grasp_opt.solve(problem, **options)``, or None for the known crash (:data:`KNOWN_CRASH`)."""
+    import grasp_opt
+
+    try:
+        return grasp_opt.solve(problem, **options)
+    except ValueError as exc:
+        if KNOWN_CRASH not in str(exc):
+            raise
+        return None

@@ -46,8 +46,8 @@ from grasp_opt import Contact, ConvexPolygon, MotionProblem
 from grasp_opt.conventions import STANDARD_GRAVITY, point_velocity
 
 __all__ = [
-    "Grasp", "convex_polygons", "grasps", "grasps_2d", "grasps_3d", "liftability_grasps", "rigid_motions_2d", "rotation_2d",
-    "rotation_3d", "rotations_3d", "separations",
+    "FAMILIES", "Grasp", "ModeScene", "Scene", "convex_polygons", "grasps", "grasps_2d", "grasps_3d", "liftability_grasps",
+    "mode_scenes", "rigid_motions_2d", "rotation_2d", "rotation_3d", "rotations_3d", "scenes", "separations", "with_separations",
 ]
 
 
@@ -223,6 +223,224 @@ def grasps_3d(draw) -> Grasp:
 def grasps(dim: int) -> st.SearchStrategy[Grasp]:
     """:func:`grasps_2d` or :func:`grasps_3d`."""
     return grasps_2d() if dim == 2 else grasps_3d()
+
+
+# --- scenes of every verdict: degenerate, near-infeasible and random grasps -------------------
+#: The families of :func:`scenes`. ``expected`` is known by construction for ``feasible`` (a
+#: force-closed grasp of :func:`grasps`), for the ``coincident`` and ``zero_velocity`` variants
+#: built on one, and for ``near_infeasible``; elsewhere the independent truth decides
+#: (``helpers.velocity_lp_truth``: scipy's HiGHS on the raw matrices).
+FAMILIES = ("feasible", "random", "zero_velocity", "parallel_normals", "coincident", "near_infeasible")
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A frictionless motion problem of a family, with the velocity LP's verdict when it is known
+    by construction (``"optimal"``, ``"infeasible"``: JAM, ``"unbounded"``: UNSTABLE), else None."""
+
+    problem: MotionProblem
+    family: str
+    expected: str | None = None
+    variant: str = ""
+
+
+def with_separations(grasp: Grasp, s: np.ndarray) -> MotionProblem:
+    """``grasp`` with the normal parts of its hand velocities moved so that ``q0``'s separations
+    are ``s`` (``W_n^T q0 - J_n theta_dot = s``); a negative ``s_i`` makes ``q0`` violate (47) at i."""
+    p = grasp.problem
+    contacts = tuple(Contact(c.name, c.point, c.normal, c.mu, c.hand_velocity + (old - new) * c.normal)
+                     for c, old, new in zip(p.contacts, grasp.separations, np.asarray(s, float), strict=True))
+    return MotionProblem(contacts, p.mass, p.com, p.gravity, p.shape, p.reference)
+
+
+def _unit(draw, dim: int) -> np.ndarray:
+    if dim == 2:
+        a = draw(_f(-np.pi, np.pi))
+        return np.array([np.cos(a), np.sin(a)])
+    return draw(unit_vectors_3d())
+
+
+def _axis_or_unit(draw, dim: int) -> np.ndarray:
+    """A coordinate axis (either sign: exact data, exact cancellations) or any unit vector."""
+    if draw(st.booleans()):
+        return draw(st.sampled_from((1.0, -1.0))) * np.eye(dim)[draw(st.integers(0, dim - 1))]
+    return _unit(draw, dim)
+
+
+def _velocities(draw, raw: list[tuple[str, np.ndarray, np.ndarray]], com: np.ndarray, size: float, dim: int,
+                kind: str) -> list[Contact]:
+    """Contacts with ``kind`` hand velocities: ``random`` (each in [-1, 1]^dim m/s), ``zero``, or
+    ``admissible`` (a random twist satisfies (47), so JAM is impossible)."""
+    if kind == "admissible":
+        return _hand_velocities(draw, raw, com, size, dim)[0]
+    return [Contact(name, point, normal, 0.0, np.zeros(dim) if kind == "zero" else
+                    np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])) for name, point, normal in raw]
+
+
+def _random_problem(draw, dim: int, raw: list, com: np.ndarray, size: float, gravity: np.ndarray | None = None,
+                    velocities: str | None = None) -> tuple[MotionProblem, str]:
+    kind = velocities or draw(st.sampled_from(("random", "admissible", "zero")))
+    contacts = _velocities(draw, raw, com, size, dim, kind)
+    g = draw(_gravity(dim)) if gravity is None else gravity
+    return MotionProblem(tuple(contacts), mass=draw(_f(0.05, 20.0)), com=com, gravity=g), kind
+
+
+@st.composite
+def random_scenes(draw, dim: int) -> Scene:
+    """1 to ``2 twist_size + 2`` contacts anywhere within ``size`` (0.05–2 m) of the centre of mass,
+    with any inward normals: any verdict."""
+    twist = 3 if dim == 2 else 6
+    n = draw(st.integers(1, 2 * twist + 2))
+    size = draw(_f(0.05, 2.0))
+    com = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
+    raw = [(f"c{i}", com + size * np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)]), _unit(draw, dim)) for i in range(n)]
+    problem, kind = _random_problem(draw, dim, raw, com, size)
+    return Scene(problem, "random", None, kind)
+
+
+@st.composite
+def zero_velocity_scenes(draw, dim: int) -> Scene:
+    """Hand velocities all zero (a static hand): ``q = 0`` is admissible, so never JAM. On a
+    force-closed grasp the answer is OPTIMAL with zero power; on random contacts OPTIMAL or UNSTABLE."""
+    if draw(st.booleans()):
+        grasp = draw(grasps(dim))
+        p = grasp.problem
+        contacts = tuple(Contact(c.name, c.point, c.normal, c.mu, np.zeros(dim)) for c in p.contacts)
+        return Scene(MotionProblem(contacts, p.mass, p.com, p.gravity, p.shape, p.reference), "zero_velocity", "optimal", "force_closed")
+    scene = draw(random_scenes(dim))
+    p = scene.problem
+    contacts = tuple(Contact(c.name, c.point, c.normal, c.mu, np.zeros(dim)) for c in p.contacts)
+    return Scene(MotionProblem(contacts, p.mass, p.com, p.gravity), "zero_velocity", None, "random")
+
+
+@st.composite
+def parallel_normal_scenes(draw, dim: int) -> Scene:
+    """2–8 contacts whose normals are all +a or -a for one direction ``a`` (a coordinate axis half of
+    the time): ``W_n`` is rank deficient and the tangential translations are free. Gravity is any, or
+    exactly along -a (then those free motions cost nothing: an optimum with a non-unique twist)."""
+    a = _axis_or_unit(draw, dim)
+    n = draw(st.integers(2, 8))
+    size = draw(_f(0.05, 2.0))
+    com = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
+    raw = [(f"c{i}", com + size * np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)]), draw(st.sampled_from((1.0, -1.0))) * a)
+           for i in range(n)]
+    aligned = draw(st.booleans())
+    gravity = -draw(st.one_of(st.just(STANDARD_GRAVITY), _f(1.0, 20.0))) * a if aligned else None
+    problem, kind = _random_problem(draw, dim, raw, com, size, gravity)
+    return Scene(problem, "parallel_normals", None, f"{kind}{', gravity along the normals' if aligned else ''}")
+
+
+@st.composite
+def coincident_scenes(draw, dim: int) -> Scene:
+    """Contacts sharing points. ``duplicated``: a force-closed grasp with 1–3 of its contacts
+    repeated at the same point, with the same normal and hand velocity (duplicate columns of
+    ``W_n``: the forces are not unique) or another normal whose hand velocity keeps ``q0`` admissible
+    — feasible and bounded (more constraints than a force-closed grasp), so OPTIMAL. ``clustered``:
+    2–8 random contacts at one or two points (a point contact resists no moment about it)."""
+    if draw(st.booleans()):
+        grasp = draw(grasps(dim))
+        p = grasp.problem
+        contacts = list(p.contacts)
+        for k in range(draw(st.integers(1, 3))):
+            j = draw(st.integers(0, len(p.contacts) - 1))
+            c = p.contacts[j]
+            if draw(st.booleans()):
+                contacts.append(Contact(f"{c.name}_copy{k}", c.point, c.normal, c.mu, c.hand_velocity))
+            else:
+                normal = _axis_or_unit(draw, dim)
+                s = draw(st.one_of(st.just(0.0), _f(0.0, 1.0)))
+                speed = float(normal @ point_velocity(grasp.feasible_twist, p.com, c.point)) - s
+                contacts.append(Contact(f"{c.name}_other{k}", c.point, normal, 0.0, speed * normal))
+        return Scene(MotionProblem(tuple(contacts), p.mass, p.com, p.gravity, p.shape, p.reference), "coincident", "optimal", "duplicated")
+    size = draw(_f(0.05, 2.0))
+    com = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
+    points = [com + size * np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)]) for _ in range(draw(st.integers(1, 2)))]
+    raw = [(f"c{i}", points[draw(st.integers(0, len(points) - 1))], _axis_or_unit(draw, dim)) for i in range(draw(st.integers(2, 8)))]
+    problem, kind = _random_problem(draw, dim, raw, com, size)
+    return Scene(problem, "coincident", None, f"clustered, {kind}")
+
+
+@st.composite
+def near_infeasible_scenes(draw, dim: int) -> Scene:
+    """A force-closed grasp whose hand velocities leave ``q0`` the same separation ``sign x delta``
+    at every contact, ``delta`` in [1e-3, 0.05] m/s or exactly 0. With ``+delta`` the admissible
+    twists are a small polytope around ``q0``; with 0 they are ``q0`` alone (a locked grasp); both
+    OPTIMAL. With ``-delta`` the hand squeezes: a strictly positive null combination ``y`` of the
+    columns (force closure) has ``b'y = delta sum(y) > 0``, a Farkas ray of (47): JAM. The margin
+    (1e-3 of the velocity scale) is far above any certificate's tolerance, so the truth is not in doubt."""
+    grasp = draw(grasps(dim))
+    delta = draw(st.one_of(st.just(0.0), _f(1e-3, 0.05)))
+    sign = draw(st.sampled_from((1.0, -1.0))) if delta > 0 else 1.0
+    s = np.full(grasp.problem.n_contacts, sign * delta)
+    expected = "infeasible" if sign < 0 else "optimal"
+    variant = "locked" if delta == 0 else ("squeezed" if sign < 0 else "loose")
+    return Scene(with_separations(grasp, s), "near_infeasible", expected, variant)
+
+
+def scenes(dim: int, families: tuple[str, ...] = FAMILIES) -> st.SearchStrategy[Scene]:
+    """A :class:`Scene` of one of ``families`` (see :data:`FAMILIES`), in ``dim`` dimensions."""
+    makers = {"feasible": lambda: grasps(dim).map(lambda g: Scene(g.problem, "feasible", "optimal")),
+              "random": lambda: random_scenes(dim), "zero_velocity": lambda: zero_velocity_scenes(dim),
+              "parallel_normals": lambda: parallel_normal_scenes(dim), "coincident": lambda: coincident_scenes(dim),
+              "near_infeasible": lambda: near_infeasible_scenes(dim)}
+    return st.one_of(*(makers[f]() for f in families))
+
+
+# --- per-mode friction programs --------------------------------------------------------------
+@dataclass(frozen=True)
+class ModeScene:
+    """A frictional problem and one contact-mode assignment for its per-mode program; ``variant``:
+    ``kinematic`` when the hand velocities were built so that the mode's velocity constraints hold
+    at a twist ``q0`` (only statics may rule the mode out), ``random`` for any mode of each contact."""
+
+    problem: MotionProblem
+    modes: tuple
+    variant: str
+
+
+@st.composite
+def mode_scenes(draw, dim: int) -> ModeScene:
+    """2–6 (2D) or 3–7 (3D) contacts anywhere near the centre of mass, any normals, friction 0 (a
+    quarter of the time) or 0.05–1, and one mode per contact from :func:`grasp_opt.modes.candidate_modes`
+    (3D: 4 or 8 sliding sectors). ``kinematic``: the hand velocities are the object's point
+    velocities under a random twist ``q0``, minus a separation speed (separating) or a sliding velocity
+    inside the mode's direction or sector (sliding), so that ``q0`` satisfies the mode's kinematics."""
+    from grasp_opt.conventions import tangent_basis
+    from grasp_opt.modes import ContactMode, candidate_modes
+
+    n = draw(st.integers(2, 6) if dim == 2 else st.integers(3, 7))
+    size = draw(_f(0.05, 1.0))
+    com = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
+    directions = 2 if dim == 2 else draw(st.sampled_from((4, 8)))
+    kinematic = draw(st.booleans())
+    q0 = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)] + [draw(_f(-1.0, 1.0)) / size for _ in range(1 if dim == 2 else 3)])
+    contacts, modes = [], []
+    for i in range(n):
+        point = com + size * np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
+        normal = _axis_or_unit(draw, dim)
+        mu = draw(st.one_of(st.just(0.0), _f(0.05, 1.0), _f(0.05, 1.0), _f(0.05, 1.0)))
+        mode = draw(st.sampled_from(candidate_modes(mu, dim, directions)))
+        if not kinematic:
+            velocity = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
+        else:
+            vp = point_velocity(q0, com, point)
+            speed = draw(_f(0.01, 1.0))
+            axes = tangent_basis(Contact("probe", point, normal).normal)
+            if mode.kind is ContactMode.SEPARATING:
+                velocity = vp - speed * np.asarray(normal) / np.linalg.norm(normal)
+            elif mode.kind is ContactMode.STICKING:
+                velocity = vp
+            elif mode.angle is not None:  # 3D: the relative velocity inside the sector
+                phi = mode.angle + draw(_f(-0.4, 0.4)) * mode.sector
+                velocity = vp - speed * (np.cos(phi) * axes[0] + np.sin(phi) * axes[1])
+            elif mode.direction:
+                velocity = vp - speed * mode.direction * axes[0]
+            else:  # frictionless maintained: any tangential motion
+                velocity = vp - speed * draw(_f(-1.0, 1.0)) * axes[0]
+        contacts.append(Contact(f"c{i}", point, normal, mu, velocity))
+        modes.append(mode)
+    problem = MotionProblem(tuple(contacts), mass=draw(_f(0.05, 5.0)), com=com, gravity=draw(_gravity(dim)))
+    return ModeScene(problem, tuple(modes), "kinematic" if kinematic else "random")
 
 
 @st.composite

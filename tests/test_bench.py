@@ -1,7 +1,8 @@
 """The solver benchmark (grasp_opt.bench): seeded generators, references held to closed forms,
-resuming an interrupted sweep without losing or duplicating a record, the wall-clock guard, the
-Dask executor against the local one, the report, the profile statistics and the CLI's errors.
-Wall-clock times are never asserted."""
+resuming an interrupted sweep without losing or duplicating a record, certified outcomes (a false
+claim is a failure, never a correct answer), a bug of grasp-opt recorded as one (never as the
+solver's failure), the wall-clock guard, the Dask executor against the local one, the report,
+the profile statistics and the CLI's errors. Wall-clock times are never asserted."""
 
 from __future__ import annotations
 
@@ -9,25 +10,32 @@ import json
 import math
 import multiprocessing
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import grasp_opt.program
 from grasp_opt.bench import closed_form, plan_sequences
+from grasp_opt.bench.evaluate import CLAIMS
 from grasp_opt.bench.executors import InlineExecutor, ProcessExecutor, make_executor
-from grasp_opt.bench.instances import Instance, load_set, problem_to_scenario, with_references
+from grasp_opt.bench.instances import DIGEST_DIGITS, Instance, canonical, load_set, problem_to_scenario, with_references
 from grasp_opt.bench.problems import SETS, generate, supported_3d
 from grasp_opt.bench.records import append_record, load_records
-from grasp_opt.bench.report import ReportInfo, write_report
+from grasp_opt.bench.report import ReportInfo, outcome_rows, write_report
 from grasp_opt.bench.runner import read_results, run_sweep
 from grasp_opt.bench.stats import performance_ratios, profile, shifted_geometric_mean
 from grasp_opt.bench.suites import SETS_DIR, SUITES, build_instances, restricted
-from grasp_opt.bench.tasks import VOLATILE_FIELDS, plan, record_key, task_key
+from grasp_opt.bench.tasks import SCHEMA, VOLATILE_FIELDS, plan, record_key, run_task, task_key, task_keys
 from grasp_opt.cli import main
 from grasp_opt.errors import GraspOptError
 from grasp_opt.motion import solve
 from grasp_opt.solvers import available
+from grasp_opt.solvers.registry import get as get_backend
+from grasp_opt.status import SolverStatus
+
+DATA = Path(__file__).parent / "data"
 
 LP_SOLVERS = [s for s in ("CLARABEL", "HIGHS") if s in available()]
 
@@ -112,6 +120,36 @@ def test_shipped_sets_load_with_references_and_the_closed_form_file_is_current()
 
 
 
+def _map_floats(value, f):
+    if isinstance(value, float):
+        return f(value)
+    if isinstance(value, dict):
+        return {k: _map_floats(v, f) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(_map_floats(v, f) for v in value)
+    return value
+
+
+def test_digests_survive_last_digit_differences_and_change_with_the_problem():
+    """Another CPU's libm gives -0.29552020666133955 for -0.2955202066613396: the digest is of the
+    canonical form, so every float one ulp off (and -0.0 for 0.0, 6e-17 for 0) leaves it alone,
+    while a real change (a relative 1e-9 in one coordinate) changes it; the legacy digest, of the
+    exact floats, is what changed on that machine."""
+    assert canonical([-0.0, 6.123e-17, -0.2955202066613396, (1, "a", None, True)]) == [0.0, 0.0, -0.295520206661, [1, "a", None, True]]
+    assert canonical(-0.29552020666133955) == canonical(-0.2955202066613396) and DIGEST_DIGITS >= 12
+    for i in closed_form.instances():
+        up = replace(i, problem=_map_floats(i.problem, lambda x: float(np.nextafter(x, np.inf))))
+        down = replace(i, problem=_map_floats(i.problem, lambda x: float(np.nextafter(x, -np.inf))))
+        assert up.digest == down.digest == i.digest, i.id
+        assert up.legacy_digest != i.legacy_digest  # what used to break
+        moved = json.loads(json.dumps(i.problem))
+        moved["contacts"][0]["point"][0] = moved["contacts"][0]["point"][0] * (1 + 1e-9) + 1e-9
+        assert replace(i, problem=moved).digest != i.digest, i.id
+    signed = Instance(set="lp2d", id="z", kind="motion", problem={"contacts": [{"point": [0.0, 1.0], "normal": [6.1e-17, -1.0]}]},
+                      formulations=("velocity",))
+    assert signed.digest == replace(signed, problem={"contacts": [{"point": [-0.0, 1.0], "normal": [0.0, -1.0]}]}).digest
+
+
 # --- the planning set -------------------------------------------------------------------------
 def test_planning_instances_round_trip_and_their_references_are_grasp_opts_answers():
     """Every shipped planning step is a 2D motion LP (both formulations) whose HiGHS reference is
@@ -174,6 +212,25 @@ def test_a_sweep_stopped_by_limit_resumes_without_losing_or_duplicating(tmp_path
     assert run_sweep(tiny_tasks, path, InlineExecutor(), progress=False).written == 0
 
 
+def test_a_results_file_written_with_legacy_digests_still_resumes(tmp_path, tiny_tasks):
+    """Records written before digests became canonical carry the exact-float digest: a rerun
+    takes them as done (nothing run twice), runs only the rest and returns every run once."""
+    path = tmp_path / "results.jsonl"
+    run_sweep(tiny_tasks[::-1], path, InlineExecutor(), progress=False, limit=5)  # the closure LP's runs first
+    legacy = {task_key(t)[:2]: t["legacy_digest"] for t in tiny_tasks}
+    old = [dict(r, digest=legacy[(r["instance"], r["digest"])]) for r in read_results(path)]
+    assert any(r["digest"] != n["digest"] for r, n in zip(old, read_results(path), strict=True))  # really rewritten
+    path.write_text("".join(json.dumps(r) + "\n" for r in old))
+    assert all(len(task_keys(t)) == 2 for t in tiny_tasks if t["legacy_digest"] != t["digest"])
+    again = run_sweep(tiny_tasks, path, InlineExecutor(), progress=False)
+    assert again.resumed == 5 and again.written == len(tiny_tasks) - 5 and again.complete
+    assert len(again.records) == len(tiny_tasks) and run_sweep(tiny_tasks, path, InlineExecutor(), progress=False).written == 0
+    # A file holding the same run under both digests still yields that run once.
+    with path.open("a") as f:
+        f.write(json.dumps(dict(old[0], digest=next(t["digest"] for t in tiny_tasks if t["id"] == old[0]["instance"]))) + "\n")
+    assert len(run_sweep(tiny_tasks, path, InlineExecutor(), progress=False).records) == len(tiny_tasks)
+
+
 def test_an_interrupted_sweep_in_worker_processes_resumes_where_it_stopped(tmp_path, tiny_tasks):
     """Ctrl-C (a KeyboardInterrupt after the second record) stops the workers; a line cut short
     by a kill is ignored; the rerun finishes the rest and each run is recorded once."""
@@ -203,10 +260,141 @@ def test_records_carry_the_documented_fields(tmp_path, tiny_tasks):
     for r in read_results(path):
         assert {"solver_status", "outcome", "expected", "success", "correct", "accurate", "objective",
                 "primal_residual", "dual_residual", "duality_gap", "energy_residual", "objective_error", "twist_error",
-                "solve_time", "wall_time", "setup_time", "timed_out", "timeout", "preset", "formulation"} <= set(r)
+                "solve_time", "wall_time", "setup_time", "timed_out", "timeout", "preset", "formulation",
+                "claim", "certified", "certificate_kind", "certificate_residual"} <= set(r)
+        assert r["schema"] == SCHEMA == 2
         assert r["correct"] and r["success"] and r["wall_time"] > 0 and r["setup_time"] is not None
         if r["expected"] == "optimal":
             assert r["objective_error"] <= 1e-6 and r["primal_residual"] <= 1e-6 and r["energy_residual"] <= 1e-6
+
+
+# --- certified outcomes and bugs of grasp-opt -------------------------------------------------
+def test_a_certified_run_records_its_claim_and_its_certificate(tmp_path, tiny_tasks):
+    """Every correct run of the tiny sweep (optima, JAMs, closure) is certified: the solver's claim
+    (infeasible for a jammed velocity LP, unbounded for its force LP), the certificate's kind (a
+    Farkas ray, an improving ray) and a worst residual within the backend's tolerance."""
+    sweep = run_sweep(tiny_tasks, tmp_path / "r.jsonl", InlineExecutor(), progress=False)
+    kinds = set()
+    for r in sweep.records:
+        assert r["correct"] and r["certified"] is True, r
+        assert r["claim"] in CLAIMS and r["claim"] != "failed"
+        assert r["certificate_residual"] is not None and 0 <= r["certificate_residual"] <= get_backend(r["solver"]).check_tolerance
+        if r["outcome"] in ("optimal", "closure", "not_closure"):
+            assert r["claim"] == "optimal" and r["certificate_kind"] == "optimality"
+        elif r["outcome"] == "jam":  # the velocity LP's Farkas ray; the force LP's improving ray (the same forces)
+            velocity = r["formulation"] == "velocity"
+            assert r["claim"] in ({"infeasible", "infeasible_or_unbounded"} if velocity else {"unbounded", "infeasible_or_unbounded"})
+            assert r["certificate_kind"] == ("primal_infeasibility" if velocity else "unboundedness")
+        kinds.add(r["certificate_kind"])
+    assert kinds == {"optimality", "primal_infeasibility", "unboundedness"}
+
+
+def _lever_task(closed, solver: str, formulation: str = "velocity") -> dict:
+    lever = next(i for i in closed if i.family == "lever-rule")
+    return next(t for t in plan([lever], [solver], ["default"], timeout=30.0) if t["formulation"] == formulation)
+
+
+def test_a_claim_that_does_not_verify_is_a_failure_never_a_correct_answer(closed, monkeypatch):
+    """HiGHS made to read its 'kOptimal' as infeasible claims a JAM of the lever rule's feasible
+    velocity LP: no Farkas ray exists, so the run is failed (not certified, the reason in the
+    message), never a jam, never correct; the report counts the claim as not certified."""
+    if "HIGHS" not in available():
+        pytest.skip("needs HiGHS (pip install 'grasp-opt[solvers]')")
+    monkeypatch.setitem(get_backend("HIGHS").status_map, "kOptimal", SolverStatus.INFEASIBLE)
+    record = next(InlineExecutor().imap([_lever_task(closed, "HIGHS")]))
+    assert record["expected"] == "optimal" and record["claim"] == "infeasible" and record["solver_status"] == "infeasible"
+    assert record["outcome"] == "failed" and record["certified"] is False
+    assert not record["correct"] and not record["success"] and not record["accurate"]
+    assert "not certified" in record["message"]
+    row = outcome_rows([record])[0]
+    assert row[7] == "optimal→infeasible ×1" and row[8] == "optimal→failed ×1"
+
+
+@pytest.mark.usefixtures("fresh_programs")
+def test_osqps_known_false_jam_is_recorded_as_a_failure(closed):
+    """tests/data/osqp_false_infeasible.json: OSQP calls this feasible grasp primal infeasible (a
+    known issue). The benchmark measures OSQP alone (no fallback): its claim is kept, the outcome
+    is failed, and it is neither a jam nor correct."""
+    if "OSQP" not in available():
+        pytest.skip("needs OSQP")
+    scene = json.loads((DATA / "osqp_false_infeasible.json").read_text())
+    instance = Instance(set="lp2d", id="osqp-false-jam", kind="motion", problem=scene, formulations=("velocity",),
+                        expected="optimal", source="tests/data")
+    record = run_task(plan([instance], ["OSQP"], ["default"], timeout=30.0)[0])
+    assert record["claim"] == "infeasible", "OSQP no longer lies here: retire this known issue"
+    assert record["outcome"] == "failed" and record["certified"] is False and not record["correct"] and not record["success"]
+    assert "not certified" in record["message"]
+
+
+def _certify_raising_on_closure(monkeypatch) -> None:
+    """A bug of grasp-opt in the evaluation: certification divides by zero, for the closure LP only."""
+    real = grasp_opt.program.certify
+
+    def certify(program, *args, **kwargs):
+        if program.formulation.name == "form_closure":
+            raise ZeroDivisionError("float division by zero (a planted bug)")
+        return real(program, *args, **kwargs)
+
+    monkeypatch.setattr(grasp_opt.program, "certify", certify)
+
+
+def _check_bug_records(records: list[dict], tiny_tasks: list[dict]) -> None:
+    assert len(records) == len(tiny_tasks)
+    bugs = [r for r in records if r["formulation"] == "form_closure"]
+    assert bugs and len(bugs) < len(records)
+    for r in bugs:
+        assert r["outcome"] == "error" and r["solver_status"] is None and r["claim"] is None
+        assert r["message"].startswith("grasp-opt bug: ZeroDivisionError: float division by zero (a planted bug)")
+        assert "in certify" in r["message"] and "Traceback" not in r["message"]  # the innermost frames, not the whole
+        assert not r["success"] and not r["correct"] and not r["timed_out"]
+    assert all(r["correct"] and r["certified"] for r in records if r["formulation"] != "form_closure")  # the sweep went on
+
+
+def test_a_bug_in_the_evaluation_is_recorded_as_grasp_opts_not_the_solvers(tmp_path, tiny_tasks, monkeypatch):
+    """Inline: the exception becomes a bug record (outcome error, no solver status), the other runs
+    go on; the report lists it under grasp-opt bugs and counts it in no solver's row; a rerun
+    after the fix runs those runs again and the new records supersede the bug records."""
+    _certify_raising_on_closure(monkeypatch)
+    path = tmp_path / "results.jsonl"
+    sweep = run_sweep(tiny_tasks, path, InlineExecutor(), progress=False)
+    _check_bug_records(sweep.records, tiny_tasks)
+    assert sweep.bugs == sum(t["formulation"] == "form_closure" for t in tiny_tasks)
+    md = write_report(sweep.records, tmp_path, ReportInfo(planned=sweep.planned))["markdown"].read_text()
+    assert "## grasp-opt bugs" in md and "grasp-opt bug: ZeroDivisionError" in md and "```text" in md
+    assert "Set `closure_lp`" in md and "hit a bug of grasp-opt" in md
+    # The solvers' tables are of the other runs alone: no failure, no wrong outcome counted.
+    rows = outcome_rows([r for r in sweep.records if r["outcome"] != "error"])
+    assert rows and all(row[-2:] == ("—", "—") and row[4] == "100%" for row in rows)
+    assert all("| " + " | ".join(row) + " |" in md for row in rows)
+    monkeypatch.undo()
+    again = run_sweep(tiny_tasks, path, InlineExecutor(), progress=False)
+    assert again.written == sweep.bugs and again.resumed == len(tiny_tasks) - sweep.bugs
+    assert again.complete and again.bugs == 0 and all(r["correct"] for r in again.records)
+    assert len(read_results(path)) == len(tiny_tasks)
+
+
+def test_a_bug_in_a_worker_process_is_recorded_as_grasp_opts_not_the_solvers(tiny_tasks, monkeypatch):
+    """The same planted bug in a guarded worker process (forked, so it inherits the patch): a bug
+    record, formatted in the worker with its traceback, and the worker serves the next runs."""
+    if "fork" not in multiprocessing.get_all_start_methods():
+        pytest.skip("needs the fork start method to plant the bug in the worker")
+    _certify_raising_on_closure(monkeypatch)
+    with ProcessExecutor(jobs=1, start_method="fork") as executor:
+        records = list(executor.imap(tiny_tasks))
+    _check_bug_records(records, tiny_tasks)
+
+
+def test_records_of_the_previous_schema_are_run_again(tmp_path, tiny_tasks):
+    """Schema-1 records (uncertified claims, no claim/certified fields) are not resumed from: their
+    runs are run again, and the sweep returns the new records only."""
+    path = tmp_path / "results.jsonl"
+    run_sweep(tiny_tasks, path, InlineExecutor(), progress=False, limit=4)
+    old = [{k: v for k, v in dict(r, schema=1).items() if k not in ("claim", "certified", "certificate_kind", "certificate_residual")}
+           for r in read_results(path)]
+    path.write_text("".join(json.dumps(r) + "\n" for r in old))
+    again = run_sweep(tiny_tasks, path, InlineExecutor(), progress=False)
+    assert again.resumed == 0 and again.written == len(tiny_tasks) and again.complete
+    assert all(r["schema"] == SCHEMA and r["certified"] for r in again.records)
 
 
 # --- time limits ------------------------------------------------------------------------------
@@ -324,6 +512,25 @@ def test_bench_rejects_an_unknown_suite_with_exit_2(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["bench", "--suite", "huge", "--out", str(tmp_path)])
     assert exit_info.value.code == 2 and "invalid choice" in capsys.readouterr().err
+
+
+def test_bench_exits_1_while_a_run_is_a_bug_of_grasp_opt(tmp_path, capsys, monkeypatch):
+    """Exit code 1 (and one line on stderr) when a record is a grasp-opt bug; after the fix the
+    same command runs those runs again and exits 0."""
+    out = tmp_path / "b"
+    args = ["bench", "--suite", "quick", "--out", str(out), "--sets", "closure_lp", "--solvers", "HIGHS", "--presets", "default",
+            "--jobs", "0", "--no-progress"]
+    assert main([*args, "--limit", "0"]) == 0  # the instances and their references, before the bug is planted
+    _certify_raising_on_closure(monkeypatch)
+    assert main([*args, "--limit", "2"]) == 1
+    assert "2 run(s) hit a bug of grasp-opt" in capsys.readouterr().err
+    assert main(["bench", "--out", str(out), "--report-only"]) == 1
+    assert "## grasp-opt bugs" in (out / "report.md").read_text()
+    monkeypatch.undo()
+    capsys.readouterr()
+    assert main([*args, "--limit", "2"]) == 0
+    assert ", 0 resumed)" in capsys.readouterr().out
+    assert "## grasp-opt bugs" not in (out / "report.md").read_text()
 
 
 def test_bench_command_resumes_and_reports(tmp_path, capsys):

@@ -116,12 +116,23 @@ def test_margins_do_not_depend_on_the_reference_point():
 
 
 def test_a_solver_failure_is_a_status(monkeypatch):
+    # cvxpy reports a solver's own failure as SolverError: a status. Any other exception would be
+    # a bug of grasp-opt's and propagates (see test_our_own_bug_is_not_a_solver_failure).
     def broken(self, *args, **kwargs):
-        raise RuntimeError("solver crashed")
+        raise cp.error.SolverError("solver crashed")
 
     monkeypatch.setattr(cp.Problem, "solve", broken)
     for result in (form_closure(unit_square_pinwheel(), SOLVER), force_closure(unit_square_pinwheel(), SOLVER, com=(0.5, 0.5))):
         assert result.failed and not result.closed and "crashed" in result.message
+
+
+def test_our_own_bug_is_not_a_solver_failure(monkeypatch):
+    def buggy(self, *args, **kwargs):
+        raise ZeroDivisionError("a bug in grasp-opt")
+
+    monkeypatch.setattr(cp.Problem, "solve", buggy)
+    with pytest.raises(ZeroDivisionError):
+        form_closure(unit_square_pinwheel(), SOLVER)
 
 
 def test_registry_finds_the_closure_lps():

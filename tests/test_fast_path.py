@@ -99,7 +99,7 @@ def test_fast_path_equals_solve_on_generated_grasps(run, tolerances, dim, formul
     @given(grasps(dim))
     def check(grasp: Grasp) -> None:
         reference = run(grasp.problem, SOLVER, formulation)
-        if reference is None:  # a known, visible Clarabel issue (see conftest): nothing to compare
+        if reference is None:  # Clarabel's claim did not verify (SOLVER_FAILED, counted in run's budget): nothing to compare
             return
         fast = program(formulation, grasp.problem).solve(grasp.problem, check=True)
         assert fast.status is reference.status is MotionStatus.OPTIMAL

@@ -11,7 +11,8 @@ import pytest
 
 from grasp_opt.cli import main
 from grasp_opt.errors import ScenarioError
-from grasp_opt.scenario import load_regions_scenario, load_scenario, parse_regions_scenario
+from grasp_opt.liftability.scenario import load_regions_scenario, parse_regions_scenario
+from grasp_opt.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

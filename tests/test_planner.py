@@ -32,7 +32,8 @@ from grasp_opt.planning import (
     plan,
 )
 from grasp_opt.planning.contacts import TABLE
-from grasp_opt.scenario import load_plan_scenario, load_scenario, parse_plan_scenario
+from grasp_opt.planning.scenario import load_plan_scenario, parse_plan_scenario
+from grasp_opt.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 FIG18 = ROOT / "examples" / "plan" / "fig18.toml"

@@ -26,6 +26,7 @@ from grasp_opt.planning import PlanarHand, Support, detect_contacts, grasp_probl
 from grasp_opt.planning.contacts import TABLE
 from grasp_opt.planning.pre_liftoff import (
     JOINT_LIMITS,
+    MARGIN_ROUNDOFF,
     close_finger,
     plan_initial_grasps,
     squeeze,
@@ -197,7 +198,12 @@ def test_ranking_is_monotone_in_the_robustness_margin(name):
         r = g.robustness
         m2 = min(r.dpsi2) if r.dpsi2 is not None else min(r.ds2) / r.size
         assert r.score == pytest.approx(min(r.l2g / r.size, r.l5g / r.size, m2, min(r.dpsi1)), abs=1e-12)
+        # A feasible grasp lies in T, so no margin is negative beyond round-off. On T's boundary the
+        # round-off is a few 1e-16 (of either sign, machine-dependent); the planner reports margins
+        # within MARGIN_ROUNDOFF (1e-12) of 0 as 0, so these hold exactly, and fail for any real
+        # violation (a contact outside T by more than 1e-12 of the object's size).
         assert r.score >= 0 and r.window_margin >= 0 and r.dy == r.l2g
+        assert all(x >= 0 for x in (*(r.dpsi2 or ()), *(r.ds2 or ()), *r.dpsi1))
 
 
 def test_the_centre_of_T_has_the_largest_perimeter_margin():
@@ -321,7 +327,10 @@ def test_fig19_a_tilted_flat_finger_first_aligns_the_object(name, g, tilt):
     for tilts within the reported self-correcting bound ``dpsi1``."""
     poly, hand, _ = SCENES[name]
     if abs(tilt) >= g.robustness.dpsi1[0 if tilt > 0 else 1]:
-        assert g.score == 0  # only a grasp on T's boundary reports no margin
+        # Only a grasp on T's boundary reports no margin: its score is 0 up to round-off (a few
+        # 1e-16, which the planner snaps to 0 within MARGIN_ROUNDOFF); every other grasp of these
+        # scenes scores above 0.09, so a bound under the 0.02 tilt with a real margin still fails.
+        assert abs(g.score) <= MARGIN_ROUNDOFF
         return
     cfg = tilted_flat_finger(g, hand, tilt)
     flat = [c for c in detect_contacts(poly, hand, cfg) if c.link == g.flat_link]
@@ -425,7 +434,8 @@ def test_the_object_must_rest_on_the_support_and_rest_on_places_it():
     with pytest.raises(go.ValidationError, match="place_on_edge"):
         plan_initial_grasps(tilted, HEX_HAND)
     placed = plan_initial_grasps(tilted, HEX_HAND, rest_on=0)
-    assert [round(g.score, 9) for g in placed] == [round(g.score, 9) for g in feasible("hexagon")]
+    # The same grasps computed in a rotated-then-placed frame: equal up to that transform's round-off.
+    assert [g.score for g in placed] == pytest.approx([g.score for g in feasible("hexagon")], rel=1e-9, abs=1e-12)
     with pytest.raises(go.ValidationError, match="com"):
         plan_initial_grasps(HEXAGON, HEX_HAND, com=(0.13, 0.05))  # beyond the support vertex: it tips on its own
 

@@ -1,5 +1,7 @@
 """The solver registry, raw statuses, failures as statuses, the cached re-solve path, the
-duality checker as a safety net, and the known solver issues (strict xfails)."""
+duality checker as a safety net, and the stored scenes of known solver issues as regression tests
+of certified behaviour: a backend may fail, never lie — its false claim is refused (SOLVER_FAILED,
+with the reason in ``attempts``), and with fallback the correct verdict comes back, certified."""
 
 from __future__ import annotations
 
@@ -15,8 +17,9 @@ from scipy.optimize import linprog
 import grasp_opt
 import grasp_opt.motion
 import grasp_opt.solvers.registry as registry
-from grasp_opt import DualityCheckError, MotionStatus, SolverNotInstalledError, SolverStatus, get_formulation
+from grasp_opt import MotionStatus, SolverNotInstalledError, SolverStatus, get_formulation
 from grasp_opt.motion import compiled_program
+from grasp_opt.program import ProgramStatus
 from grasp_opt.scenario import load_scenario
 from grasp_opt.solvers import PRESETS, available, backends
 
@@ -89,7 +92,7 @@ CASES = {  # scene -> the solver status each program must have
 @pytest.mark.parametrize("case", list(CASES))
 def test_raw_status_maps_to_the_solver_status(solver, formulation, case):
     make, velocity_status, force_status = CASES[case]
-    r = grasp_opt.solve(make(), solver=solver, formulation=formulation)
+    r = grasp_opt.solve(make(), solver=solver, formulation=formulation, fallback=False)
     backend = backends()[solver]
     assert r.raw_status in backend.status_map, f"{solver} raw status {r.raw_status!r} is not in its map"
     assert backend.map_status(r.raw_status) is r.solver_status
@@ -114,14 +117,14 @@ ONE_ITERATION = {
 def test_an_iteration_limit_is_a_status_not_a_crash(solver, formulation):
     assert set(ONE_ITERATION) == set(backends()), "give every backend a one-iteration setting"
     problem, _ = lifting_hexagon()
-    r = grasp_opt.solve(problem, solver=solver, formulation=formulation, settings=ONE_ITERATION[solver])
+    r = grasp_opt.solve(problem, solver=solver, formulation=formulation, settings=ONE_ITERATION[solver], fallback=False)
     backend = backends()[solver]
     assert backend.map_status(r.raw_status) is r.solver_status
-    if r.status is MotionStatus.SOLVER_FAILED:
-        assert r.solver_status is SolverStatus.ITERATION_LIMIT, (r.solver_status, r.raw_status)
-        assert r.twist is None and r.normal_forces is None
-    else:  # an early stop that still reports a point must say it is inaccurate
-        assert r.status is MotionStatus.OPTIMAL and r.solver_status is SolverStatus.OPTIMAL_INACCURATE
+    if r.status is MotionStatus.SOLVER_FAILED:  # the limit, or an early point that did not verify
+        assert r.solver_status in (SolverStatus.ITERATION_LIMIT, SolverStatus.OPTIMAL_INACCURATE), (r.solver_status, r.raw_status)
+        assert r.twist is None and r.normal_forces is None and not r.certified
+    else:  # an early stop that still reports a point says it is inaccurate, and is reported only certified
+        assert r.status is MotionStatus.OPTIMAL and r.solver_status is SolverStatus.OPTIMAL_INACCURATE and r.certified
 
 
 @pytest.mark.usefixtures("fresh_programs")
@@ -174,8 +177,17 @@ def test_resolve_reuses_the_compiled_program_with_new_data(solver, tol, formulat
 
 
 # --- the duality check as a safety net ------------------------------------------------------------
+def _capable(formulation: str) -> list[str]:
+    form = get_formulation(formulation)
+    return [n for n in available() if backends()[n].takes(form)]
+
+
 @pytest.mark.usefixtures("fresh_programs")
-def test_a_claimed_optimum_that_is_wrong_raises(solver, tol, formulation, monkeypatch):
+def test_a_claimed_optimum_that_is_wrong_is_refused(solver, tol, formulation, monkeypatch):
+    """A backend's optimum whose mechanics are wrong (here: forces read 10% too large) passes the
+    canonical KKT check but fails the physics check (the duality report), so it is not certified:
+    alone it is SOLVER_FAILED with the report kept; with fallback every backend reads the same
+    wrong forces, so every capable one is tried and refused."""
     problem, _ = lifting_hexagon()
     form = get_formulation(formulation)
     real_read = form.read
@@ -185,14 +197,24 @@ def test_a_claimed_optimum_that_is_wrong_raises(solver, tol, formulation, monkey
         return twist, None if forces is None else 1.1 * forces
 
     monkeypatch.setattr(form, "read", scaled_read)
-    with pytest.raises(DualityCheckError) as info:
-        grasp_opt.solve(problem, solver=solver, formulation=formulation)
-    report = info.value.report
-    assert not report.passed and report.dual_infeasibility > tol.check
-    assert solver in str(info.value)
+    r = grasp_opt.solve(problem, solver=solver, formulation=formulation, fallback=False)
+    assert r.status is MotionStatus.SOLVER_FAILED and not r.certified, (r.status, r.attempts)
+    assert r.twist is None and r.normal_forces is None and r.power is None
+    (attempt,) = r.attempts
+    assert attempt.solver == solver and attempt.solver_status.has_solution and not attempt.certified
+    assert attempt.verdict is ProgramStatus.OPTIMAL  # the claim, refused
+    assert "duality report fails" in attempt.reason and solver in r.message
+    report = r.certificate.physics["duality"]
+    assert not r.certificate.verified and not report["passed"] and report["dual_infeasibility"] > tol.check
+
+    everywhere = grasp_opt.solve(problem, solver=solver, formulation=formulation)
+    assert everywhere.status is MotionStatus.SOLVER_FAILED and not everywhere.certified
+    assert [a.solver for a in everywhere.attempts] == [solver, *(n for n in _capable(formulation) if n != solver)]
+    assert not any(a.certified for a in everywhere.attempts)
+
     # With the check off the wrong answer comes back, but its report still says so.
     r = grasp_opt.solve(problem, solver=solver, formulation=formulation, check=False)
-    assert r.status is MotionStatus.OPTIMAL and not r.duality.passed
+    assert r.status is MotionStatus.OPTIMAL and not r.duality.passed and r.certificate is None
     weight = problem.mass * G
     assert sum(r.normal_forces) == pytest.approx(1.1 * weight / np.sin(lifting_hexagon()[1]), rel=1e-3)
 
@@ -215,7 +237,7 @@ def test_round_off_in_a_static_twist_keeps_loaded_contacts_maintained(monkeypatc
     assert all(i is grasp_opt.Interaction.MAINTAINED for i in r.interactions)
 
 
-# --- known solver issues (strict: a fix makes them fail, so the mark gets removed) -----------------
+# --- stored scenes of solver issues: a backend may fail, never lie -------------------------------
 def _feasible_and_bounded(problem) -> float:
     """Independent check (scipy's HiGHS on the raw matrices): the velocity LP has an optimum."""
     W, g, b = problem.wrench_normal, problem.external_wrench, problem.hand_normal_velocity
@@ -224,23 +246,94 @@ def _feasible_and_bounded(problem) -> float:
     return float(res.fun)
 
 
-def _issue(solver_name: str, scene: str, formulation: str, reason: str):
-    return pytest.param(solver_name, scene, formulation, id=f"{solver_name}-{scene}-{formulation}",
-                        marks=pytest.mark.xfail(strict=True, reason=f"known issue: {reason}"))
-
-
-KNOWN_ISSUES = [
-    _issue("OSQP", "osqp_false_infeasible", "velocity", "OSQP (default preset, eps 1e-9) reports 'primal infeasible' (JAM) on this feasible grasp"),
-    _issue("CASADI_OSQP", "casadi_osqp_false_infeasible", "velocity", "CasADi's OSQP reports 'primal infeasible' (JAM) on this feasible 3D grasp"),
-    _issue("OSQP", "osqp_iteration_limit", "velocity", "OSQP hits its 200000-iteration limit on this locked enveloping grasp (only q = 0 is feasible)"),
-    _issue("CASADI_OSQP", "casadi_osqp_iteration_limit", "velocity", "CasADi's OSQP hits its 200000-iteration limit on this grasp"),
-    _issue("ECOS", "ecos_numerical_error", "velocity", "ECOS stops with exit flag -2 (numerical problems) on this 3D velocity LP"),
-    _issue("HIGHS", "highs_presolve_false_jam", "force", "HiGHS with presolve calls this feasible bounded 3D force LP unbounded "
-           "(a false JAM); with presolve off it solves it, but ends 'unknown' on highs_force_unknown"),
-    _issue("CASADI_HIGHS", "highs_presolve_false_jam", "force", "HiGHS through CasADi, with presolve: the same false JAM"),
+#: Feasible bounded scenes on which a backend, alone, made a false or no claim when the scene was
+#: stored: (backend, scene, formulation, what it claimed then). The claim may no longer reproduce
+#: (a solver update); the tests pass either way, and fail only on a lie.
+FALSE_CLAIMS = [
+    ("OSQP", "osqp_false_infeasible", "velocity", "'primal infeasible' (a false JAM), default preset (eps 1e-9)"),
+    ("CASADI_OSQP", "casadi_osqp_false_infeasible", "velocity", "'primal infeasible' (a false JAM) on this 3D grasp"),
+    ("OSQP", "osqp_iteration_limit", "velocity", "its 200000-iteration limit on this locked enveloping grasp (only q = 0 is feasible)"),
+    ("CASADI_OSQP", "casadi_osqp_iteration_limit", "velocity", "its 200000-iteration limit"),
+    ("ECOS", "ecos_numerical_error", "velocity", "exit flag -2 (numerical problems) on this 3D velocity LP"),
+    ("HIGHS", "highs_presolve_false_jam", "force", "'unbounded' with presolve on (a false JAM) on this 3D force LP"),
+    ("CASADI_HIGHS", "highs_presolve_false_jam", "force", "'unbounded' with presolve on (a false JAM), through CasADi"),
 ]
-ISSUE_SCENES = sorted({p.values[1] for p in KNOWN_ISSUES}
+ISSUE_SCENES = sorted({scene for _, scene, _, _ in FALSE_CLAIMS}
                       | {"highs_warm_start_first", "highs_warm_start_second", "clarabel_iteration_limit", "highs_force_unknown"})
+
+
+@pytest.mark.usefixtures("fresh_programs")
+@pytest.mark.parametrize("solver_name, scene, formulation, claim", FALSE_CLAIMS,
+                         ids=[f"{s}-{scene}-{f}" for s, scene, f, _ in FALSE_CLAIMS])
+def test_a_false_claim_on_a_stored_scene_is_refused_and_fallback_answers(solver_name, scene, formulation, claim, record_property):
+    """Alone (``fallback=False``) the backend's answer is the truth, certified, or SOLVER_FAILED with
+    its raw claim and the reason it did not verify in ``attempts`` — never the false verdict. With
+    fallback the verdict is the truth (OPTIMAL at scipy's power), certified by another backend when
+    this one's claim was refused."""
+    _require(solver_name)
+    problem = load_scenario(DATA / f"{scene}.json")
+    power = _feasible_and_bounded(problem)
+    alone = grasp_opt.solve(problem, solver=solver_name, formulation=formulation, fallback=False)
+    (attempt,) = alone.attempts
+    assert attempt.solver == alone.solver == solver_name
+    record_property("raw_claim", f"{attempt.raw_status} ({attempt.verdict.value}), certified={attempt.certified}")
+    if attempt.verdict is not ProgramStatus.OPTIMAL:  # a wrong claim (or none): it must not verify
+        assert not attempt.certified and attempt.reason, attempt
+    if alone.status is MotionStatus.SOLVER_FAILED:  # refused, visibly
+        assert not alone.certified and not attempt.certified and attempt.reason
+        assert alone.twist is None and alone.normal_forces is None
+        assert f"{solver_name} {attempt.raw_status}" in alone.message, alone.message
+    else:  # the backend got it right this time (e.g. after a solver update): then it is the truth, certified
+        assert alone.status is MotionStatus.OPTIMAL, (alone.status, attempt, f"stored as: {claim}")
+        assert alone.certified and attempt.certified and alone.duality.passed
+        assert alone.power == pytest.approx(power, abs=1e-5 * max(1.0, alone.duality.power_scale))
+
+    answered = grasp_opt.solve(problem, solver=solver_name, formulation=formulation)
+    assert answered.status is MotionStatus.OPTIMAL, (answered.status, answered.attempts, answered.message)
+    assert answered.certified and answered.duality.passed and answered.attempts[-1].certified
+    assert answered.attempts[0].solver == solver_name and answered.solver == answered.attempts[-1].solver
+    assert not any(a.certified for a in answered.attempts[:-1])
+    if not answered.attempts[0].certified:
+        assert answered.solver != solver_name and f"{solver_name} {answered.attempts[0].raw_status}" in answered.message
+    assert answered.power == pytest.approx(power, abs=1e-5 * max(1.0, answered.duality.power_scale))
+
+
+@pytest.mark.usefixtures("fresh_programs")
+@pytest.mark.xfail(strict=True, raises=ValueError, reason=(
+    "program-layer crash: HiGHS ends 'kUnknown' on this force LP, cvxpy's unpacking raises ValueError('Cannot unpack "
+    "invalid solution') and CompiledProgram.run lets it through (only cvxpy's SolverError and declared solver errors "
+    "are statuses); tests/helpers.py KNOWN_CRASH counts it as a failure in the property tests until it is fixed"))
+def test_a_solver_ending_unknown_is_a_failure_not_a_crash():
+    _require("HIGHS")
+    problem = load_scenario(DATA / "highs_unknown_crash.json")
+    r = grasp_opt.solve(problem, solver="HIGHS", formulation="force", fallback=False)
+    assert r.status in (MotionStatus.SOLVER_FAILED, MotionStatus.UNSTABLE)  # scipy: (47) feasible, the power unbounded
+    answered = grasp_opt.solve(problem, solver="HIGHS", formulation="force")
+    assert answered.status is MotionStatus.UNSTABLE and answered.certified
+
+
+@pytest.mark.usefixtures("fresh_programs")
+@pytest.mark.parametrize("formulation", [
+    "velocity",
+    pytest.param("force", marks=pytest.mark.xfail(strict=True, reason=(
+        "motion.py _mechanical_verdict: the force LP's UNSTABLE certificate reports escaping_twist = -(the equilibrium "
+        "Farkas ray), the opposite of the escaping motion: uphill (escaping_power > 0) and violating W_n' d >= 0; the "
+        "verdict is right, the mechanics read from its certificate are not"))),
+])
+def test_an_unstable_certificate_shows_the_object_escaping_downhill(formulation):
+    """The incline block slides down the slope: the certificate's escaping twist ``d`` (any ray of
+    the cone of escaping motions) penetrates no contact (``W_n' d >= 0``), loses potential energy
+    (``-g'd < 0``) and goes down the slope, without turning."""
+    _require("CLARABEL")
+    alpha = 0.3
+    r = grasp_opt.solve(incline_block(alpha), solver="CLARABEL", formulation=formulation)
+    assert r.status is MotionStatus.UNSTABLE and r.certified
+    physics = r.certificate.physics
+    assert physics["feasible_violation"] <= 1e-9
+    assert physics["escaping_power"] < 0 and physics["escaping_violation"] <= 1e-9
+    d = np.asarray(physics["escaping_twist"])
+    down = -np.array([np.cos(alpha), np.sin(alpha)])
+    assert float(d[:2] @ down) > 0.5 and abs(d[2]) <= 1e-9  # normalised: max |d_i| = 1
 
 
 @pytest.mark.usefixtures("fresh_programs")
@@ -267,17 +360,6 @@ def test_clarabel_default_preset_solves_the_near_static_force_lp():
         assert r.status is MotionStatus.OPTIMAL, (r.raw_status, r.iterations)
         assert r.duality.passed
         assert r.power == pytest.approx(power, abs=1e-6 * max(1.0, r.duality.power_scale))
-
-
-@pytest.mark.usefixtures("fresh_programs")
-@pytest.mark.parametrize("solver_name, scene, formulation", KNOWN_ISSUES)
-def test_known_solver_issue_on_a_feasible_grasp(solver_name, scene, formulation):
-    _require(solver_name)
-    problem = load_scenario(DATA / f"{scene}.json")
-    power = _feasible_and_bounded(problem)
-    r = grasp_opt.solve(problem, solver=solver_name, formulation=formulation)
-    assert r.status is MotionStatus.OPTIMAL, (r.status, r.raw_status)
-    assert r.power == pytest.approx(power, abs=1e-5 * max(1.0, r.duality.power_scale))
 
 
 @pytest.mark.usefixtures("fresh_programs")
@@ -332,11 +414,9 @@ def test_a_tie_break_twist_that_fails_the_check_is_not_returned_as_accurate(monk
         return twist + np.array([0.0, -0.01, 0.0]), forces  # sinks into the table at 1 cm/s
 
     monkeypatch.setattr(least_motion, "read", sinking_read)
-    try:
-        r = grasp_opt.solve(problem, solver="CLARABEL")
-    except DualityCheckError:
-        return  # one acceptable contract: a claimed accurate optimum that fails the check raises
-    # The other: the failing tie-break twist is discarded, visibly, for the solver's checked one.
+    r = grasp_opt.solve(problem, solver="CLARABEL", fallback=False)
+    # The failing tie-break twist is discarded, visibly, for the solver's certified one.
+    assert r.status is MotionStatus.OPTIMAL and r.certified and r.solver == "CLARABEL"
     assert r.solver_status is SolverStatus.OPTIMAL
     assert r.duality.passed, r.duality.as_dict()
     assert r.twist_selection == "solver" and "tie-break discarded" in r.message

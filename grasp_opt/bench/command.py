@@ -6,8 +6,10 @@
 
 ``DIR/results.jsonl`` receives one record per run as it finishes (a rerun resumes);
 ``DIR/instances.json`` caches the instances and their references; ``DIR/report.md``,
-``DIR/report.html`` and ``DIR/*.png`` are the report. Exit codes: 0 done, 2 a usage error (one
-line, no traceback), 130 interrupted (the report covers what finished; rerun to resume).
+``DIR/report.html`` and ``DIR/*.png`` are the report. Exit codes: 0 done, 1 some runs hit a bug
+of grasp-opt (records with ``outcome="error"``; the report lists them apart, and a rerun runs them
+again), 2 a usage error (one line, no traceback), 130 interrupted (the report covers what
+finished; rerun to resume).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from ..solvers.registry import get as get_backend
 from .problems import SETS
 from .suites import SUITES, cached_instances, restricted
 
-EXIT_OK, EXIT_USAGE, EXIT_INTERRUPTED = 0, 2, 130
+EXIT_OK, EXIT_BUG, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -87,9 +89,10 @@ def run(args: argparse.Namespace) -> int:
     if args.report_only:
         if not results.exists():
             raise GraspOptError(f"{results}: no results to report — run without --report-only first")
-        paths = write_report(read_results(results), out, info)
+        records = read_results(results)
+        paths = write_report(records, out, info)
         print(f"report: {paths['markdown']}  {paths['html']}")
-        return EXIT_OK
+        return _bugs_exit(records, EXIT_OK)
     solvers = _solvers(args.solvers)
     presets = list(args.presets or suite.presets)
     start = time.perf_counter()
@@ -113,7 +116,19 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_INTERRUPTED
     if sweep.limited:
         print(f"stopped after --limit {args.limit} new runs; rerun without it to finish", file=sys.stderr)
-    return EXIT_OK
+    return _bugs_exit(sweep.records, EXIT_OK)
+
+
+def _bugs_exit(records, code: int) -> int:
+    """:data:`EXIT_BUG` (with a line on stderr) when any record is a bug of grasp-opt, else ``code``."""
+    from .tasks import is_bug
+
+    bugs = sum(1 for r in records if is_bug(r))
+    if not bugs:
+        return code
+    print(f"grasp-opt bench: {bugs} run(s) hit a bug of grasp-opt (outcome 'error', counted against no solver; "
+          "see 'grasp-opt bugs' in the report); fix it and rerun the same command to run them again", file=sys.stderr)
+    return EXIT_BUG
 
 
 def _instances(suite, out: Path, progress: bool, notes: list[str]):

@@ -1,7 +1,9 @@
 """A report as a list of blocks, written out as Markdown or as standalone HTML (no dependency).
 
 Blocks: :class:`Heading`, :class:`Paragraph` (inline ``code`` and **bold**), :class:`Table`
-(preceded by its one-line title, so reports diff cleanly), :class:`Image` and :class:`Bullets`.
+(preceded by its one-line title, so reports diff cleanly; a ``|`` in a cell is escaped in
+Markdown), :class:`Image`, :class:`Bullets` and :class:`Code` (preformatted text, such as a
+traceback).
 """
 
 from __future__ import annotations
@@ -36,6 +38,11 @@ class Table:
 
 
 @dataclass(frozen=True)
+class Code:
+    text: str  # shown verbatim
+
+
+@dataclass(frozen=True)
 class Image:
     path: str  # relative to the report
     alt: str
@@ -66,10 +73,18 @@ def to_markdown(doc: Document) -> str:
         elif isinstance(b, Table):
             out += [f"**{b.title}**", "", "| " + " | ".join(b.header) + " |",
                     "|" + "|".join("---:" if a == "r" else "---" for a in _align(b)) + "|"]
-            out += ["| " + " | ".join(row) + " |" for row in b.rows] + [""]
+            out += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in b.rows] + [""]
+        elif isinstance(b, Code):
+            fence = "````" if "```" in b.text else "```"
+            out += [f"{fence}text", b.text.rstrip("\n"), fence, ""]
         elif isinstance(b, Image):
             out += [f"![{b.alt}]({b.path})", ""]
     return "\n".join(out)
+
+
+def _cell(text: str) -> str:
+    """A Markdown table cell: ``|`` escaped, line breaks as spaces."""
+    return text.replace("|", "\\|").replace("\n", " ")
 
 
 def _inline(text: str) -> str:
@@ -81,7 +96,7 @@ def _inline(text: str) -> str:
 _STYLE = ("body{font-family:system-ui,sans-serif;max-width:80rem;margin:2rem auto;padding:0 1rem;line-height:1.45}"
           "table{border-collapse:collapse;margin:.3rem 0 1.2rem}th,td{border:1px solid #ccc;padding:.2rem .5rem}"
           "th{background:#f3f3f3}td.r,th.r{text-align:right}code{background:#f5f5f5;padding:0 .2rem}"
-          "img{max-width:100%}p.t{font-weight:bold;margin-bottom:.2rem}")
+          "img{max-width:100%}p.t{font-weight:bold;margin-bottom:.2rem}pre{background:#f5f5f5;padding:.5rem;overflow-x:auto}")
 
 
 def to_html(doc: Document) -> str:
@@ -100,6 +115,8 @@ def to_html(doc: Document) -> str:
             body = "".join("<tr>" + "".join(f"<td class='{a}'>{_inline(c)}</td>" for c, a in zip(row, align, strict=True)) + "</tr>"
                            for row in b.rows)
             out.append(f"<p class='t'>{_inline(b.title)}</p><table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+        elif isinstance(b, Code):
+            out.append(f"<pre>{html.escape(b.text.rstrip(chr(10)), quote=False)}</pre>")
         elif isinstance(b, Image):
             out.append(f"<p><img src='{html.escape(b.path)}' alt='{html.escape(b.alt)}'></p>")
     out.append("</body></html>")

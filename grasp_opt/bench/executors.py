@@ -11,7 +11,13 @@ each one at once.
   counts as failed either way (``timed_out``).
 * :class:`DaskExecutor` — a Dask distributed cluster: ``Client(address)`` for an existing
   scheduler, else a ``LocalCluster`` on 127.0.0.1. Dask cannot kill a running task, so timeouts
-  are flagged after the fact, as inline. Dask is optional (``pip install 'grasp-opt[dask]'``).
+  are flagged after the fact, as inline. A worker lost by the cluster is recorded as a failed
+  run, like a worker process that died. Dask is optional (``pip install 'grasp-opt[dask]'``).
+
+On every executor, an exception raised by :func:`~grasp_opt.bench.tasks.run_task` is a bug of
+grasp-opt, never the solver's failure (solver failures are statuses inside the program layer):
+it is recorded by :func:`~grasp_opt.bench.tasks.bug_record` (``outcome="error"``, the exception
+and a short traceback in ``message``) and the sweep goes on.
 
 The records are the same whichever executor ran them, up to the volatile fields (times, host).
 """
@@ -32,7 +38,7 @@ from multiprocessing.connection import wait
 from typing import Any
 
 from ..errors import GraspOptError
-from .tasks import failed_record, run_task
+from .tasks import bug_message, bug_record, failed_record, run_task
 
 #: Seconds beyond twice a run's time limit before the guard kills it (the first run of a
 #: program in a worker is solved twice: once untimed to compile it).
@@ -66,9 +72,10 @@ class InlineExecutor(_Executor):
     def imap(self, tasks: list[dict[str, Any]]) -> Iterator[dict[str, Any]]:
         for task in tasks:
             try:
-                yield run_task(task)
-            except Exception as exc:  # a bug in a run is recorded, not fatal to the sweep
-                yield failed_record(task, f"{type(exc).__name__}: {exc}", timed_out=False)
+                record = run_task(task)
+            except Exception as exc:  # a bug of grasp-opt: recorded as one (not the solver's), the sweep goes on
+                record = bug_record(task, bug_message(exc))
+            yield record
 
 
 @contextlib.contextmanager
@@ -108,8 +115,8 @@ def _serve(conn: Any) -> None:
             return
         try:
             reply = ("ok", run_task(task))
-        except Exception as exc:
-            reply = ("error", f"{type(exc).__name__}: {exc}")
+        except Exception as exc:  # a bug of grasp-opt, formatted here where its traceback is
+            reply = ("bug", bug_message(exc))
         conn.send(reply)
 
 
@@ -179,9 +186,9 @@ class ProcessExecutor(_Executor):
                     elif kind == "ok":
                         w.task = None
                         yield payload
-                    elif kind == "error":
+                    elif kind == "bug":
                         task, w.task = w.task, None
-                        yield failed_record(task, payload, timed_out=False)
+                        yield bug_record(task, payload)
                     else:  # killed by the guard, or died: replace the worker
                         if not w.ready:
                             start_failures += 1
@@ -231,11 +238,16 @@ class DaskExecutor(_Executor):
         futures = {self.client.submit(run_task, task, pure=False, key=f"grasp-opt-bench-{batch}-{i}"): task
                    for i, task in enumerate(tasks)}
         try:
+            lost = _lost_worker_errors(self._distributed)
             for future in self._distributed.as_completed(list(futures)):
+                task = futures[future]
                 try:
-                    yield future.result()
-                except Exception as exc:  # a worker lost or a run raised: recorded, the sweep goes on
-                    yield failed_record(futures[future], f"dask: {type(exc).__name__}: {exc}", timed_out=False)
+                    record = future.result()
+                except lost as exc:  # the cluster lost the worker (it died running the task): as a dead worker process
+                    record = failed_record(task, f"dask worker lost: {type(exc).__name__}: {exc}", timed_out=False)
+                except Exception as exc:  # run_task raised on the worker (re-raised here): a bug of grasp-opt
+                    record = bug_record(task, bug_message(exc))
+                yield record
         finally:
             self.client.cancel([f for f in futures if not f.done()])
 
@@ -243,6 +255,24 @@ class DaskExecutor(_Executor):
         self.client.close()
         if self._cluster is not None:
             self._cluster.close()
+
+
+def _lost_worker_errors(distributed: Any) -> tuple[type[BaseException], ...]:
+    """The exceptions by which Dask reports a task whose worker was lost (not raised by the task)."""
+    import asyncio
+    import concurrent.futures
+
+    found: list[type[BaseException]] = [asyncio.CancelledError, concurrent.futures.CancelledError]
+    killed = getattr(distributed, "KilledWorker", None)
+    if isinstance(killed, type):
+        found.append(killed)
+    try:
+        from distributed.comm.core import CommClosedError
+    except ImportError:
+        pass
+    else:
+        found.append(CommClosedError)
+    return tuple(found)
 
 
 def make_executor(kind: str = "local", jobs: int = 1, scheduler: str | None = None, workers: int = 2) -> _Executor:

@@ -127,9 +127,18 @@ class Instance:
     @cached_property
     def digest(self) -> str:
         """A short hash of what is solved (not of the references): records carry it, so a record
-        made from another version of an instance is never taken for this one's."""
-        body = json.dumps([self.kind, self.problem, self.modes, self.directions], sort_keys=True)
-        return hashlib.sha1(body.encode()).hexdigest()[:12]
+        made from another version of an instance is never taken for this one's. It hashes the
+        :func:`canonical` form (floats to :data:`DIGEST_DIGITS` significant digits), so an instance
+        rebuilt on another CPU or with another libm, whose normals differ in the last digit, keeps
+        its digest."""
+        return _sha(canonical([self.kind, self.problem, self.modes, self.directions]))
+
+    @cached_property
+    def legacy_digest(self) -> str:
+        """The digest as first defined, a hash of the exact floats: results files written before
+        :attr:`digest` became canonical carry it, and a sweep still resumes from them
+        (:func:`grasp_opt.bench.tasks.task_keys`)."""
+        return _sha([self.kind, self.problem, self.modes, self.directions])
 
     def to_dict(self) -> dict[str, Any]:
         out = {k: v for k, v in asdict(self).items() if v is not None}
@@ -148,6 +157,46 @@ class Instance:
         data["references"] = {k: Reference(**{**r, "twist": None if r.get("twist") is None else tuple(r["twist"])})
                               for k, r in refs.items()}
         return cls(**data)
+
+
+# --- digests ---------------------------------------------------------------------------------
+#: Significant digits a float keeps in an instance's digest: a last-digit difference (1 ulp, a
+#: relative 1e-16, from another CPU's libm or another code path) leaves the digest alone, while
+#: any change a person makes to a scenario (a coordinate, a mass, a friction coefficient) changes it.
+DIGEST_DIGITS = 12
+#: Floats of smaller magnitude hash as 0: every scenario value is an SI quantity of order 1e-3 to
+#: 1e2 or a unit-normal component, so below this it is round-off of a zero (cos(pi/2) is 6e-17 on
+#: one machine and may be exactly 0 or -0.0 on another).
+DIGEST_ZERO = 1e-12
+
+
+def canonical(value: Any) -> Any:
+    """``value`` (JSON-ready: dicts, lists, tuples, numbers, strings, None) with every finite float
+    rounded to :data:`DIGEST_DIGITS` significant digits, those under :data:`DIGEST_ZERO` in
+    magnitude (and -0.0) made 0.0, tuples made lists and dict keys strings: two instances whose
+    numbers differ only in round-off have one canonical form."""
+    if isinstance(value, bool) or value is None or isinstance(value, (int, str)):
+        return value
+    if isinstance(value, (float, np.floating)):
+        x = float(value)
+        if not np.isfinite(x):
+            return x
+        if abs(x) < DIGEST_ZERO:
+            return 0.0
+        return float(f"{x:.{DIGEST_DIGITS}g}") + 0.0
+    if isinstance(value, dict):
+        return {str(k): canonical(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [canonical(v) for v in value]
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    raise TypeError(f"cannot digest a {type(value).__name__}")
+
+
+def _sha(body: Any) -> str:
+    return hashlib.sha1(json.dumps(body, sort_keys=True).encode()).hexdigest()[:12]
 
 
 # --- problems and modes as JSON ---------------------------------------------------------------

@@ -57,7 +57,7 @@ def run_plan(spec: PlanSpec):
     """The plan of ``spec`` (:class:`grasp_opt.planning.Plan`), its LPs solved by :data:`PLAN_SOLVER`."""
     from ..geometry import ConvexPolygon
     from ..planning import plan
-    from ..scenario import load_plan_scenario
+    from ..planning.scenario import load_plan_scenario
 
     if spec.scenario is not None:
         return load_plan_scenario(spec.scenario).plan(solver=PLAN_SOLVER)

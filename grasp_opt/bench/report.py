@@ -8,6 +8,11 @@ versions, the executor and the time limit. Every table is preceded by a one-line
 
 Time statistics count a run whose outcome is not correct (failed, wrong, or over its time limit)
 at its time limit, so no configuration looks fast by failing (as qpbenchmark does).
+
+Every outcome is a certified verdict (:mod:`.evaluate`); a solver's claim that did not verify is a
+failure, and the outcome tables count such claims apart. Runs that hit a bug of grasp-opt
+(``outcome="error"``) are no solver's failure: they get their own section, **grasp-opt bugs**,
+and are left out of every table and figure of the solvers.
 """
 
 from __future__ import annotations
@@ -22,11 +27,12 @@ from typing import Any
 
 from ..solvers.base import PRESETS
 from ..solvers.registry import backends
-from .document import Bullets, Document, Heading, Image, Paragraph, Table, to_html, to_markdown
+from .document import Bullets, Code, Document, Heading, Image, Paragraph, Table, to_html, to_markdown
 from .environment import machine, versions
+from .evaluate import CLAIMS
 from .problems import SETS
 from .stats import SHIFTS, percentile, performance_ratios, shifted_geometric_mean
-from .tasks import ACCURACY
+from .tasks import ACCURACY, is_bug
 
 Config = tuple[str, str]  # (solver, preset)
 
@@ -88,15 +94,44 @@ def _values(runs: list[dict[str, Any]], key: str) -> list[float]:
 
 
 # --- tables -----------------------------------------------------------------------------------
+def uncertified_claim(record: dict[str, Any]) -> str | None:
+    """The solver's claim where it claimed a verdict that was not certified (a false or unproven
+    claim, counted as a failure), else None."""
+    claim = record.get("claim")
+    if claim in CLAIMS and claim != "failed" and record.get("certified") is False:
+        return claim
+    return None
+
+
 def outcome_rows(records: list[dict[str, Any]]) -> list[tuple[str, ...]]:
     rows = []
     for (solver, preset), runs in _by_config(records).items():
         n = len(runs)
         wrong = Counter(f"{r['expected']}→{r['outcome']}" for r in runs if not r["correct"] and not r["timed_out"])
+        claims = Counter(f"{r['expected']}→{c}" for r in runs if (c := uncertified_claim(r)) is not None)
         rows.append((solver, preset, str(n), _pct(sum(r["success"] for r in runs), n), _pct(sum(r["correct"] for r in runs), n),
                      _pct(sum(r["accurate"] for r in runs), n), str(sum(r["timed_out"] for r in runs)),
+                     ", ".join(f"{k} ×{v}" for k, v in claims.most_common(3)) or "—",
                      ", ".join(f"{k} ×{v}" for k, v in wrong.most_common(3)) or "—"))
     return _sorted_rows(rows)
+
+
+def bug_rows(bugs: list[dict[str, Any]]) -> list[tuple[str, ...]]:
+    """One row per distinct error (its first line): how many runs, which solvers, the first run."""
+    groups: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for r in bugs:
+        groups[_first_line(r.get("message"))].append(r)
+    rows = []
+    for error, runs in sorted(groups.items(), key=lambda kv: -len(kv[1])):
+        first = runs[0]
+        rows.append((error, str(len(runs)), ", ".join(sorted({r["solver"] for r in runs})),
+                     f"`{first['instance']}` {first['formulation']} {first['solver']}/{first['preset']}"))
+    return rows
+
+
+def _first_line(message: Any) -> str:
+    line = str(message or "grasp-opt bug").strip().splitlines()[0]
+    return line if len(line) <= 160 else line[:157] + "..."
 
 
 def time_rows(records: list[dict[str, Any]]) -> list[tuple[str, ...]]:
@@ -114,7 +149,8 @@ def time_rows(records: list[dict[str, Any]]) -> list[tuple[str, ...]]:
     return _sorted_rows(rows)
 
 
-_ACCURACY_KEYS = ("objective_error", "twist_error", "primal_residual", "dual_residual", "duality_gap", "energy_residual")
+_ACCURACY_KEYS = ("objective_error", "twist_error", "primal_residual", "dual_residual", "duality_gap", "energy_residual",
+                  "certificate_residual")
 
 
 def accuracy_rows(records: list[dict[str, Any]]) -> list[tuple[str, ...]]:
@@ -151,14 +187,19 @@ def _sorted_rows(rows: list[tuple[str, ...]]) -> list[tuple[str, ...]]:
 
 
 OUTCOME_HEADER = ("solver", "preset", "runs", "success", "correct outcome", f"accurate (≤ {ACCURACY:g})", "timed out",
-                  "wrong outcomes (expected→claimed)")
-OUTCOME_ALIGN = "llrrrrrl"
+                  "claims not certified (expected→claim)", "wrong outcomes (expected→outcome)")
+OUTCOME_ALIGN = "llrrrrrll"
+BUG_HEADER = ("error", "runs", "solvers", "first run (instance, formulation, solver/preset)")
+BUG_ALIGN = "lrll"
+#: Distinct errors whose message (with its traceback) the report shows in full.
+BUG_DETAILS = 5
 TIME_HEADER = ("solver", "preset", "solve SGM (ms)", "solve SGM / best", "solve median", "solve p90", "wall SGM (ms)",
                "wall SGM / best", "wall median", "wall p90", "setup median")
 ENUMERATION_HEADER = ("solver", "preset", "runs", "programs solved (median)", "programs solved (max)",
                       f"least power agrees with the reference (≤ {ACCURACY:g})")
 ACCURACY_HEADER = ("solver", "preset", "runs", "objective error median", "objective error max", "twist error median",
-                   "twist error max", "primal residual max", "dual residual max", "gap max", "energy residual max")
+                   "twist error max", "primal residual max", "dual residual max", "gap max", "energy residual max",
+                   "certificate residual max")
 
 
 # --- profiles ---------------------------------------------------------------------------------
@@ -176,13 +217,14 @@ def profile_times(records: list[dict[str, Any]], key: str) -> tuple[dict[Config,
 
 
 # --- the document -----------------------------------------------------------------------------
-def _header(doc: Document, records: list[dict[str, Any]], info: ReportInfo) -> None:
+def _header(doc: Document, records: list[dict[str, Any]], info: ReportInfo, bugs: int = 0) -> None:
     m, v = machine(), versions()
     hosts = sorted({r.get("host", "?") for r in records})
     instances = {r["instance"] for r in records}
     partial = info.planned is not None and len(records) < info.planned
     doc.add(Paragraph(f"Generated {time.strftime('%Y-%m-%d %H:%M:%S')} from {len(records)} runs of {len(instances)} instances"
                       + (f" — **partial: {len(records)} of {info.planned} planned runs** (resume the sweep to finish)" if partial else "")
+                      + (f" — **{bugs} run(s) hit a bug of grasp-opt** (see grasp-opt bugs; counted against no solver)" if bugs else "")
                       + (f"; suite `{info.suite}`" if info.suite else "") + (f"; executor {info.executor}" if info.executor else "")
                       + (f"; {info.elapsed:.0f} s" if info.elapsed is not None else "") + "."))
     if info.command:
@@ -204,8 +246,14 @@ def _header(doc: Document, records: list[dict[str, Any]], info: ReportInfo) -> N
 
 def _definitions(doc: Document) -> None:
     doc.add(Heading("How to read this report"), Bullets((
-        "**success**: the solver ended with an answer it calls accurate (no failure, no time limit, no *_inaccurate status), right or wrong.",
-        "**correct outcome**: the claimed outcome is the right one — optimal / jam / unstable (motion LPs and enumerations), "
+        "**outcome**: the verdict of the run, **certified** by grasp-opt from the canonical data (a KKT point for an optimum, a "
+        "Farkas ray for an infeasible program, a feasible point and an improving ray for an unbounded one), with one backend and "
+        "no fallback to another. The solver's own verdict is its **claim** (optimal / infeasible / unbounded / "
+        "infeasible_or_unbounded, or failed: no verdict); a claim that does not verify is the outcome *failed* — a failure, never a "
+        "correct answer — with the reason in the record's message. **claims not certified** counts those claims "
+        "(expected outcome→claim).",
+        "**success**: the run ended with a certified verdict (no failure, no time limit) the solver does not call *_inaccurate, right or wrong.",
+        "**correct outcome**: the certified outcome is the right one — optimal / jam / unstable (motion LPs and enumerations), "
         "optimal / infeasible / unbounded (a per-mode program), closure / not_closure — within the time limit. The right outcome is "
         "the generator's where its construction guarantees one, else the reference solve's.",
         f"**accurate**: correct, and where there is an optimum its objective within {ACCURACY:g} of the reference's "
@@ -214,7 +262,10 @@ def _definitions(doc: Document) -> None:
         "twist's size (floored at 1 mm/s), only where the reference twist is provably unique.",
         "**residuals**, each over max(1, its magnitude), recomputed from the data: motion LPs — grasp-opt's duality report "
         "(primal and dual feasibility, objective gap, energy identity 59); per-mode programs — the largest constraint violation "
-        "and the energy identity with friction; closure LP — violation, stationarity and gap. — means not computed for that program.",
+        "and the energy identity with friction; closure LP — violation, stationarity and gap; **certificate residual** — the "
+        "certificate's worst relative residual. — means not computed for that program.",
+        "**grasp-opt bugs**: runs that raised an exception in grasp-opt's own code (outcome *error*). They are no solver's failure: "
+        "they are listed in their own section and left out of every other table and figure, and `grasp-opt bench` exits with code 1.",
         "**solve** time is the solver's own report (cvxpy's `solver_stats.solve_time`); **wall** is the whole run through grasp-opt "
         "(loading parameters, the solve, reading and checking the answer); **setup** is cvxpy's per-solve parameter-to-matrix "
         "time on the cached program (the one-off canonicalization is done before timing).",
@@ -226,14 +277,16 @@ def _definitions(doc: Document) -> None:
     )))
 
 
-def _set_section(doc: Document, name: str, records: list[dict[str, Any]], out_dir: Path, figures: bool) -> None:
+def _set_section(doc: Document, name: str, records: list[dict[str, Any]], out_dir: Path, figures: bool, bugs: int = 0) -> None:
     problem_set = SETS.get(name)
     doc.add(Heading(f"Set `{name}`: {problem_set.title if problem_set else name}"))
     if problem_set is not None and problem_set.pending:
         doc.add(Paragraph(f"**Pending.** {problem_set.pending}."))
         return
+    if bugs:
+        doc.add(Paragraph(f"**{bugs} run(s) of this set hit a bug of grasp-opt** and are left out of its tables (see grasp-opt bugs)."))
     if not records:
-        doc.add(Paragraph("No runs recorded for this set."))
+        doc.add(Paragraph("No runs recorded for this set." if not bugs else "No other runs recorded for this set."))
         return
     instances = {r["instance"]: r for r in records}
     sources = Counter(r["source"] for r in instances.values())
@@ -285,19 +338,40 @@ def _set_section(doc: Document, name: str, records: list[dict[str, Any]], out_di
         doc.add(Image(path.name, f"{name} accuracy against time"))
 
 
+def _bug_section(doc: Document, bugs: list[dict[str, Any]]) -> None:
+    doc.add(Heading("grasp-opt bugs"))
+    doc.add(Paragraph(f"{len(bugs)} run(s) raised an exception in grasp-opt's own code. These are bugs of grasp-opt, not "
+                      "failures of the solvers: they are left out of every table and figure below. Fix the bug and rerun the same "
+                      "command: the sweep runs them again."))
+    doc.add(Table("grasp-opt bugs: runs by error", BUG_HEADER, tuple(bug_rows(bugs)), BUG_ALIGN))
+    shown: set[str] = set()
+    for r in bugs:
+        error = _first_line(r.get("message"))
+        if error in shown or len(shown) >= BUG_DETAILS:
+            continue
+        shown.add(error)
+        doc.add(Paragraph(f"`{r['instance']}` {r['formulation']} {r['solver']}/{r['preset']}:"), Code(str(r.get("message") or "")))
+
+
 def build_document(records: list[dict[str, Any]], out_dir: Path, info: ReportInfo, figures: bool = True) -> Document:
     doc = Document(f"grasp-opt solver benchmark{f' — suite {info.suite}' if info.suite else ''}")
-    _header(doc, records, info)
+    bugs = [r for r in records if is_bug(r)]
+    _header(doc, records, info, len(bugs))
     _definitions(doc)
+    if bugs:
+        _bug_section(doc, bugs)
+    bug_sets = Counter(r["set"] for r in bugs)
+    records = [r for r in records if not is_bug(r)]
     doc.add(Heading("All sets"))
     doc.add(Table("all sets: outcomes", OUTCOME_HEADER, tuple(outcome_rows(records)), OUTCOME_ALIGN))
     doc.add(Table("all sets: time per run (ms; failures at the time limit)", TIME_HEADER, tuple(time_rows(records))))
     by_set: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for r in records:
         by_set[r["set"]].append(r)
-    names = [s for s in SETS if s in by_set or s in info.sets or SETS[s].pending] + sorted(set(by_set) - set(SETS))
+    names = [s for s in SETS if s in by_set or s in bug_sets or s in info.sets or SETS[s].pending]
+    names += sorted((set(by_set) | set(bug_sets)) - set(SETS))
     for name in names:
-        _set_section(doc, name, by_set.get(name, []), out_dir, figures)
+        _set_section(doc, name, by_set.get(name, []), out_dir, figures, bug_sets.get(name, 0))
     return doc
 
 

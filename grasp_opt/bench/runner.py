@@ -4,7 +4,14 @@ moment it finishes, behind a progress bar.
 The results file is JSON lines (:mod:`.records`). A record's key is (instance id, instance
 digest, formulation, solver, preset, timeout) (:func:`grasp_opt.bench.tasks.record_key`), so a
 rerun skips the runs already there and an interrupted sweep — Ctrl-C, a killed job, ``limit`` —
-resumes where it stopped, with nothing lost or run twice. ``fresh`` starts the file anew.
+resumes where it stopped, with nothing lost or run twice. ``fresh`` starts the file anew. A
+record written before instance digests became canonical (it carries the exact-float
+:attr:`~grasp_opt.bench.instances.Instance.legacy_digest`) still counts as its run's.
+
+Two kinds of record do not count as done: a record of another :data:`~grasp_opt.bench.tasks.SCHEMA`
+(an older record format, e.g. the uncertified claims of schema 1) is not read at all, and a run
+recorded as a bug of grasp-opt (``outcome="error"``) is run again — once the bug is fixed, a
+rerun of the same command measures those runs; the new record supersedes the bug record.
 """
 
 from __future__ import annotations
@@ -16,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from .records import append_record, load_records
-from .tasks import SCHEMA, record_key, task_key
+from .tasks import SCHEMA, is_bug, record_key, task_keys
 
 
 @dataclass
@@ -36,10 +43,32 @@ class Sweep:
     def complete(self) -> bool:
         return len(self.records) == self.planned
 
+    @property
+    def bugs(self) -> int:
+        """How many of :attr:`records` are runs that hit a bug of grasp-opt."""
+        return sum(1 for r in self.records if is_bug(r))
+
 
 def read_results(path: Path) -> list[dict[str, Any]]:
-    """The records of a results file (one per key, the first kept)."""
-    return load_records(path, key=record_key, schema=SCHEMA)
+    """The records of a results file of this :data:`SCHEMA`, one per key: the first that is not a
+    bug record (:func:`~grasp_opt.bench.tasks.is_bug`), else the first (in the order keys first
+    appear)."""
+    return _one_per_key(load_records(path, schema=SCHEMA), record_key)
+
+
+def _one_per_key(records: list[dict[str, Any]], key: Callable[[dict[str, Any]], Any]) -> list[dict[str, Any]]:
+    chosen: dict[Any, dict[str, Any]] = {}
+    for r in records:
+        k = key(r)
+        if k not in chosen or (is_bug(chosen[k]) and not is_bug(r)):
+            chosen[k] = r
+    return list(chosen.values())
+
+
+def other_schema_records(path: Path) -> int:
+    """How many complete records in ``path`` are of another schema than :data:`SCHEMA` (ignored:
+    their runs are run again)."""
+    return len(load_records(path)) - len(load_records(path, schema=SCHEMA))
 
 
 def run_sweep(tasks: list[dict[str, Any]], path: Path, executor: Any, fresh: bool = False, progress: bool = True,
@@ -51,9 +80,18 @@ def run_sweep(tasks: list[dict[str, Any]], path: Path, executor: Any, fresh: boo
     if fresh and path.exists():
         path.unlink()
     planned: dict[tuple, dict[str, Any]] = {}
+    aliases: dict[tuple, tuple] = {}  # a record's key with a legacy digest -> its task's key
     for task in tasks:
-        planned.setdefault(task_key(task), task)
-    done = {record_key(r) for r in read_results(path)}
+        key, *legacy = task_keys(task)
+        planned.setdefault(key, task)
+        for old in legacy:
+            aliases.setdefault(old, key)
+
+    def key_of(record: dict[str, Any]) -> tuple:
+        key = record_key(record)
+        return aliases.get(key, key)
+
+    done = {key_of(r) for r in read_results(path) if not is_bug(r)}  # a bug record's run is run again
     todo = [t for k, t in planned.items() if k not in done]
     resumed = len(planned) - len(todo)
     limited = limit is not None and len(todo) > limit
@@ -61,6 +99,10 @@ def run_sweep(tasks: list[dict[str, Any]], path: Path, executor: Any, fresh: boo
         todo = todo[:limit]
     if resumed and progress:
         print(f"resuming: {resumed} of {len(planned)} runs already in {path}", file=sys.stderr)
+    stale = other_schema_records(path) if progress else 0
+    if stale:
+        print(f"ignoring {stale} record(s) of another record schema in {path} (this version writes schema {SCHEMA}): "
+              "their runs are run again", file=sys.stderr)
     bar = _bar(len(planned), resumed, progress and bool(todo))
     written, interrupted = 0, False
     stream = executor.imap(todo)
@@ -79,7 +121,8 @@ def run_sweep(tasks: list[dict[str, Any]], path: Path, executor: Any, fresh: boo
         stream.close()  # stops the executor's workers on an interruption
         if bar is not None:
             bar.close()
-    records = [r for r in read_results(path) if record_key(r) in planned]
+    # A run recorded under both digests counts once; a later measured record supersedes a bug record.
+    records = [r for r in _one_per_key(read_results(path), key_of) if key_of(r) in planned]
     return Sweep(path, len(planned), resumed, written, records, interrupted, limited)
 
 

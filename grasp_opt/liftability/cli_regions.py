@@ -2,7 +2,7 @@
 
     grasp-opt regions SCENARIO [--out FIG.png] [--json] [--style paper|colour] [--method closed-form|graphical]
 
-The scenario has ``[object]`` and ``[regions]`` tables (:func:`grasp_opt.scenario.load_regions_scenario`).
+The scenario has ``[object]`` and ``[regions]`` tables (:func:`grasp_opt.liftability.scenario.load_regions_scenario`).
 It prints a table of the regions (or one JSON object with ``--json``), and with ``--out`` draws them in
 the paper's Fig. 2 codes. A user mistake prints one line and exits with code 2.
 """
@@ -152,7 +152,7 @@ def _regions_figure(scenario: Any, data: dict[str, Any], out: str, style: str) -
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from ..errors import ScenarioError
-    from ..scenario import load_regions_scenario
+    from .scenario import load_regions_scenario
 
     path = args.scenario
     try:

@@ -2,8 +2,8 @@
 
     grasp-opt plan SCENARIO [--out DIR] [--json] [--solver NAME]
 
-The scenario has an ``[object]`` and an optional ``[plan]`` table (:func:`grasp_opt.scenario.
-load_plan_scenario`). With ``--out DIR`` it writes ``DIR/plan.json`` (the plan's JSON),
+The scenario has an ``[object]`` and an optional ``[plan]`` table (:func:`.scenario.load_plan_scenario`).
+With ``--out DIR`` it writes ``DIR/plan.json`` (the plan's JSON),
 ``DIR/keyframes.png``, ``DIR/lpp.png`` and ``DIR/plan.gif`` (:mod:`.plan_output`). It prints a
 short summary, or with ``--json`` the plan's JSON (the same as ``DIR/plan.json``) on one line.
 Exit codes: 0 a plan was found, 1 none was (the reason is in the output and the files are still
@@ -30,8 +30,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from .._stdio import native_stdout_to_stderr
-    from ..scenario import load_plan_scenario
     from ..solvers import get
+    from .scenario import load_plan_scenario
 
     path = args.scenario
     get(args.solver)  # an unknown or missing solver: one line, exit 2 (grasp_opt.cli.main)

@@ -59,7 +59,7 @@ roll-strategy paragraph after Fig. 23 the contacts are 1, 2 and 5 ("d_i; i in {1
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -69,8 +69,8 @@ from ..errors import ValidationError
 from ..formulation import get_formulation
 from ..formulations.force_closure_lp import unit_load
 from ..formulations.form_closure_lp import scaled_wrench_normal, verdict
-from ..motion import _require, compiled_program
 from ..problem import MotionProblem
+from ..program import ProgramStatus, attempts_summary, run_program
 from ..solvers.registry import get as get_backend
 from ..status import SolverStatus
 from .hand import FINGER1, FINGER2
@@ -135,13 +135,18 @@ def _rank(problem: MotionProblem, length: float) -> int:
 
 
 def _run(kind: str, problem: MotionProblem, solver: str | None, preset: str, tolerance: float | None, **data: float):
+    """The closure LP through the program layer: its optimum is certified (KKT residuals on the
+    canonical data), or retried on the next capable backend; a failure has no solution values."""
     backend = get_backend(solver)
-    form = get_formulation(kind)
-    _require(backend, form)
     tol = TOLERANCE_FACTOR * backend.check_tolerance if tolerance is None else float(tolerance)
-    program = compiled_program(form, backend, problem.twist_size, problem.n_contacts)
-    raw = program.run(problem, backend.settings(preset), **data)
-    return backend, program.declaration, raw, tol
+    outcome = run_program(get_formulation(kind), problem, backend.name, preset, **data)
+    raw = outcome.raw
+    if outcome.status is not ProgramStatus.OPTIMAL:
+        why = attempts_summary(outcome.attempts)
+        raw = replace(raw, status=SolverStatus.NUMERICAL_ERROR if raw.status.has_solution else raw.status,
+                      message="; ".join(filter(None, [raw.message, f"not certified: {why}" if why else ""])))
+    program = outcome.program
+    return program.backend, program.declaration, raw, tol
 
 
 def _values(declaration, names: tuple[str, ...]) -> tuple[np.ndarray, ...] | None:

@@ -97,7 +97,8 @@ object's size). Ties are broken by the other finger's link margin (distance of i
 link's ends), then by the joint-limit margin. Feasible grasps come first, best first; with
 ``keep="best"`` only the best of each (flat finger, edge, contact kind, touched feature) is kept.
 A score of 0 means a contact on T's boundary (T's ends belong to T; squeezing still translates,
-but with no margin). A ``"tip-vertex"`` contact has no link margin: as soon as the object moves
+but with no margin); a margin within :data:`MARGIN_ROUNDOFF` of 0 is round-off of such a contact and
+is reported as exactly 0, so a boundary grasp scores 0 on every machine. A ``"tip-vertex"`` contact has no link margin: as soon as the object moves
 under the fingertip (the aligning rotation of Fig. 19, or lifting) the tip slides onto a
 neighbouring edge, whose normal decides what follows — the lifting phase's business.
 
@@ -763,9 +764,23 @@ def _perimeter_points(poly: ConvexPolygon, cand: _Candidate, other: list[Detecte
     return sorted((EdgePoint(cand.feature, float(np.clip((c.point - a) @ e / (e @ e), 0.0, 1.0))) for c in other), key=lambda p: p.s)
 
 
+#: A margin (a length over the object's size, or an angle in rad) within this of 0 is taken for 0.
+#: On T's boundary the window's end and f2's line of action meet, computed by different operations:
+#: their difference is round-off, a few 1e-16 of the object's size, of either sign (-3e-16 on one
+#: CPU, +1e-17 on another). Snapped to 0, a boundary grasp scores exactly 0 everywhere and ranks by
+#: its tie-breakers, not by the sign of round-off. 1e-12 is T's own membership tolerance
+#: (:func:`_interval`); every real margin of a grasp is orders above it.
+MARGIN_ROUNDOFF = 1e-12
+
+
+def _margin(value: float, scale: float = 1.0) -> float:
+    """``value``, or 0.0 where it is within :data:`MARGIN_ROUNDOFF` x ``scale`` of 0 (round-off)."""
+    return 0.0 if abs(value) <= MARGIN_ROUNDOFF * scale else float(value)
+
+
 def _interval(region: LiftabilityRegions, kind: str, index: int, param: float):
     for iv in region.of(Label.T):
-        if iv.contains(kind, index, param, 1e-12):
+        if iv.contains(kind, index, param, MARGIN_ROUNDOFF):
             return iv
     raise AssertionError("point outside T")  # _realize checked membership
 
@@ -784,7 +799,7 @@ def _robustness(ctx: _Context, o: int, grasp: LiftabilityGrasp, region: Liftabil
         psi = _angle(c.normal)
         for delta in ((0.0,) if ctx.mu == 0 else (-phi, phi)):
             heights.append(float(c.point[1]) + (xg - float(c.point[0])) * math.tan(psi + delta))
-    l2g, l5g = min(heights) - bottom, top - max(heights)
+    l2g, l5g = _margin(min(heights) - bottom, size), _margin(top - max(heights), size)
     mirrored = grasp.mirrored
     # eq. 69's contact 2: for a flush contact, the end whose line of action crosses lowest (it binds q1g)
     lowest = min(other, key=lambda c: float(c.point[1]) + (xg - float(c.point[0])) * math.tan(_angle(c.normal)))
@@ -795,12 +810,12 @@ def _robustness(ctx: _Context, o: int, grasp: LiftabilityGrasp, region: Liftabil
     if cand.kind in ("vertex", "tip-vertex"):
         p = points[0]
         iv = _interval(region, "vertex", p.vertex, p.angle)
-        dpsi2, ds2 = (p.angle - iv.lo, iv.hi - p.angle), None
+        dpsi2, ds2 = (_margin(p.angle - iv.lo), _margin(iv.hi - p.angle)), None
         m2 = min(dpsi2)
     else:
         length = float(np.linalg.norm(np.subtract(*poly.edge(cand.feature))))
         iv = _interval(region, "edge", cand.feature, points[0].s)
-        dpsi2, ds2 = None, ((points[0].s - iv.lo) * length, (iv.hi - points[-1].s) * length)
+        dpsi2, ds2 = None, (_margin((points[0].s - iv.lo) * length, size), _margin((iv.hi - points[-1].s) * length, size))
         m2 = min(ds2) / size
     hinge, lo_len = ctx.hand.pivot(config, _link(o)), ctx.finger_length(o)
     ells = [float((c.point - hinge) @ cand.d_o) for c in other]

@@ -83,7 +83,7 @@ from typing import Any
 import numpy as np
 
 from ..conventions import cross2, default_gravity
-from ..errors import DualityCheckError, ValidationError
+from ..errors import ValidationError
 from ..friction import solve_with_friction
 from ..geometry import ConvexPolygon
 from ..modes import ContactMode
@@ -504,17 +504,14 @@ class _Motion:
 
 
 def _solve(problem: MotionProblem, mu: float, solver: str | None) -> _Motion:
-    try:
-        if mu > 0:
-            r = solve_with_friction(problem, solver)
-            if r.status is not MotionStatus.OPTIMAL or r.modes is None:
-                return _Motion(r.status, None, None, None, None, r.message)
-            inter = tuple(Interaction.SEPARATING if m.kind is ContactMode.SEPARATING else Interaction.MAINTAINED for m in r.modes)
-            sliding = tuple(int(m.direction) if m.kind is ContactMode.SLIDING else 0 for m in r.modes)
-            return _Motion(r.status, np.asarray(r.twist, float), np.asarray(r.normal_forces, float), inter, sliding, r.message)
-        r = solve(problem, solver)
-    except DualityCheckError as exc:
-        return _Motion(MotionStatus.SOLVER_FAILED, None, None, None, None, str(exc))
+    if mu > 0:
+        r = solve_with_friction(problem, solver)
+        if r.status is not MotionStatus.OPTIMAL or r.modes is None:
+            return _Motion(r.status, None, None, None, None, r.message)
+        inter = tuple(Interaction.SEPARATING if m.kind is ContactMode.SEPARATING else Interaction.MAINTAINED for m in r.modes)
+        sliding = tuple(int(m.direction) if m.kind is ContactMode.SLIDING else 0 for m in r.modes)
+        return _Motion(r.status, np.asarray(r.twist, float), np.asarray(r.normal_forces, float), inter, sliding, r.message)
+    r = solve(problem, solver)  # certified: a claim that does not verify comes back SOLVER_FAILED
     if r.status is not MotionStatus.OPTIMAL:
         return _Motion(r.status, None, None, None, None, r.message)
     return _Motion(r.status, np.asarray(r.twist, float), np.asarray(r.normal_forces, float), r.interactions, None, r.message)

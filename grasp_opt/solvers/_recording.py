@@ -19,6 +19,7 @@ def recording_solver(base: type, name: str, raw_status: Callable[[Any], str]) ->
 
     class Recording(base):  # type: ignore[misc, valid-type]
         last_raw_status: str = ""
+        last_native: Any = None
 
         def name(self) -> str:
             return name
@@ -26,6 +27,7 @@ def recording_solver(base: type, name: str, raw_status: Callable[[Any], str]) ->
         def invert(self, solution: Any, inverse_data: Any) -> Any:
             raw = raw_status(solution)
             self.last_raw_status = raw
+            self.last_native = solution
             out = super().invert(solution, inverse_data)
             attr = dict(out.attr or {})
             extra = attr.get(cps.EXTRA_STATS)
