@@ -32,9 +32,9 @@ inequalities so that LP solvers take the program (``grasp_opt.friction_cone``).
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 
+from grasp_opt._lazy import cvxpy as cp  # imported on first use
 from grasp_opt.formulation import Declaration, Formulation, Role
 from grasp_opt.modes import mode_rows
 from grasp_opt.problem import MotionProblem

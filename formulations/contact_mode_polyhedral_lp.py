@@ -15,8 +15,7 @@ from __future__ import annotations
 
 import math
 
-import cvxpy as cp
-
+from grasp_opt._lazy import cvxpy as cp  # imported on first use
 from grasp_opt.formulation import Declaration
 
 from .contact_mode_lp import ContactModeLP

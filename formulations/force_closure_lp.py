@@ -34,9 +34,9 @@ Forces in newtons are ``c / s * |g_ext|`` for an optimum with s > 0.
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 
+from grasp_opt._lazy import cvxpy as cp  # imported on first use
 from grasp_opt.formulation import Declaration, Formulation, Role
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus

@@ -17,9 +17,9 @@ The OCR copy prints (66) as ``theta^T J_n c_n``; the dimensions (and eq. 59) req
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 
+from grasp_opt._lazy import cvxpy as cp  # imported on first use
 from grasp_opt.formulation import Declaration, Formulation, Role
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus

@@ -28,9 +28,9 @@ stationarity W_n (1 + lambda - u) = 0 and dual objective 1^T u.
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 
+from grasp_opt._lazy import cvxpy as cp  # imported on first use
 from grasp_opt.formulation import Declaration, Formulation, Role
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus

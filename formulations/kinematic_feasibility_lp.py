@@ -8,8 +8,7 @@ solver's "infeasible or unbounded"): infeasible (47) is JAM (§2.7).
 
 from __future__ import annotations
 
-import cvxpy as cp
-
+from grasp_opt._lazy import cvxpy as cp  # imported on first use
 from grasp_opt.formulation import Declaration, Role
 from grasp_opt.status import MotionStatus, SolverStatus
 

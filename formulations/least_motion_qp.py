@@ -17,9 +17,9 @@ the reference point to the scaled twist at the com.
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 
+from grasp_opt._lazy import cvxpy as cp  # imported on first use
 from grasp_opt.formulation import Declaration, Role
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus

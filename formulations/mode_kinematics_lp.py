@@ -10,9 +10,9 @@ no feasible completion: the mode enumeration cuts it (§2.7).
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 
+from grasp_opt._lazy import cvxpy as cp  # imported on first use
 from grasp_opt.formulation import Declaration, Role
 from grasp_opt.modes import mode_rows
 from grasp_opt.problem import MotionProblem

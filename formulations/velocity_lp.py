@@ -14,9 +14,9 @@ against (47): JAM for sure.
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 
+from grasp_opt._lazy import cvxpy as cp  # imported on first use
 from grasp_opt.formulation import Declaration, Formulation, Role
 from grasp_opt.problem import MotionProblem
 from grasp_opt.status import MotionStatus, SolverStatus

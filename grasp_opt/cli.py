@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from ._stdio import native_stdout_to_stderr
-from .errors import DualityCheckError, GraspOptError
+from .errors import GraspOptError
 from .formulation import formulations
 from .modes import DEFAULT_DIRECTIONS
 from .status import MotionStatus
@@ -50,6 +50,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="frictionless scenes: primal (velocity, the default) or dual (force) LP; refused on friction scenes")
     m.add_argument("--preset", default="default", choices=["default", "high", "low"], help="solver settings preset")
     m.add_argument("--json", action="store_true", help="one JSON object per file, one per line")
+    m.add_argument("--set", action="append", metavar="KEY=VALUE", default=None,
+                   help="a solver option over the preset (repeatable; checked against the solver's options), e.g. --set max_iter=500")
     m.add_argument("--directions", type=int, default=None,
                    help=f"3D friction scenes only: sliding sectors per contact (default {DEFAULT_DIRECTIONS})")
     m.add_argument("--cone", default=None, choices=["soc", "polyhedral"],
@@ -142,21 +144,19 @@ def _check_flags(args: argparse.Namespace, problem: Any) -> None:
             raise _FlagError(f"{flag} {value} applies to 3D scenes with friction; this scene {scene}")
 
 
-def _failed(problem: Any, args: argparse.Namespace, exc: DualityCheckError) -> Any:
-    """A SOLVER_FAILED result for a claim that failed its check (a verdict, not a user error)."""
-    from .solvers import get
-
-    solver = get(args.solver).name
-    message = f"the solver's claim failed grasp-opt's check: {exc}"
-    if any(c.mu > 0 for c in problem.contacts):
-        from .friction import FrictionResult
-
-        return FrictionResult(MotionStatus.SOLVER_FAILED, solver, problem.contact_names, message=message)
-    from .result import MotionResult
-    from .status import SolverStatus
-
-    return MotionResult(status=MotionStatus.SOLVER_FAILED, solver_status=SolverStatus.OPTIMAL, raw_status="claimed optimum, check failed",
-                        solver=solver, formulation=args.formulation or "velocity", contact_names=problem.contact_names, message=message)
+def _settings(pairs: Sequence[str] | None) -> dict[str, Any]:
+    """``--set KEY=VALUE`` pairs as solver options (VALUE read as JSON where it parses: numbers,
+    true/false, null, lists; otherwise as a string)."""
+    out: dict[str, Any] = {}
+    for pair in pairs or ():
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise _FlagError(f"--set {pair!r}: give KEY=VALUE, e.g. --set max_iter=500")
+        try:
+            out[key.strip()] = json.loads(value)
+        except json.JSONDecodeError:
+            out[key.strip()] = value
+    return out
 
 
 def _motion(args: argparse.Namespace) -> int:
@@ -164,7 +164,10 @@ def _motion(args: argparse.Namespace) -> int:
     from .scenario import load_scenario
     from .solvers import get
 
-    get(args.solver)  # an unknown or missing solver is one error for the whole run
+    backend = get(args.solver)  # an unknown or missing solver is one error for the whole run
+    settings = _settings(args.set)
+    if settings:
+        backend.settings(args.preset, settings)  # a settings typo is one error for the whole run
     if args.plot:
         import importlib.util
 
@@ -184,17 +187,15 @@ def _motion(args: argparse.Namespace) -> int:
         try:
             problem = load_scenario(path)
             _check_flags(args, problem)
-            try:
-                with native_stdout_to_stderr():
-                    if any(c.mu > 0 for c in problem.contacts):
-                        from .friction import solve_with_friction
+            with native_stdout_to_stderr():
+                if any(c.mu > 0 for c in problem.contacts):
+                    from .friction import solve_with_friction
 
-                        options = {k: v for k, v in (("directions", args.directions), ("cone", args.cone)) if v is not None}
-                        result = solve_with_friction(problem, solver=args.solver, preset=args.preset, **options)
-                    else:
-                        result = solve(problem, solver=args.solver, formulation=args.formulation or "velocity", preset=args.preset)
-            except DualityCheckError as exc:  # a failed certificate is a status, not bad input
-                result = _failed(problem, args, exc)
+                    options = {k: v for k, v in (("directions", args.directions), ("cone", args.cone)) if v is not None}
+                    result = solve_with_friction(problem, solver=args.solver, preset=args.preset, settings=settings, **options)
+                else:
+                    result = solve(problem, solver=args.solver, formulation=args.formulation or "velocity", preset=args.preset,
+                                   settings=settings)
         except GraspOptError as exc:
             user_error(path, exc)
             continue

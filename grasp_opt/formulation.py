@@ -16,8 +16,9 @@ from dataclasses import dataclass
 from enum import Enum
 from functools import cache
 
-import cvxpy as cp
 import numpy as np
+
+from grasp_opt._lazy import cvxpy as cp  # imported on first use
 
 from .errors import UnknownFormulationError
 from .problem import MotionProblem

@@ -63,6 +63,10 @@ def test_motion_primal_and_dual_agree_through_the_cli(formulation):
         (["motion", "does/not/exist.toml"], "cannot be read"),
         (["motion", "README.md"], "extension"),
         (["frobnicate"], "invalid choice"),
+        (["motion", "examples/two_finger_lift.toml", "--set", "nonsense_opt=1"], "settings.nonsense_opt"),
+        (["motion", "examples/pushed_box_friction.toml", "--set", "nonsense_opt=1"], "settings.nonsense_opt"),
+        (["motion", "examples/two_finger_lift.toml", "--solver", "OSQP", "--set", "eps_ab=1e-6"], "eps_abs"),
+        (["motion", "examples/two_finger_lift.toml", "--set", "max_iter"], "KEY=VALUE"),
     ],
 )
 def test_user_mistakes_give_one_line_and_exit_2(args, needle):
@@ -188,16 +192,20 @@ def test_a_refused_flag_does_not_end_the_run_for_the_other_files():
 
 
 def test_a_failed_duality_check_is_a_solver_failure_not_a_user_error(monkeypatch, capsys):
-    import grasp_opt.motion
+    """Every backend's optimum made wrong (forces scaled by 1.1): no certificate verifies, so the
+    result is SOLVER_FAILED (exit 1, a JSON line), never a user error."""
+    import numpy as np
+
+    from grasp_opt import get_formulation
     from grasp_opt.cli import EXIT_SOLVER_FAILED, main
-    from grasp_opt.errors import DualityCheckError
 
-    def failing(*args, **kwargs):
-        raise DualityCheckError("CLARABEL claimed an optimum that fails the duality check", None)
-
-    monkeypatch.setattr(grasp_opt.motion, "solve", failing)
+    form = get_formulation("velocity")
+    real_read = form.read
+    monkeypatch.setattr(form, "read", lambda d: (lambda t, f: (t, None if f is None else 1.1 * np.asarray(f)))(*real_read(d)))
     assert main(["motion", str(EXAMPLES / "two_finger_lift.toml"), "--json"]) == EXIT_SOLVER_FAILED
     captured = capsys.readouterr()
     assert "error:" not in captured.err
     line = json.loads(captured.out)
-    assert line["status"] == "solver_failed" and "duality check" in line["message"] and not line["certified"]
+    assert line["status"] == "solver_failed" and not line["certified"]
+    assert line["attempts"] and not any(a["certified"] for a in line["attempts"])
+    assert "duality report fails" in line["message"]

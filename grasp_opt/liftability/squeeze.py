@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..contacts import Contact
-from ..motion import solve
 from ..problem import MotionProblem
 from ..result import MotionResult
 from ..status import MotionStatus
@@ -89,6 +88,8 @@ def squeeze_outcome(grasp: LiftabilityGrasp, point: PerimeterPoint, solver: str 
 
         result = solve_with_friction(problem, solver=solver)
     else:
+        from ..motion import solve  # cvxpy only when a squeeze check runs
+
         result = solve(problem, solver=solver, formulation=formulation)
     if result.status is MotionStatus.JAM:
         return SqueezeOutcome(Label.J, result, reason="jam")

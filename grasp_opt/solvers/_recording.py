@@ -10,8 +10,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-import cvxpy.settings as cps
-
 
 def recording_solver(base: type, name: str, raw_status: Callable[[Any], str]) -> Any:
     """An instance of a subclass of cvxpy solver class ``base`` named ``name`` that stores the
@@ -30,6 +28,8 @@ def recording_solver(base: type, name: str, raw_status: Callable[[Any], str]) ->
             self.last_native = solution
             out = super().invert(solution, inverse_data)
             attr = dict(out.attr or {})
+            import cvxpy.settings as cps  # cvxpy is imported by now: it is calling us
+
             extra = attr.get(cps.EXTRA_STATS)
             attr[cps.EXTRA_STATS] = {"raw_status": raw, "native": extra}
             out.attr = attr

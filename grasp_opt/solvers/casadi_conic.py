@@ -12,12 +12,8 @@ into one code; this class reads each plugin's *raw* ``return_status`` instead.
 
 from __future__ import annotations
 
-import contextlib
-import io
-import re
 import time
 from collections.abc import Mapping
-from functools import cache
 from typing import Any
 
 import cvxpy.settings as cps
@@ -117,23 +113,5 @@ class CasadiConicSolver(ConicSolver):
         return failure_solution(status, attr)
 
 
-def casadi_raw_status(solution: dict) -> str:
-    return solution["raw_status"]
-
-
-#: Options that keep a plugin from printing a banner when a conic is built.
-_QUIET = {"osqp": {"osqp": {"verbose": False}}, "highs": {"highs": {"output_flag": False}}}
-
-
-@cache
-def casadi_conic_option_names(plugin: str) -> frozenset[str]:
-    """The options CasADi's ``conic`` takes with ``plugin`` (its own and the plugin's), as
-    CasADi lists them (``print_options``) for a one-variable conic, built once and never solved."""
-    import casadi as ca
-
-    sparsity = {"h": ca.Sparsity(1, 1), "a": ca.Sparsity.dense(1, 1)}
-    conic = ca.conic("grasp_opt_options", plugin, sparsity, _QUIET.get(plugin, {}))
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        conic.print_options()
-    return frozenset(re.findall(r'^> "([^"]+)"', out.getvalue(), re.M))
+# Light helpers (no cvxpy import) live in casadi_options; re-exported here for existing imports.
+from .casadi_options import casadi_conic_option_names, casadi_raw_status  # noqa: E402, F401

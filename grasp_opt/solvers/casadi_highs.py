@@ -7,7 +7,7 @@ from functools import partial
 
 from ..status import SolverStatus as S
 from .base import Backend, KnownIssue, TimeLimit
-from .casadi_conic import CasadiConicSolver, casadi_conic_option_names, casadi_raw_status
+from .casadi_options import casadi_conic_option_names, casadi_raw_status, casadi_solver_factory
 from .highs import highs_option_names
 
 STATUS = {
@@ -30,7 +30,7 @@ BACKEND = Backend(
         "high": "as HIGHS: feasibility tolerances 1e-10",
         "low": "as HIGHS: feasibility tolerances 1e-5",
     },
-    status_map=STATUS, raw_status=casadi_raw_status, make_solver=partial(CasadiConicSolver, "GRASP_OPT_CASADI_HIGHS", "highs", STATUS), check_tolerance=1e-7,
+    status_map=STATUS, raw_status=casadi_raw_status, make_solver=casadi_solver_factory("GRASP_OPT_CASADI_HIGHS", "highs", STATUS), check_tolerance=1e-7,
     description="HiGHS via CasADi conic",
     time_limit=TimeLimit("time_limit", "s", within="highs"),
     warm_start=False,  # the CasADi bridge starts every solve afresh

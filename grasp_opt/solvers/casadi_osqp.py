@@ -10,7 +10,7 @@ from functools import partial
 
 from ..status import SolverStatus as S
 from .base import Backend, KnownIssue
-from .casadi_conic import CasadiConicSolver, casadi_conic_option_names, casadi_raw_status
+from .casadi_options import casadi_conic_option_names, casadi_raw_status, casadi_solver_factory
 
 STATUS = {
     "solved": S.OPTIMAL, "solved inaccurate": S.OPTIMAL_INACCURATE,
@@ -43,7 +43,7 @@ BACKEND = Backend(
         "high": "as OSQP, quiet",
         "low": "as OSQP, quiet",
     },
-    status_map=STATUS, raw_status=casadi_raw_status, make_solver=partial(CasadiConicSolver, "GRASP_OPT_CASADI_OSQP", "osqp", STATUS), check_tolerance=1e-6,
+    status_map=STATUS, raw_status=casadi_raw_status, make_solver=casadi_solver_factory("GRASP_OPT_CASADI_OSQP", "osqp", STATUS), check_tolerance=1e-6,
     description="OSQP via CasADi conic",
     time_limit=None,  # the plugin refuses OSQP's time_limit; its iteration limit bounds it
     warm_start=False,  # the CasADi bridge starts every solve afresh

@@ -1,0 +1,35 @@
+"""Commands that never solve a program do not import cvxpy, CasADi or matplotlib (issue 12:
+startup). Asserted on ``sys.modules`` in a fresh interpreter, not on wall time."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+HEAVY = ("cvxpy", "casadi", "matplotlib")
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["solvers"], ["solvers", "--json"], ["regions", "--help"],
+                                  ["regions", "examples/regions/three_point.toml", "--json"]], ids=" ".join)
+def test_light_commands_import_no_solver_stack(argv):
+    code = ("import sys, contextlib, io\nimport grasp_opt.cli as cli\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    try:\n        cli.main(%r)\n    except SystemExit:\n        pass\n"
+            "print(sorted(m for m in %r if m in sys.modules))") % (argv, HEAVY)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout
+
+
+def test_import_grasp_opt_is_light_and_names_resolve_on_use():
+    code = ("import sys, grasp_opt\nassert 'cvxpy' not in sys.modules\n"
+            "solve = grasp_opt.solve\nassert 'cvxpy' in sys.modules or solve is not None\n"
+            "assert set(grasp_opt.__all__) <= set(dir(grasp_opt))\n"
+            "print(all(getattr(grasp_opt, n) is not None for n in grasp_opt.__all__))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "True"
