@@ -34,11 +34,12 @@ one mode per contact: the mode *observed* at an admissible twist (kinematically 
 
 Outcomes per backend: ``correct`` (certified, and equal to the truth: the status, and the optimal
 value within 10 x the backend's check tolerance of the value's scale), ``failed`` (SOLVER_FAILED /
-FAILED: no claim verified, so none is reported) and ``wrong`` (a certified verdict that is not the
+FAILED: no claim verified, so none is reported), ``wrong`` (a certified verdict that is not the
 truth: must be 0; the record then holds the problem as a scenario and the mode, to make a test of
-it). One JSON line per (instance, backend) is appended to ``--out`` as soon as it is solved; a
-rerun with the same seed skips what is there (``--fresh`` discards the file). Exit code 1 when any
-verdict is wrong, 130 when interrupted, else 0.
+it) and ``error`` (grasp-opt raised instead of answering: a bug; recorded with the scene too). One
+JSON line per (instance, backend) is appended to ``--out`` as soon as it is solved; a rerun with
+the same seed skips what is there (``--fresh`` discards the file). Exit code 1 when a verdict is
+wrong or a solve crashed, 130 when interrupted, else 0.
 
     python benchmarks/certified_fuzz.py [--per-backend 10000] [--seed 0] [--backends ...]
                                         [--programs velocity force per_mode] [--limit N]
@@ -362,9 +363,19 @@ class Truth:
 
 
 def _linprog(c, **kw):
+    """scipy's HiGHS; an answer other than an optimum is asked again without presolve, and the
+    answer with more evidence wins (a feasible point over "infeasible", an optimum over
+    "unbounded"): HiGHS's presolve has called a feasible LP infeasible (the velocity LP of
+    benchmarks/certified_fuzz.py's instance 196, seed 0, which is unbounded), as it has called a
+    feasible bounded force LP unbounded through grasp-opt's HIGHS backend."""
     from scipy.optimize import linprog
 
-    return linprog(c, method="highs", **kw)
+    res = linprog(c, method="highs", **kw)
+    if res.status in (2, 3, 4):
+        again = linprog(c, method="highs", options={"presolve": False}, **kw)
+        if again.status == 0 or (again.status == 3 and res.status != 3):
+            return again
+    return res
 
 
 def _lp_truth(c, kw) -> Truth:
@@ -460,7 +471,20 @@ def takes(backend: str, program: str, dim: int) -> bool:
 
 
 def judge(backend: str, instance: Instance, truth: Truth) -> dict[str, Any]:
-    """Solve ``instance`` with ``backend`` (``fallback=False``) and compare with ``truth``."""
+    """Solve ``instance`` with ``backend`` (``fallback=False``) and compare with ``truth``; an
+    exception out of grasp-opt is a bug of grasp-opt (a solver's failure is a status), recorded
+    as outcome ``error`` with its message."""
+    import traceback
+
+    start = time.perf_counter()
+    try:
+        return _judge(backend, instance, truth)
+    except Exception as exc:  # noqa: BLE001 (recorded, and the run exits 1)
+        return {"verdict": None, "certified": False, "value": None, "outcome": "error", "seconds": time.perf_counter() - start,
+                "error": f"{type(exc).__name__}: {exc}"[:500], "traceback": traceback.format_exc(limit=6)[-2000:]}
+
+
+def _judge(backend: str, instance: Instance, truth: Truth) -> dict[str, Any]:
     import grasp_opt
     from grasp_opt.program import ProgramStatus, run_program
     from grasp_opt.solvers import get
@@ -511,7 +535,7 @@ def _scenario(instance: Instance) -> dict[str, Any]:
 
 
 # --- reporting ------------------------------------------------------------------------------------
-OUTCOMES = ("correct", "failed", "wrong", "no_reference")
+OUTCOMES = ("correct", "failed", "wrong", "error", "no_reference")
 
 
 def tally(records: Sequence[dict[str, Any]]) -> dict[tuple[str, str], Counter]:
@@ -525,7 +549,8 @@ def tally(records: Sequence[dict[str, Any]]) -> dict[tuple[str, str], Counter]:
 
 def markdown(records: Sequence[dict[str, Any]], backends: Sequence[str]) -> str:
     counts = tally(records)
-    lines = ["| backend | family | solves | correct | failed (refused) | wrong | no reference |", "|---|---|---:|---:|---:|---:|---:|"]
+    lines = ["| backend | family | solves | correct | failed (refused) | wrong | error (crash) | no reference |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
     for b in backends:
         for fam in (*FAMILIES, "all"):
             c = counts.get((b, fam))
@@ -533,7 +558,8 @@ def markdown(records: Sequence[dict[str, Any]], backends: Sequence[str]) -> str:
                 continue
             n = sum(c.values())
             name = f"**{fam}**" if fam == "all" else fam
-            lines.append(f"| {b} | {name} | {n} | {c['correct']} | {c['failed']} ({c['failed'] / n:.1%}) | {c['wrong']} | {c['no_reference']} |")
+            lines.append(f"| {b} | {name} | {n} | {c['correct']} | {c['failed']} ({c['failed'] / n:.1%}) | {c['wrong']} | {c['error']} "
+                         f"| {c['no_reference']} |")
     return "\n".join(lines)
 
 
@@ -586,7 +612,7 @@ def record_key(r: dict[str, Any]) -> tuple:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the fuzz; returns the exit code (0; 1 when a certified verdict is wrong; 130 when interrupted)."""
+    """Run the fuzz; returns the exit code (0; 1 when a certified verdict is wrong or grasp-opt crashed; 130 when interrupted)."""
     args = parse_args(argv)
     from tqdm import tqdm
 
@@ -625,7 +651,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     base["truth_disagrees_with_construction"] = True  # scipy or the generator is wrong: look at it
                 for b in wanted(i):
                     record = {**base, "backend": b, **judge(b, instance, truth)}
-                    if record["outcome"] == "wrong" or base.get("truth_disagrees_with_construction"):
+                    if record["outcome"] in ("wrong", "error") or base.get("truth_disagrees_with_construction"):
                         record.update(_scenario(instance))
                     append_record(args.out, record)
                     records.append(record)
@@ -645,6 +671,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     for r in wrong[:20]:
         print(f"WRONG: {r['backend']} instance {r['index']} ({r['program']} {r['dim']}D {r['family']}, {r['variant']}): "
               f"truth {r['truth']} {r['truth_value']}, certified {r['verdict']} {r['value']}", file=sys.stderr)
+    errors = [r for r in ours if r["outcome"] == "error"]
+    for r in errors[:20]:
+        print(f"ERROR (a crash of grasp-opt): {r['backend']} instance {r['index']} ({r['program']} {r['dim']}D {r['family']}, "
+              f"{r['variant']}): {r['error']}", file=sys.stderr)
     disagree = sum(1 for r in ours if r.get("truth_disagrees_with_construction"))
     if disagree:
         print(f"note: on {disagree} solve(s) scipy's truth disagrees with the verdict known by construction", file=sys.stderr)
@@ -655,7 +685,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if interrupted:
         print(f"interrupted: finished records are kept in {args.out}; rerun the same command to resume", file=sys.stderr)
         return 130
-    return 1 if wrong else 0
+    return 1 if wrong or errors else 0
 
 
 if __name__ == "__main__":

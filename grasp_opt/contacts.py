@@ -9,13 +9,11 @@ import numpy as np
 
 from .conventions import moment
 from .errors import ValidationError
+from .limits import MAX_FRICTION, MAX_SPEED, check_components, check_coordinates, check_range, is_finite, real_array, real_scalar, show
 
 
 def _vector(value: object, field: str, dim: int | None) -> np.ndarray:
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValidationError(field, "is not a vector of numbers", "give [x, y] or [x, y, z]") from exc
+    v = real_array(value, field, "give [x, y] or [x, y, z]")
     if v.ndim != 1 or v.shape[0] not in (2, 3):
         raise ValidationError(field, f"has shape {v.shape}", "give a 2D [x, y] or 3D [x, y, z] vector")
     if dim is not None and v.shape[0] != dim:
@@ -25,6 +23,17 @@ def _vector(value: object, field: str, dim: int | None) -> np.ndarray:
     v = v.copy()
     v.setflags(write=False)
     return v
+
+
+def unit_normal(normal: np.ndarray, field: str) -> np.ndarray:
+    """``normal`` (finite) scaled to unit length; any nonzero direction, however large or small its
+    components (``[1e300, 0]`` is ``[1, 0]``, not an overflow into the zero vector)."""
+    largest = float(np.max(np.abs(normal)))
+    if largest == 0.0:
+        raise ValidationError(field, "is the zero vector", "give the inward normal direction (it is normalised for you)")
+    if not 1e-150 <= largest <= 1e150:  # the squares would underflow or overflow: scale first
+        normal = normal / largest
+    return normal / float(np.linalg.norm(normal))
 
 
 @dataclass(frozen=True)
@@ -48,21 +57,17 @@ class Contact:
         if not isinstance(self.name, str) or not self.name.strip():
             raise ValidationError(f"{label}.name", "is empty or not a string", "give every contact a unique name")
         point = _vector(self.point, f"{label}.point", None)
+        check_coordinates(point, f"{label}.point", "contact points")
         dim = point.shape[0]
-        normal = _vector(self.normal, f"{label}.normal", dim)
-        length = float(np.linalg.norm(normal))
-        if length < 1e-12:
-            raise ValidationError(f"{label}.normal", "is the zero vector", "give the inward normal direction (it is normalised for you)")
-        normal = normal / length
+        normal = unit_normal(_vector(self.normal, f"{label}.normal", dim), f"{label}.normal")
         normal.setflags(write=False)
         velocity = np.zeros(dim) if self.hand_velocity is None else self.hand_velocity
         velocity = _vector(velocity, f"{label}.velocity", dim)
-        try:
-            mu = float(self.mu)
-        except (TypeError, ValueError) as exc:
-            raise ValidationError(f"{label}.mu", "is not a number", "give a friction coefficient >= 0") from exc
-        if not np.isfinite(mu) or mu < 0:
-            raise ValidationError(f"{label}.mu", f"is {mu}", "give a finite friction coefficient >= 0")
+        check_components(velocity, f"{label}.velocity", MAX_SPEED, "m/s", "the hand velocity")
+        mu = real_scalar(self.mu, f"{label}.mu", "give a friction coefficient >= 0")
+        if not is_finite(mu) or mu < 0:
+            raise ValidationError(f"{label}.mu", f"is {show(mu)}", "give a finite friction coefficient >= 0")
+        mu = check_range(mu, f"{label}.mu", 0.0, MAX_FRICTION, "", "a friction coefficient")
         object.__setattr__(self, "point", point)
         object.__setattr__(self, "normal", normal)
         object.__setattr__(self, "hand_velocity", velocity)

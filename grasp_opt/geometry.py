@@ -8,18 +8,16 @@ import numpy as np
 
 from .conventions import cross2
 from .errors import ValidationError
+from .limits import MAX_VERTICES, MIN_OBJECT_SIZE, check_coordinates, count_limit, real_array
 
 
 def _as_points(value: object, field_name: str) -> np.ndarray:
-    try:
-        pts = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValidationError(field_name, "is not a list of [x, y] points", "give numbers, e.g. [[0, 0], [1, 0], [0, 1]]") from exc
+    pts = real_array(value, field_name, "give numbers, e.g. [[0, 0], [1, 0], [0, 1]]", depth=2)
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValidationError(field_name, f"has shape {pts.shape}, not (n, 2)", "give a list of [x, y] vertices")
     if not np.all(np.isfinite(pts)):
         raise ValidationError(field_name, "contains a non-finite coordinate", "give finite vertex coordinates")
-    return pts
+    return pts.copy()
 
 
 @dataclass(frozen=True)
@@ -37,9 +35,15 @@ class ConvexPolygon:
         pts = _as_points(self.vertices, self.field_name)
         if len(pts) < 3:
             raise ValidationError(self.field_name, f"has {len(pts)} vertices", "give at least three vertices")
+        count_limit(len(pts), MAX_VERTICES, self.field_name, "vertices", "approximate the outline by fewer vertices (see Limits in the README)")
+        check_coordinates(pts, self.field_name, "the vertices")
+        extent = float(np.max(np.ptp(pts, axis=0)))
+        if extent < MIN_OBJECT_SIZE:
+            raise ValidationError(self.field_name, f"spans {extent:.3g} m, below the smallest object size of {MIN_OBJECT_SIZE:g} m",
+                                  "give the vertices in metres, of an object at least a micrometre across (see Limits in the README)")
         edges = np.roll(pts, -1, axis=0) - pts
         lengths = np.linalg.norm(edges, axis=1)
-        scale = max(float(np.max(np.abs(pts))), 1e-300)
+        scale = float(np.max(np.abs(pts)))  # >= extent / 2 > 0: rounding of the coordinates is relative to it
         if np.any(lengths <= 1e-12 * scale):
             raise ValidationError(self.field_name, "has repeated consecutive vertices", "remove duplicate vertices")
         signed_area = 0.5 * float(np.sum(cross2(pts, np.roll(pts, -1, axis=0))))
@@ -54,6 +58,17 @@ class ConvexPolygon:
             raise ValidationError(self.field_name, "winds around more than once (self-intersecting)", "give the vertices of a simple convex polygon")
         pts.setflags(write=False)
         object.__setattr__(self, "vertices", pts)
+
+    @property
+    def size(self) -> float:
+        """The object's extent (m): the larger side of its axis-aligned bounding box."""
+        return float(np.max(np.ptp(self.vertices, axis=0)))
+
+    @property
+    def tolerance(self) -> float:
+        """Slack (m) of "inside" tests on this polygon: 1e-9 of its size, plus the rounding of its
+        coordinates. Relative, so a point 30% of the way outside a tiny polygon is outside."""
+        return 1e-9 * self.size + 64 * float(np.finfo(float).eps) * float(np.max(np.abs(self.vertices)))
 
     @property
     def n_vertices(self) -> int:

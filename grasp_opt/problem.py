@@ -12,6 +12,20 @@ from .contacts import Contact, wrench_normal, wrench_tangents
 from .conventions import default_gravity, twist_size, wrench
 from .errors import ValidationError
 from .geometry import ConvexPolygon
+from .limits import (
+    MAX_CONTACTS,
+    MAX_GRAVITY,
+    MAX_MASS,
+    MIN_MASS,
+    check_components,
+    check_coordinates,
+    check_range,
+    count_limit,
+    is_finite,
+    real_array,
+    real_scalar,
+    show,
+)
 
 
 @dataclass(frozen=True)
@@ -34,9 +48,16 @@ class MotionProblem:
     name: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
-        contacts = tuple(self.contacts)
+        raw = self.contacts
+        try:
+            if isinstance(raw, (str, bytes, Contact, dict)):
+                raise TypeError
+            contacts = tuple(raw)
+        except TypeError:
+            raise ValidationError("contacts", f"is {show(raw)}, not a sequence of contacts", "give a tuple of Contact objects (at least one)") from None
         if not contacts:
             raise ValidationError("contacts", "is empty", "give at least one [[contacts]] entry")
+        count_limit(len(contacts), MAX_CONTACTS, "contacts", "contacts", "split the scene into smaller ones, or merge contacts along an edge (see Limits in the README)")
         for c in contacts:
             if not isinstance(c, Contact):
                 raise ValidationError("contacts", f"holds a {type(c).__name__}", "give Contact objects")
@@ -44,16 +65,18 @@ class MotionProblem:
         for c in contacts:
             if c.dim != dim:
                 raise ValidationError(f"contacts[{c.name!r}].point", f"is {c.dim}D but contacts[{contacts[0].name!r}] is {dim}D", "use one dimension for the whole scene")
-        names = [c.name for c in contacts]
-        dupes = sorted({n for n in names if names.count(n) > 1})
+        seen: set[str] = set()
+        dupes: set[str] = set()
+        for c in contacts:  # a set: linear in the number of contacts
+            (dupes if c.name in seen else seen).add(c.name)
         if dupes:
-            raise ValidationError("contacts.name", f"repeats {dupes}", "give every contact a unique name")
-        try:
-            mass = float(self.mass)
-        except (TypeError, ValueError) as exc:
-            raise ValidationError("object.mass", "is not a number", "give the mass in kg (> 0)") from exc
-        if not np.isfinite(mass) or mass <= 0:
-            raise ValidationError("object.mass", f"is {mass}", "give a finite mass in kg greater than zero")
+            raise ValidationError("contacts.name", f"repeats {show(sorted(dupes))}", "give every contact a unique name")
+        if not isinstance(self.name, str):
+            raise ValidationError("name", f"is {show(self.name)}, not a string", "give the scene's name as a string")
+        mass = real_scalar(self.mass, "object.mass", "give the mass in kg (> 0)")
+        if not is_finite(mass) or mass <= 0:
+            raise ValidationError("object.mass", f"is {show(mass)}", "give a finite mass in kg greater than zero")
+        mass = check_range(mass, "object.mass", MIN_MASS, MAX_MASS, "kg", "the mass")
         shape = self.shape
         if shape is not None and not isinstance(shape, ConvexPolygon):
             shape = ConvexPolygon(shape)
@@ -65,10 +88,13 @@ class MotionProblem:
                 raise ValidationError("object.com", "is missing", "give the centre of mass (or 2D vertices, whose centroid is used)")
             com = shape.centroid
         com = self._vector(com, "object.com", dim)
-        if shape is not None and not shape.contains(com, tol=1e-9 * (1 + float(np.max(np.abs(shape.vertices))))):
+        check_coordinates(com, "object.com", "the centre of mass")
+        if shape is not None and not shape.contains(com, tol=shape.tolerance):
             raise ValidationError("object.com", f"{com.tolist()} lies outside the object", "give a centre of mass inside the polygon (or omit it to use the centroid)")
         gravity = default_gravity(dim) if self.gravity is None else self._vector(self.gravity, "gravity", dim)
+        check_components(gravity, "gravity", MAX_GRAVITY, "m/s^2", "gravity")
         reference = com if self.reference is None else self._vector(self.reference, "reference", dim)
+        check_coordinates(reference, "reference", "the reference point")
         for value in (com, gravity, reference):
             value.setflags(write=False)
         object.__setattr__(self, "contacts", contacts)
@@ -80,10 +106,7 @@ class MotionProblem:
 
     @staticmethod
     def _vector(value: object, field_name: str, dim: int) -> np.ndarray:
-        try:
-            v = np.array(value, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise ValidationError(field_name, "is not a vector of numbers", f"give {dim} numbers") from exc
+        v = real_array(value, field_name, f"give {dim} numbers").copy()
         if v.shape != (dim,):
             raise ValidationError(field_name, f"has shape {v.shape}", f"give {dim} numbers (the scene is {dim}D)")
         if not np.all(np.isfinite(v)):
@@ -186,7 +209,7 @@ class MotionProblem:
 
     def with_velocities(self, velocities: Sequence[Sequence[float]] | np.ndarray) -> MotionProblem:
         """The same grasp with new hand velocities (one row per contact, m/s)."""
-        velocities = np.asarray(velocities, dtype=float)
+        velocities = real_array(velocities, "velocities", f"give one {self.dim}-vector per contact", depth=2)
         if velocities.shape != (self.n_contacts, self.dim):
             raise ValidationError("velocities", f"has shape {velocities.shape}", f"give one {self.dim}-vector per contact")
         contacts = tuple(Contact(c.name, c.point, c.normal, c.mu, v) for c, v in zip(self.contacts, velocities, strict=True))

@@ -28,20 +28,44 @@ from typing import Any
 from .contacts import Contact
 from .errors import ScenarioError, ValidationError
 from .geometry import ConvexPolygon
+from .limits import not_a_number, show
 from .problem import MotionProblem
-from .scenario_readers import OBJECT_FIELDS, TOP_FIELDS, read_file, reject_unknown
+from .scenario_readers import (
+    OBJECT_FIELDS,
+    TOP_FIELDS,
+    as_scenario_error,
+    count_contacts,
+    is_number,
+    read_file,
+    read_name,
+    read_vector,
+    reject_unknown,
+)
 
 _CONTACT = {"name", "point", "normal", "mu", "velocity"}
+_VECTOR_FIX = {
+    "point": "give the contact point as [x, y] or [x, y, z] in metres (numbers, not strings)",
+    "normal": "give the inward normal as [x, y] or [x, y, z] (numbers, not strings; it is normalised for you)",
+    "velocity": "give the hand's velocity at the contact as [x, y] or [x, y, z] in m/s (numbers, not strings), or omit it",
+}
 
 
 def load_scenario(path: str | Path) -> MotionProblem:
-    """Read a ``.toml`` or ``.json`` scenario file into a :class:`MotionProblem`."""
+    """Read a ``.toml`` or ``.json`` scenario file into a :class:`MotionProblem`.
+
+    Every failure is a :class:`ScenarioError` naming the field (or the file) and the fix; the file's
+    size, nesting, contact count and magnitudes are bounded (:mod:`grasp_opt.limits`).
+    """
     path = Path(path)
     return parse_scenario(read_file(path), default_name=path.stem)
 
 
 def parse_scenario(data: Any, default_name: str = "") -> MotionProblem:
-    """Build a :class:`MotionProblem` from a parsed scenario mapping."""
+    """Build a :class:`MotionProblem` from a parsed scenario mapping.
+
+    Strict: a string or a boolean where a number is expected is an error (``object.mass = "2"``),
+    never coerced; a ``name`` must be a string.
+    """
     if not isinstance(data, dict):
         raise ScenarioError("scenario", "is not a table of fields", "give [object] and [[contacts]] sections")
     reject_unknown(data, TOP_FIELDS, "")
@@ -55,29 +79,48 @@ def parse_scenario(data: Any, default_name: str = "") -> MotionProblem:
         if "plan" in data:
             hint = " (this file has a [plan] table: to plan its manipulation run `grasp-opt plan FILE --out DIR`)"
         raise ScenarioError("contacts", "is missing or empty", f"add at least one [[contacts]] entry{hint}")
+    count_contacts(raw_contacts)
     if "mass" not in obj:
         raise ScenarioError("object.mass", "is missing", "give the object's mass in kg")
+    if not is_number(obj["mass"]):
+        raise ScenarioError("object.mass", not_a_number(obj["mass"]), "give the object's mass in kg as a number (write 2.0, not \"2.0\")")
+    name = read_name(data, default_name)
     try:
-        return _build(data, obj, raw_contacts, default_name)
+        return _build(data, obj, raw_contacts, name)
     except ScenarioError:
         raise
     except ValidationError as exc:  # from Contact, ConvexPolygon or MotionProblem: same fields
-        raise ScenarioError(exc.field, exc.problem, exc.fix) from exc
+        raise as_scenario_error(exc) from exc
 
 
-def _build(data: dict, obj: dict, raw_contacts: list, default_name: str) -> MotionProblem:
+def _optional_vector(raw: dict, key: str, field: str, fix: str) -> Any:
+    """``raw[key]`` checked for its entries' types, or None when the key is absent (a JSON null is
+    no value of the format: it is refused like any other non-list)."""
+    return read_vector(raw[key], field, fix) if key in raw else None
+
+
+def _build(data: dict, obj: dict, raw_contacts: list, name: str) -> MotionProblem:
     contacts = []
     for i, entry in enumerate(raw_contacts):
+        where = f"contacts[{i}]"
         if not isinstance(entry, dict):
-            raise ScenarioError(f"contacts[{i}]", "is not a table", "write each contact as a [[contacts]] table")
-        reject_unknown(entry, _CONTACT, f"contacts[{i}]")
+            raise ScenarioError(where, "is not a table", "write each contact as a [[contacts]] table")
+        reject_unknown(entry, _CONTACT, where)
         for key in ("name", "point", "normal"):
             if key not in entry:
-                raise ScenarioError(f"contacts[{i}].{key}", "is missing", f"give the contact's {key}")
-        contacts.append(Contact(entry["name"], entry["point"], entry["normal"], entry.get("mu", 0.0), entry.get("velocity")))
+                raise ScenarioError(f"{where}.{key}", "is missing", f"give the contact's {key}")
+        if not isinstance(entry["name"], str):
+            raise ScenarioError(f"{where}.name", f"is {show(entry['name'])}, not a string", 'give the contact a unique name in quotes, e.g. name = "finger1"')
+        vectors = {key: _optional_vector(entry, key, f"{where}.{key}", fix) for key, fix in _VECTOR_FIX.items()}
+        mu = entry.get("mu", 0.0)
+        if not is_number(mu):
+            raise ScenarioError(f"{where}.mu", not_a_number(mu), "give a friction coefficient >= 0 as a number (write 0.3, not \"0.3\"), or omit it")
+        contacts.append(Contact(entry["name"], vectors["point"], vectors["normal"], mu, vectors["velocity"]))
     shape = ConvexPolygon(obj["vertices"]) if "vertices" in obj else None
-    return MotionProblem(tuple(contacts), mass=obj["mass"], com=obj.get("com"), gravity=data.get("gravity"),
-                         shape=shape, reference=data.get("reference"), name=str(data.get("name", default_name)))
+    com = _optional_vector(obj, "com", "object.com", "give the centre of mass as [x, y] or [x, y, z] in metres (numbers, not strings)")
+    gravity = _optional_vector(data, "gravity", "gravity", "give gravity as [x, y] or [x, y, z] in m/s^2 (numbers, not strings), or omit it")
+    reference = _optional_vector(data, "reference", "reference", "give the reference point as [x, y] or [x, y, z] in metres, or omit it")
+    return MotionProblem(tuple(contacts), mass=obj["mass"], com=com, gravity=gravity, shape=shape, reference=reference, name=name)
 
 
 def __getattr__(name: str) -> Any:

@@ -123,7 +123,7 @@ def fresh_programs(monkeypatch: pytest.MonkeyPatch) -> OrderedDict:
     before (both are restored afterwards)."""
     cache: OrderedDict = OrderedDict()
     monkeypatch.setattr(grasp_opt.program, "_programs", cache)
-    monkeypatch.setattr(grasp_opt.motion, "_programs", cache)
+    monkeypatch.setattr(grasp_opt.motion, "_programs", cache, raising=False)
     monkeypatch.setattr(grasp_opt.certificate_search, "_CACHE", OrderedDict())
     return cache
 

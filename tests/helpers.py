@@ -170,9 +170,19 @@ class Truth:
 
 
 def _linprog(c, **kw):
+    """scipy's HiGHS; an answer other than an optimum is asked again without presolve, and the
+    answer with more evidence wins (a feasible point over "infeasible", an optimum over
+    "unbounded"): HiGHS's presolve has called a feasible LP infeasible (the velocity LP of
+    benchmarks/certified_fuzz.py's instance 196, seed 0, which is unbounded), as it has called a
+    feasible bounded force LP unbounded through grasp-opt's HIGHS backend."""
     from scipy.optimize import linprog
 
-    return linprog(c, method="highs", **kw)
+    res = linprog(c, method="highs", **kw)
+    if res.status in (2, 3, 4):
+        again = linprog(c, method="highs", options={"presolve": False}, **kw)
+        if again.status == 0 or (again.status == 3 and res.status != 3):
+            return again
+    return res
 
 
 def velocity_lp_truth(problem: MotionProblem) -> Truth:

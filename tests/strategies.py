@@ -9,6 +9,13 @@ promises holds exactly.
 * :func:`grasps_2d` — force-closed frictionless grasps of such a polygon, with feasible hand
   velocities (so the velocity LP is feasible and bounded, see below).
 * :func:`grasps_3d` — the same on a (possibly rotated) box: three contacts per face, 6D twist.
+* :func:`scenes` — frictionless motion problems of every verdict, in families (:data:`FAMILIES`):
+  ``feasible`` (a grasp above), ``random`` contacts, ``zero_velocity``, ``parallel_normals``,
+  ``coincident`` contact points and ``near_infeasible`` (every separation ``+delta``, ``0`` or
+  ``-delta``); a :class:`Scene` carries the verdict where the construction fixes it (see each
+  strategy), else the independent truth decides (``helpers.velocity_lp_truth``).
+* :func:`mode_scenes` — a frictional problem and one contact mode per contact, for the per-mode
+  programs (hand velocities that make the mode's kinematics hold at a twist, or any).
 * :func:`rigid_motions_2d`, :func:`rotations_3d` — rigid motions of the whole scene.
 * :func:`liftability_grasps` — a polygon resting stably on one of its edges, touched by finger 1
   (an edge or a vertex, either side) and, for three-point grasps, by finger 5 on the same edge.
@@ -674,3 +681,53 @@ def planar_twists(draw) -> tuple[tuple[float, float, float], np.ndarray, float]:
     pose = (draw(_f(-1.0, 1.0)), draw(_f(-1.0, 1.0)), draw(_f(-np.pi, np.pi)))
     omega = draw(st.one_of(st.just(0.0), _f(-1e-7, 1e-7), _f(-5.0, 5.0), _f(-5.0, 5.0)))
     return pose, np.array([draw(_f(-1.0, 1.0)), draw(_f(-1.0, 1.0)), omega]), draw(_f(1e-3, 2.0))
+
+
+# --- malformed and edge scenario files (tests/test_scenario_fuzz.py) --------------------------------
+# The catalogue of inputs lives with its benchmark, benchmarks/input_fuzz.py (make_case, with the
+# families and what makes each case bad or valid by construction); here hypothesis takes its draws.
+def _input_fuzz():
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    if "input_fuzz" not in sys.modules:
+        spec = importlib.util.spec_from_file_location("input_fuzz", Path(__file__).resolve().parents[1] / "benchmarks" / "input_fuzz.py")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules["input_fuzz"] = module
+        spec.loader.exec_module(module)
+    return sys.modules["input_fuzz"]
+
+
+class _HypothesisChoices:
+    """benchmarks/input_fuzz.py's ``Choices`` from hypothesis draws (so failures shrink)."""
+
+    def __init__(self, draw) -> None:
+        self.draw = draw
+
+    def choice(self, options):
+        return self.draw(st.sampled_from(list(options)))
+
+    def integer(self, lo: int, hi: int) -> int:
+        return self.draw(st.integers(lo, hi))
+
+    def uniform(self, lo: float, hi: float) -> float:
+        return self.draw(_f(lo, hi))
+
+    def binary(self, max_size: int) -> bytes:
+        return self.draw(st.binary(max_size=max_size))
+
+
+@st.composite
+def scenario_files(draw, commands: tuple[str, ...] = ("motion", "regions", "plan"), families: tuple[str, ...] | None = None,
+                   three_d: bool = True):
+    """A scenario file (``input_fuzz.Case``: ``data``, ``suffix``, ``bad``) for one of ``commands``:
+    valid, at a documented limit, or malformed by construction (wrong types, duplicate keys, deep
+    nesting, huge or non-finite numbers, missing or extra fields, empty, random or cut short);
+    ``families`` default: every file family of the benchmark (no special paths, no flags)."""
+    fuzz = _input_fuzz()
+    family = draw(st.sampled_from(families or fuzz.FILE_FAMILIES))
+    return fuzz.make_case(_HypothesisChoices(draw), draw(st.sampled_from(commands)), family, hang_prone=False, three_d=three_d)
+
+
+__all__ += ["scenario_files"]

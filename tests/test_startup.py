@@ -16,10 +16,10 @@ HEAVY = ("cvxpy", "casadi", "matplotlib")
 @pytest.mark.parametrize("argv", [["--help"], ["solvers"], ["solvers", "--json"], ["regions", "--help"],
                                   ["regions", "examples/regions/three_point.toml", "--json"]], ids=" ".join)
 def test_light_commands_import_no_solver_stack(argv):
-    code = ("import sys, contextlib, io\nimport grasp_opt.cli as cli\n"
-            "with contextlib.redirect_stdout(io.StringIO()):\n"
-            "    try:\n        cli.main(%r)\n    except SystemExit:\n        pass\n"
-            "print(sorted(m for m in %r if m in sys.modules))") % (argv, HEAVY)
+    code = "\n".join([
+        "import sys, contextlib, io", "import grasp_opt.cli as cli",
+        "with contextlib.redirect_stdout(io.StringIO()):", "    try:", f"        cli.main({argv!r})",
+        "    except SystemExit:", "        pass", f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))"])
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout

@@ -28,14 +28,18 @@ import numpy as np
 
 from ..errors import ScenarioError, ValidationError
 from ..geometry import ConvexPolygon
+from ..limits import show
 from ..scenario_readers import (
+    as_scenario_error,
     check_downward_gravity,
-    is_number,
     planar_object,
+    read_angle,
     read_choice,
     read_file,
+    read_friction,
     read_index,
     read_mass,
+    read_name,
     read_number,
     read_planar_com,
     reject_unknown,
@@ -75,13 +79,13 @@ def load_regions_scenario(path: str | Path) -> RegionsScenario:
 
 def _perimeter_point(raw: Any, where: str) -> PerimeterPoint:
     if not isinstance(raw, dict):
-        raise ScenarioError(where, f"is {raw!r}, not a table", f"write {where.split('.')[-1]} = {{edge = k, s = 0.5}} or {{vertex = i, angle = 2.5}}")
+        raise ScenarioError(where, f"is {show(raw)}, not a table", f"write {where.split('.')[-1]} = {{edge = k, s = 0.5}} or {{vertex = i, angle = 2.5}}")
     keys = set(raw)
     if "edge" in keys and "vertex" in keys:
         raise ScenarioError(where, "gives both edge and vertex", "give either {edge = k, s = ...} or {vertex = i, angle = ...}")
     if "vertex" in keys:
         reject_unknown(keys, _VERTEX_POINT, where)
-        angle = read_number(raw, "angle", where, "give the inward contact normal's angle at the vertex (rad, CCW from +x)")
+        angle = read_angle(raw, "angle", where, "give the inward contact normal's angle at the vertex (rad, CCW from +x)")
         return VertexPoint(read_index(raw["vertex"], f"{where}.vertex", "vertex"), angle)
     if "edge" in keys:
         reject_unknown(keys, _EDGE_POINT, where)
@@ -111,11 +115,9 @@ def parse_regions_scenario(data: Any, default_name: str = "") -> RegionsScenario
             raise ScenarioError("regions.finger1", "is missing", "give finger 1's contact: finger1 = {edge = k, s = 0.5} or {vertex = i, angle = ...}")
         finger1 = _perimeter_point(raw["finger1"], "regions.finger1")
         finger5 = _perimeter_point(raw["finger5"], "regions.finger5") if "finger5" in raw else None
-        mu = raw.get("mu", 0.0)
-        if not is_number(mu):
-            raise ScenarioError("regions.mu", f"is {mu!r}, not a number", "give a friction coefficient >= 0")
+        mu = read_friction(raw, "mu", "regions")
         if mu > 0 and finger5 is None:
-            raise ScenarioError("regions.mu", f"is {mu!r} but the grasp has no finger5",
+            raise ScenarioError("regions.mu", f"is {show(raw['mu'])} but the grasp has no finger5",
                                 "friction translation regions (§2.5) are for three-point grasps: add finger5 on finger 1's edge, or set mu = 0")
         sliding = read_choice(raw, "sliding", "regions", ("up", "down"), "the object sliding along finger 1")
         finger2_slip = read_choice(raw, "finger2_slip", "regions", ("ccw", "cw"), "finger 2 sliding around the object")
@@ -139,10 +141,10 @@ def parse_regions_scenario(data: Any, default_name: str = "") -> RegionsScenario
         else:
             raise ScenarioError("regions.support_edge", "is missing",
                                 "give the edge the object rests on (support_edge = k), or rest_on = k to place the polygon on edge k first")
-        name = str(data.get("name", default_name))
-        grasp = LiftabilityGrasp(polygon, support_edge, finger1, finger5, com=com, mu=float(mu), name=name)
+        name = read_name(data, default_name)
+        grasp = LiftabilityGrasp(polygon, support_edge, finger1, finger5, com=com, mu=mu, name=name)
     except ScenarioError:
         raise
     except ValidationError as exc:  # from ConvexPolygon, place_on_edge or LiftabilityGrasp: same fields
-        raise ScenarioError(exc.field, exc.problem, exc.fix) from exc
+        raise as_scenario_error(exc) from exc
     return RegionsScenario(grasp, name, sliding, finger2_slip, rest_on, rotation, translation)

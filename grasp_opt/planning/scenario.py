@@ -26,13 +26,17 @@ import numpy as np
 
 from ..errors import ScenarioError, ValidationError
 from ..geometry import ConvexPolygon
+from ..limits import MAX_COORDINATE, MIN_OBJECT_SIZE, check_range, is_finite, not_a_number, show
 from ..scenario_readers import (
+    as_scenario_error,
     check_downward_gravity,
     is_number,
     planar_object,
     read_file,
+    read_friction,
     read_index,
     read_mass,
+    read_name,
     read_planar_com,
     reject_unknown,
 )
@@ -83,22 +87,23 @@ def parse_plan_scenario(data: Any, default_name: str = "") -> PlanScenario:
     obj = planar_object(data, "plan")
     raw = data.get("plan", {})
     if not isinstance(raw, dict):
-        raise ScenarioError("plan", f"is {raw!r}, not a table", "write a [plan] section (every key in it is optional)")
+        raise ScenarioError("plan", f"is {show(raw)}, not a table", "write a [plan] section (every key in it is optional)")
     reject_unknown(raw, _PLAN, "plan")
     mass = read_mass(obj, "1 kg: the mass scales the predicted forces only", 1.0)
     check_downward_gravity(data, "the planner's hand and support")
-    mu = raw.get("mu", 0.0)
-    if not is_number(mu) or not np.isfinite(mu) or mu < 0:
-        raise ScenarioError("plan.mu", f"is {mu!r}", "give a friction coefficient >= 0 (0: frictionless), or omit it")
+    mu = read_friction(raw, "mu", "plan", "give a friction coefficient >= 0 (0: frictionless), or omit it")
     strategy = raw.get("strategy")
-    if strategy is not None and not (isinstance(strategy, str) or (isinstance(strategy, list) and all(isinstance(x, str) for x in strategy))):
-        raise ScenarioError("plan.strategy", f"is {strategy!r}", 'give a strategy name or a list of them, e.g. ["pusher", "roll", "combined"]')
+    if "strategy" in raw and not (isinstance(strategy, str) or (isinstance(strategy, list) and all(isinstance(x, str) for x in strategy))):
+        raise ScenarioError("plan.strategy", f"is {show(strategy)}", 'give a strategy name or a list of them, e.g. ["pusher", "roll", "combined"]')
     rest_on = read_index(raw["rest_on"], "plan.rest_on", "edge") if "rest_on" in raw else None
     hand_raw = raw.get("hand")
-    if hand_raw is not None and not isinstance(hand_raw, dict):
-        raise ScenarioError("plan.hand", f"is {hand_raw!r}, not a table", "write hand = {palm_length = ..., finger1_length = ..., finger2_length = ...} (m)")
+    if "hand" in raw and not isinstance(hand_raw, dict):
+        raise ScenarioError("plan.hand", f"is {show(hand_raw)}, not a table", "write hand = {palm_length = ..., finger1_length = ..., finger2_length = ...} (m)")
     if hand_raw is not None:
         reject_unknown(hand_raw, _HAND, "plan.hand")
+        for key in sorted(hand_raw):
+            _check_hand_length(hand_raw[key], key)
+    name = read_name(data, default_name)
     try:
         strategies = strategy_order(strategy)
     except ValidationError as exc:
@@ -118,4 +123,20 @@ def parse_plan_scenario(data: Any, default_name: str = "") -> PlanScenario:
             hand = PlanarHand(**lengths)
         except ValidationError as exc:
             raise ScenarioError(f"plan.{exc.field}", exc.problem, exc.fix) from exc
-    return PlanScenario(polygon, com, float(mass), hand, float(mu), strategies, support_edge, str(data.get("name", default_name)), rest_on)
+    return PlanScenario(polygon, com, float(mass), hand, mu, strategies, support_edge, name, rest_on)
+
+
+def _check_hand_length(value: Any, key: str) -> None:
+    """``plan.hand.KEY``: a number (not a string or a boolean) within the documented length range;
+    the thickness may be 0."""
+    field = f"plan.hand.{key}"
+    low = 0.0 if key == "thickness" else MIN_OBJECT_SIZE
+    what = "a thickness in metres (0: segments)" if key == "thickness" else "a length in metres"
+    if not is_number(value):
+        raise ScenarioError(field, not_a_number(value), f"give {what} as a number (write 0.15, not \"0.15\")")
+    if not is_finite(value) or value < 0 or (value == 0 and key != "thickness"):
+        return  # PlanarHand refuses it, naming the field: "give a finite length in metres > 0"
+    try:
+        check_range(value, field, low, MAX_COORDINATE, "m", what)
+    except ValidationError as exc:
+        raise as_scenario_error(exc) from None
