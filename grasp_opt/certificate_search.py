@@ -103,7 +103,8 @@ def _solve(kind: str, data: ConicData, backend: Backend) -> np.ndarray | None:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)
-            problem.solve(solver=solver, **backend.settings("default"))
+            # No warm start: a certificate must not depend on which program was searched before.
+            problem.solve(solver=solver, warm_start=False, **backend.settings("default"))
     except cp.error.SolverError:
         return None
     status = backend.map_status(solver.last_raw_status) if solver.last_raw_status else None

@@ -32,7 +32,7 @@ from .conventions import shift_twist, tangent_basis
 from .duality import EnergyReport, energy_check
 from .errors import SolverCapabilityError, ValidationError
 from .formulation import get_formulation
-from .modes import DEFAULT_DIRECTIONS, ContactMode, Mode, candidate_modes, mode_selectors
+from .modes import DEFAULT_DIRECTIONS, MAINTAINED_FRICTIONLESS, STICKING, ContactMode, Mode, candidate_modes, mode_selectors
 from .problem import MotionProblem
 from .program import ProgramOutcome, ProgramStatus, attempts_summary, run_program
 from .result import ResultMixin, named, result_dict
@@ -104,6 +104,10 @@ class FrictionResult(ResultMixin):
     solve_time: float | None = None
     certificate: Any = None
     attempts: tuple = ()
+    #: Why a JAM is a jam: ``"kinematics"`` (no motion satisfies eq. 47) or ``"friction"`` (motions
+    #: exist but no contact mode admits them with forces in the friction cones, while with the hand
+    #: stopped the object rests in equilibrium: friction locks it, a wedge). None otherwise.
+    cause: str | None = None
 
     @property
     def formulation(self) -> str:
@@ -139,6 +143,7 @@ class FrictionResult(ResultMixin):
             subproblems=self.subproblems, mode_programs=self.mode_programs,
             brute_force_subproblems=self.brute_force_subproblems,
             twist_solver=self.twist_solver, method=self.method, power_lower_bound=self.power_lower_bound,
+            cause=self.cause,
         )
 
 
@@ -231,7 +236,8 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     elif root.status is not ProgramStatus.INFEASIBLE:
         visit(())
     if root.status is ProgramStatus.INFEASIBLE:
-        return FrictionResult(MotionStatus.JAM, backend.name, problem.contact_names, certificate=root.certificate, subproblems=solved,
+        return FrictionResult(MotionStatus.JAM, backend.name, problem.contact_names, certificate=root.certificate, cause="kinematics",
+                              subproblems=solved,
                               mode_programs=len(leaves), brute_force_subproblems=brute_count,
                               wall_time=time.perf_counter() - start,
                               message="no motion satisfies (47): the hand motion is kinematically inadmissible")
@@ -247,9 +253,26 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
                               certificate=proofs.get(unbounded[0][0]), wall_time=time.perf_counter() - start, **base)
     feasible = [leaf for leaf in leaves if leaf[1].has_solution and leaf[2] is not None]
     if not feasible:
-        status = MotionStatus.SOLVER_FAILED if failures else MotionStatus.UNSTABLE
-        return FrictionResult(status, message="no mode admits equilibrium forces inside the friction cones" + note,
-                              certificate=None if failures else _every_mode_impossible(root, proofs),
+        if failures:
+            return FrictionResult(MotionStatus.SOLVER_FAILED, message="no mode admits equilibrium forces inside the friction "
+                                  "cones, but some modes could not be certified" + note, wall_time=time.perf_counter() - start, **base)
+        impossible = _every_mode_impossible(root, proofs)
+        # Motions satisfy (47) yet no mode admits them: wedged (JAM) if, with the hand stopped, the
+        # object rests in equilibrium inside the friction cones; else nothing holds it (UNSTABLE).
+        static = _static_equilibrium(problem, per_mode_form, backend, preset, settings, axes)
+        if static.status is ProgramStatus.OPTIMAL:
+            both = Certificate(CertificateKind.PRIMAL_INFEASIBILITY, impossible.verified and static.certificate.verified,
+                               {**impossible.residuals, **{f"static_{k}": v for k, v in static.certificate.residuals.items()}},
+                               max(impossible.tolerance, static.certificate.tolerance), source="per-mode Farkas rays; static equilibrium",
+                               program="contact modes + static equilibrium", parts=(impossible, static.certificate))
+            return FrictionResult(MotionStatus.JAM, cause="friction", certificate=both, wall_time=time.perf_counter() - start,
+                                  message="wedged: no contact mode admits the imposed hand motion, and with the hand stopped the "
+                                  "object rests in equilibrium (friction locks it)" + note, **base)
+        if static.status is ProgramStatus.FAILED:
+            return FrictionResult(MotionStatus.SOLVER_FAILED, message="no mode admits the motion, and the static equilibrium "
+                                  "with the hand stopped could not be certified" + note, wall_time=time.perf_counter() - start, **base)
+        return FrictionResult(MotionStatus.UNSTABLE, message="no mode admits equilibrium forces inside the friction cones, "
+                              "not even with the hand stopped" + note, certificate=impossible,
                               wall_time=time.perf_counter() - start, **base)
     method, lower_bound = "exact", None
     if dim == 3 and any(_slides(leaf[0], mu) for leaf in feasible):
@@ -359,6 +382,16 @@ def _refine(problem: MotionProblem, modes: tuple[Mode, ...], twist_ref: np.ndarr
     if sol.power < power - 1e-6 * max(abs(power), 1.0):  # the relaxation bounds every exact solution
         return None, "IPOPT's point has less power than the relaxation's lower bound (numerical trouble)"
     return sol, ""
+
+
+def _static_equilibrium(problem: MotionProblem, form: Any, backend: Backend, preset: str, settings: Mapping[str, Any] | None,
+                        axes: int) -> ProgramOutcome:
+    """The per-mode program with the hand stopped and every contact maintained (sticking where
+    ``mu > 0``): optimal iff the object can rest in equilibrium with forces in the friction cones."""
+    mu = problem.friction
+    still = problem.with_velocities(np.zeros((problem.n_contacts, problem.dim)))
+    modes = tuple(STICKING if m > 0 else MAINTAINED_FRICTIONLESS for m in mu)
+    return run_program(form, still, backend.name, preset, settings, selectors=mode_selectors(modes, mu, axes))
 
 
 def _every_mode_impossible(root: ProgramOutcome, proofs: dict[tuple[Mode, ...], Any]) -> Certificate:

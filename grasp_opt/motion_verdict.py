@@ -78,7 +78,7 @@ def mechanical_verdict(problem: MotionProblem, form: Formulation, outcome: Progr
     check = kinematic.raw.status.value
     if kinematic.status is ProgramStatus.OPTIMAL:
         both = _combine(cert, kinematic.certificate, feasible_twist=kinematic.named("x", "variable", "twist"),
-                        escaping_twist=None if escaping is None else -escaping, problem=problem)
+                        escaping_twist=escaping, problem=problem)
         return MotionStatus.UNSTABLE, both, check
     if kinematic.status is ProgramStatus.INFEASIBLE:
         return MotionStatus.JAM, _with_physics(kinematic.certificate, jam_ray=kinematic.named("z", "dual", "kinematics"),

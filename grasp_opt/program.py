@@ -143,6 +143,12 @@ class CompiledProgram:
                 cvx.solve(solver=self.solver, warm_start=warm_start, **options)
         except failures as exc:
             message = f"{type(exc).__name__}: {exc}"
+        except ValueError as exc:
+            if not self.solver.last_raw_status:
+                raise  # not the solver's answer: a bug, or data cvxpy refuses before solving
+            # The solver finished with a status cvxpy cannot unpack (HiGHS's kUnknown reaches
+            # cvxpy as "Cannot unpack invalid solution"): the solver's failure, kept visible.
+            message = f"{type(exc).__name__}: {exc}"
         wall = time.perf_counter() - start
         raw = self.solver.last_raw_status
         status = self.backend.map_status(raw) if raw else SolverStatus.NUMERICAL_ERROR
@@ -336,21 +342,33 @@ def certify_claim(conic: ConicData, status: SolverStatus, backend: Backend, tole
     # A claim that does not verify may still be decided by the other certificate: an "unbounded"
     # program with no feasible point is infeasible (its dual is infeasible too) when a Farkas ray
     # proves it, and conversely. The verdict is what a verified certificate proves, never the claim.
+    # The vectors are asked of the claiming backend first, then of one other installed backend that
+    # takes the cones (an interior-point solver finds rays a first-order one misses); whoever finds
+    # them, the check below decides.
+    searchers = _searchers(backend, conic)
+
     def infeasible() -> tuple[Certificate, dict[str, Any]]:
         ray_z = native_z if status.is_infeasible else None
         cert = verify_infeasible(conic, ray_z, tolerance, f"{label} native", name) if ray_z is not None else None
-        if cert is None or not cert.verified:
-            ray_z = search.farkas_ray(conic, backend)
-            cert = verify_infeasible(conic, ray_z, tolerance, f"{label} farkas program", name)
+        for searcher in searchers:
+            if cert is not None and cert.verified:
+                break
+            ray_z = search.farkas_ray(conic, searcher)
+            cert = verify_infeasible(conic, ray_z, tolerance, f"{searcher.name} farkas program", name)
         return cert, {"z": ray_z}
 
     def unbounded() -> tuple[Certificate, dict[str, Any]]:
         ray = native_x if status.is_unbounded else None
-        x0 = search.feasible_point(conic, backend)
-        cert = verify_unbounded(conic, x0, ray, tolerance, f"{label} native", name) if ray is not None else None
-        if cert is None or not cert.verified:
-            ray = search.improving_ray(conic, backend)
-            cert = verify_unbounded(conic, x0, ray, tolerance, f"{label} ray program", name)
+        cert = None
+        for searcher in searchers:
+            x0 = search.feasible_point(conic, searcher)
+            if ray is not None:
+                cert = verify_unbounded(conic, x0, ray, tolerance, f"{label} native", name)
+            if cert is None or not cert.verified:
+                ray = search.improving_ray(conic, searcher)
+                cert = verify_unbounded(conic, x0, ray, tolerance, f"{searcher.name} ray program", name)
+            if cert.verified:
+                break
         return cert, {"x": x0, "ray": ray}
 
     order = [(unbounded, ProgramStatus.UNBOUNDED), (infeasible, ProgramStatus.INFEASIBLE)]
@@ -364,6 +382,13 @@ def certify_claim(conic: ConicData, status: SolverStatus, backend: Backend, tole
             vectors.update(found)
             return verdict, candidate, vectors
     return None, cert, vectors
+
+
+def _searchers(backend: Backend, conic: ConicData) -> list[Backend]:
+    """The claiming backend, then the first other installed one that takes ``conic``'s cones."""
+    needs = {kind for kind, _ in conic.cones}
+    other = next((b for n in available() if (b := backends()[n]).name != backend.name and needs <= b.cones), None)
+    return [backend] if other is None else [backend, other]
 
 
 def _fallbacks(first: Backend, form: Formulation, fallback: bool | Sequence[str]) -> list[Backend]:

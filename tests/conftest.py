@@ -21,7 +21,6 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import pytest
-from helpers import KNOWN_CRASH, solve_or_crash
 from hypothesis import HealthCheck, settings
 
 import grasp_opt
@@ -189,7 +188,6 @@ class FailureLedger:
 SESSION_LEDGER = FailureLedger()
 
 
-
 def solve_feasible(problem: MotionProblem, solver: str, formulation: str = "velocity", *,
                    ledger: FailureLedger | None = None, fallback: bool = False, **options) -> MotionResult | None:
     """Solve a grasp known to be feasible and bounded and assert that ``solver`` does not lie.
@@ -198,12 +196,8 @@ def solve_feasible(problem: MotionProblem, solver: str, formulation: str = "velo
     canonical program verified and the duality report of eqs. 47, 59, 65–67 passed) — or None
     when it is SOLVER_FAILED (no claim verified: it carries no certified verdict, and says why).
     JAM or UNSTABLE fails the test here. ``fallback=False`` by default, so the answer is
-    ``solver``'s own; each call is recorded in ``ledger`` (the budget, see FAILURE_RATE)."""
-    result = solve_or_crash(problem, solver=solver, formulation=formulation, fallback=fallback, **options)
-    if result is None:
-        if ledger is not None:
-            ledger.record(solver, True, f"crash: {KNOWN_CRASH}")
-        return None
+    ``solver``'s own; each call is recorded in ``ledger`` (the budget, see FAILURE_RATES)."""
+    result = grasp_opt.solve(problem, solver=solver, formulation=formulation, fallback=fallback, **options)
     where = (f"{solver} {formulation} (fallback={fallback}): a feasible bounded grasp gave {result.status.value} "
              f"(solver status {result.solver_status.value}, raw {result.raw_status!r}, attempts "
              f"{[a.as_dict() for a in result.attempts]}, {result.message!r})")
@@ -241,7 +235,8 @@ class FeasibleSolve:
 @pytest.fixture
 def run() -> Iterator[FeasibleSolve]:
     """:func:`solve_feasible` with this test's failure budget: when the test ends it fails if a
-    backend refused more claims than FAILURE_RATE of its solves plus FAILURE_SLACK."""
+    backend refused more claims than its rate (FAILURE_RATES, else FAILURE_RATE) of its solves
+    plus FAILURE_SLACK."""
     solve = FeasibleSolve()
     yield solve
     SESSION_LEDGER.merge(solve.ledger)

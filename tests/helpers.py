@@ -233,22 +233,3 @@ def conic_lp_truth(data) -> Truth:
 
 
 # --- the program layer's known crash -------------------------------------------------------------
-#: A crash of the program layer the property tests found, not a verdict: when HiGHS ends
-#: "kUnknown", cvxpy's unpacking raises ``ValueError("Cannot unpack invalid solution ...")`` out of
-#: ``CompiledProgram.run`` (neither cvxpy's SolverError nor a declared solver error), so
-#: ``solve()`` raises instead of answering SOLVER_FAILED. Reproduced on
-#: tests/data/highs_unknown_crash.json by a strict xfail in test_solvers.py (a fix makes it fail,
-#: and then this goes); until then :func:`solve_or_crash` counts it as a failure.
-KNOWN_CRASH = "Cannot unpack invalid solution"
-
-
-def solve_or_crash(problem: MotionProblem, **options):
-    """``grasp_opt.solve(problem, **options)``, or None for the known crash (:data:`KNOWN_CRASH`)."""
-    import grasp_opt
-
-    try:
-        return grasp_opt.solve(problem, **options)
-    except ValueError as exc:
-        if KNOWN_CRASH not in str(exc):
-            raise
-        return None

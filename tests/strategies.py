@@ -260,47 +260,77 @@ def with_separations(grasp: Grasp, s: np.ndarray) -> MotionProblem:
     return MotionProblem(contacts, p.mass, p.com, p.gravity, p.shape, p.reference)
 
 
-def _unit(draw, dim: int) -> np.ndarray:
-    if dim == 2:
-        a = draw(_f(-np.pi, np.pi))
-        return np.array([np.cos(a), np.sin(a)])
-    return draw(unit_vectors_3d())
+# Scenes whose verdict the construction does not fix are built from *quantized* data: coordinates,
+# sizes, velocities, masses and gravity magnitudes are multiples of 1/16, directions normalised
+# integer vectors (each component exactly 0 or at least 0.19 in magnitude). A magnitude near the
+# certificates' tolerances — a hand velocity of 1e-8 m/s, a lever arm of 6e-10 m, a normal with a
+# 1e-16 component: what shrinking finds first — makes the verdict a matter of tolerance: two
+# opposite contacts squeezed by 1e-8 m/s are exactly infeasible, which a Farkas ray proves (JAM),
+# while scipy at its 1e-9 feasibility tolerance calls them feasible; a 6e-10 m lever arm lets a
+# 1e9 rad/s spin satisfy (47), which HiGHS, dropping coefficients under 1e-9, does not see.
+# Quantized degenerate data stay exactly degenerate instead, and every verdict is beyond doubt.
+_STEP = 16
+
+
+def _q(lo: float, hi: float) -> st.SearchStrategy[float]:
+    """A multiple of 1/16 in [lo, hi]."""
+    return st.integers(int(np.ceil(lo * _STEP)), int(np.floor(hi * _STEP))).map(lambda k: k / _STEP)
+
+
+@st.composite
+def _direction(draw, dim: int) -> np.ndarray:
+    """A normalised integer vector of [-3, 3]^dim (the zero vector becomes a coordinate axis)."""
+    v = np.array([draw(st.integers(-3, 3)) for _ in range(dim)], dtype=float)
+    if not v.any():
+        v[draw(st.integers(0, dim - 1))] = 1.0
+    return v / np.linalg.norm(v)
 
 
 def _axis_or_unit(draw, dim: int) -> np.ndarray:
     """A coordinate axis (either sign: exact data, exact cancellations) or any unit vector."""
     if draw(st.booleans()):
         return draw(st.sampled_from((1.0, -1.0))) * np.eye(dim)[draw(st.integers(0, dim - 1))]
-    return _unit(draw, dim)
+    if dim == 2:
+        a = draw(_f(-np.pi, np.pi))
+        return np.array([np.cos(a), np.sin(a)])
+    return draw(unit_vectors_3d())
 
 
 def _velocities(draw, raw: list[tuple[str, np.ndarray, np.ndarray]], com: np.ndarray, size: float, dim: int,
                 kind: str) -> list[Contact]:
-    """Contacts with ``kind`` hand velocities: ``random`` (each in [-1, 1]^dim m/s), ``zero``, or
-    ``admissible`` (a random twist satisfies (47), so JAM is impossible)."""
+    """Contacts with ``kind`` hand velocities: ``random`` (each component in [-1, 1] m/s), ``zero``,
+    or ``admissible`` (a random twist satisfies (47), so JAM is impossible)."""
     if kind == "admissible":
         return _hand_velocities(draw, raw, com, size, dim)[0]
     return [Contact(name, point, normal, 0.0, np.zeros(dim) if kind == "zero" else
-                    np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])) for name, point, normal in raw]
+                    np.array([draw(_q(-1.0, 1.0)) for _ in range(dim)])) for name, point, normal in raw]
 
 
 def _random_problem(draw, dim: int, raw: list, com: np.ndarray, size: float, gravity: np.ndarray | None = None,
                     velocities: str | None = None) -> tuple[MotionProblem, str]:
     kind = velocities or draw(st.sampled_from(("random", "admissible", "zero")))
     contacts = _velocities(draw, raw, com, size, dim, kind)
-    g = draw(_gravity(dim)) if gravity is None else gravity
-    return MotionProblem(tuple(contacts), mass=draw(_f(0.05, 20.0)), com=com, gravity=g), kind
+    g = draw(_q(1.0, 20.0)) * draw(_direction(dim)) if gravity is None else gravity
+    return MotionProblem(tuple(contacts), mass=draw(_q(1 / _STEP, 20.0)), com=com, gravity=g), kind
+
+
+def _places(draw, dim: int) -> tuple[np.ndarray, float]:
+    """A centre of mass in [-1, 1]^dim and a size (m) in [1/16, 2]."""
+    return np.array([draw(_q(-1.0, 1.0)) for _ in range(dim)]), draw(_q(1 / _STEP, 2.0))
+
+
+def _point(draw, com: np.ndarray, size: float) -> np.ndarray:
+    return com + size * np.array([draw(_q(-1.0, 1.0)) for _ in range(com.size)])
 
 
 @st.composite
 def random_scenes(draw, dim: int) -> Scene:
-    """1 to ``2 twist_size + 2`` contacts anywhere within ``size`` (0.05–2 m) of the centre of mass,
-    with any inward normals: any verdict."""
+    """1 to ``2 twist_size + 2`` contacts anywhere within ``size`` (1/16–2 m) of the centre of mass,
+    with any inward normals (quantized, see above): any verdict."""
     twist = 3 if dim == 2 else 6
     n = draw(st.integers(1, 2 * twist + 2))
-    size = draw(_f(0.05, 2.0))
-    com = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
-    raw = [(f"c{i}", com + size * np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)]), _unit(draw, dim)) for i in range(n)]
+    com, size = _places(draw, dim)
+    raw = [(f"c{i}", _point(draw, com, size), draw(_direction(dim))) for i in range(n)]
     problem, kind = _random_problem(draw, dim, raw, com, size)
     return Scene(problem, "random", None, kind)
 
@@ -322,17 +352,16 @@ def zero_velocity_scenes(draw, dim: int) -> Scene:
 
 @st.composite
 def parallel_normal_scenes(draw, dim: int) -> Scene:
-    """2–8 contacts whose normals are all +a or -a for one direction ``a`` (a coordinate axis half of
-    the time): ``W_n`` is rank deficient and the tangential translations are free. Gravity is any, or
-    exactly along -a (then those free motions cost nothing: an optimum with a non-unique twist)."""
-    a = _axis_or_unit(draw, dim)
+    """2–8 contacts whose normals are all +a or -a for one direction ``a`` (quantized: a coordinate
+    axis or a normalised integer vector): ``W_n`` is rank deficient and the tangential translations
+    are free. Gravity is any, or exactly along -a (then those free motions cost nothing: an
+    optimum with a non-unique twist)."""
+    a = draw(_direction(dim))
     n = draw(st.integers(2, 8))
-    size = draw(_f(0.05, 2.0))
-    com = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
-    raw = [(f"c{i}", com + size * np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)]), draw(st.sampled_from((1.0, -1.0))) * a)
-           for i in range(n)]
+    com, size = _places(draw, dim)
+    raw = [(f"c{i}", _point(draw, com, size), draw(st.sampled_from((1.0, -1.0))) * a) for i in range(n)]
     aligned = draw(st.booleans())
-    gravity = -draw(st.one_of(st.just(STANDARD_GRAVITY), _f(1.0, 20.0))) * a if aligned else None
+    gravity = -draw(st.one_of(st.just(STANDARD_GRAVITY), _q(1.0, 20.0))) * a if aligned else None
     problem, kind = _random_problem(draw, dim, raw, com, size, gravity)
     return Scene(problem, "parallel_normals", None, f"{kind}{', gravity along the normals' if aligned else ''}")
 
@@ -343,7 +372,7 @@ def coincident_scenes(draw, dim: int) -> Scene:
     repeated at the same point, with the same normal and hand velocity (duplicate columns of
     ``W_n``: the forces are not unique) or another normal whose hand velocity keeps ``q0`` admissible
     — feasible and bounded (more constraints than a force-closed grasp), so OPTIMAL. ``clustered``:
-    2–8 random contacts at one or two points (a point contact resists no moment about it)."""
+    2–8 random contacts (quantized) at one or two points (a point contact resists no moment about it)."""
     if draw(st.booleans()):
         grasp = draw(grasps(dim))
         p = grasp.problem
@@ -359,10 +388,9 @@ def coincident_scenes(draw, dim: int) -> Scene:
                 speed = float(normal @ point_velocity(grasp.feasible_twist, p.com, c.point)) - s
                 contacts.append(Contact(f"{c.name}_other{k}", c.point, normal, 0.0, speed * normal))
         return Scene(MotionProblem(tuple(contacts), p.mass, p.com, p.gravity, p.shape, p.reference), "coincident", "optimal", "duplicated")
-    size = draw(_f(0.05, 2.0))
-    com = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
-    points = [com + size * np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)]) for _ in range(draw(st.integers(1, 2)))]
-    raw = [(f"c{i}", points[draw(st.integers(0, len(points) - 1))], _axis_or_unit(draw, dim)) for i in range(draw(st.integers(2, 8)))]
+    com, size = _places(draw, dim)
+    points = [_point(draw, com, size) for _ in range(draw(st.integers(1, 2)))]
+    raw = [(f"c{i}", points[draw(st.integers(0, len(points) - 1))], draw(_direction(dim))) for i in range(draw(st.integers(2, 8)))]
     problem, kind = _random_problem(draw, dim, raw, com, size)
     return Scene(problem, "coincident", None, f"clustered, {kind}")
 
@@ -408,7 +436,7 @@ class ModeScene:
 @st.composite
 def mode_scenes(draw, dim: int) -> ModeScene:
     """2–6 (2D) or 3–7 (3D) contacts anywhere near the centre of mass, any normals, friction 0 (a
-    quarter of the time) or 0.05–1, and one mode per contact from :func:`grasp_opt.modes.candidate_modes`
+    quarter of the time) or 1/16–1 (all quantized, see above), and one mode per contact from :func:`grasp_opt.modes.candidate_modes`
     (3D: 4 or 8 sliding sectors). ``kinematic``: the hand velocities are the object's point
     velocities under a random twist ``q0``, minus a separation speed (separating) or a sliding velocity
     inside the mode's direction or sector (sliding), so that ``q0`` satisfies the mode's kinematics."""
@@ -416,22 +444,21 @@ def mode_scenes(draw, dim: int) -> ModeScene:
     from grasp_opt.modes import ContactMode, candidate_modes
 
     n = draw(st.integers(2, 6) if dim == 2 else st.integers(3, 7))
-    size = draw(_f(0.05, 1.0))
-    com = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
+    com, size = np.array([draw(_q(-1.0, 1.0)) for _ in range(dim)]), draw(_q(1 / _STEP, 1.0))
     directions = 2 if dim == 2 else draw(st.sampled_from((4, 8)))
     kinematic = draw(st.booleans())
-    q0 = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)] + [draw(_f(-1.0, 1.0)) / size for _ in range(1 if dim == 2 else 3)])
+    q0 = np.array([draw(_q(-1.0, 1.0)) for _ in range(dim)] + [draw(_q(-1.0, 1.0)) / size for _ in range(1 if dim == 2 else 3)])
     contacts, modes = [], []
     for i in range(n):
-        point = com + size * np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
-        normal = _axis_or_unit(draw, dim)
-        mu = draw(st.one_of(st.just(0.0), _f(0.05, 1.0), _f(0.05, 1.0), _f(0.05, 1.0)))
+        point = _point(draw, com, size)
+        normal = draw(_direction(dim))
+        mu = draw(st.one_of(st.just(0.0), _q(1 / _STEP, 1.0), _q(1 / _STEP, 1.0), _q(1 / _STEP, 1.0)))
         mode = draw(st.sampled_from(candidate_modes(mu, dim, directions)))
         if not kinematic:
-            velocity = np.array([draw(_f(-1.0, 1.0)) for _ in range(dim)])
+            velocity = np.array([draw(_q(-1.0, 1.0)) for _ in range(dim)])
         else:
             vp = point_velocity(q0, com, point)
-            speed = draw(_f(0.01, 1.0))
+            speed = draw(_q(1 / _STEP, 1.0))
             axes = tangent_basis(Contact("probe", point, normal).normal)
             if mode.kind is ContactMode.SEPARATING:
                 velocity = vp - speed * np.asarray(normal) / np.linalg.norm(normal)
@@ -443,10 +470,11 @@ def mode_scenes(draw, dim: int) -> ModeScene:
             elif mode.direction:
                 velocity = vp - speed * mode.direction * axes[0]
             else:  # frictionless maintained: any tangential motion
-                velocity = vp - speed * draw(_f(-1.0, 1.0)) * axes[0]
+                velocity = vp - speed * draw(_q(-1.0, 1.0)) * axes[0]
         contacts.append(Contact(f"c{i}", point, normal, mu, velocity))
         modes.append(mode)
-    problem = MotionProblem(tuple(contacts), mass=draw(_f(0.05, 5.0)), com=com, gravity=draw(_gravity(dim)))
+    problem = MotionProblem(tuple(contacts), mass=draw(_q(1 / _STEP, 5.0)), com=com,
+                            gravity=draw(_q(1.0, 20.0)) * draw(_direction(dim)))
     return ModeScene(problem, tuple(modes), "kinematic" if kinematic else "random")
 
 

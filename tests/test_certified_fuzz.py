@@ -125,3 +125,20 @@ def test_a_wrong_verdict_is_counted_kept_and_fails_the_run(fuzz, tmp_path, monke
     problem = parse_scenario(record["scenario"])
     np.testing.assert_allclose(problem.wrench_normal, fuzz.make_instance(0, 0).problem.wrench_normal)
     assert "WRONG: CLARABEL instance 0" in capsys.readouterr().err
+
+
+def test_a_crash_of_grasp_opt_is_recorded_as_an_error_and_fails_the_run(fuzz, tmp_path, monkeypatch, capsys):
+    """An exception out of grasp-opt (a solver's failure is a status, so this is a bug) does not stop
+    the run: it is recorded as outcome 'error' with the message and the scene, and the run exits 1."""
+    _require("CLARABEL")
+
+    def crash(*args, **kwargs):
+        raise ValueError("Cannot unpack invalid solution (simulated)")
+
+    monkeypatch.setattr(grasp_opt, "solve", crash)
+    out = tmp_path / "fuzz.jsonl"
+    assert fuzz.main(["--per-backend", "2", "--backends", "CLARABEL", "--out", str(out), "--no-progress"]) == 1
+    records = read(out)
+    assert [r["outcome"] for r in records] == ["error", "error"]
+    assert all("Cannot unpack invalid solution" in r["error"] and "scenario" in r for r in records)
+    assert "ERROR (a crash of grasp-opt): CLARABEL instance 0" in capsys.readouterr().err

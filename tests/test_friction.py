@@ -398,3 +398,38 @@ def test_3d_friction_results_are_invariant_under_rigid_motions():
     assert turned.power == pytest.approx(base.power, rel=1e-6)
     np.testing.assert_allclose(turned.twist, moved_twist(base.twist, R), atol=1e-6)
     assert [m.kind for m in turned.modes] == [m.kind for m in base.modes]
+
+
+# --- wedging: a frictional jam is JAM (cause "friction"), not UNSTABLE -----------------------------
+def wedged_box(mu_table: float, mu_finger: float, beta: float = 0.0314, width: float = 0.229, height: float = 0.106,
+               h: float = 0.032, speed: float = 0.01) -> MotionProblem:
+    """A box on a table (friction ``mu_table``) pushed low on its left face by a finger with friction
+    ``mu_finger`` moving at ``beta`` below the horizontal (the issue's scene). Translating, the finger
+    slides down the face and its friction loads the table: the push ``c_n`` must exceed
+    ``mu_t (m g + mu_f c_n)``, impossible when ``mu_t mu_f >= 1``; pushed this low, the box cannot tip."""
+    d = np.array([np.cos(beta), -np.sin(beta)])
+    contacts = (Contact("trailing", (0.0, 0.0), (0, 1), mu_table), Contact("leading", (width, 0.0), (0, 1), mu_table),
+                Contact("finger", (0.0, h), (1, 0), mu_finger, tuple(speed * d)))
+    shape = ConvexPolygon([[0, 0], [width, 0], [width, height], [0, height]])
+    return MotionProblem(contacts, mass=1.0, com=(width / 2, height / 2), shape=shape)
+
+
+@pytest.mark.parametrize("product", [0.9, 0.98, 1.02, 1.25])
+def test_a_low_push_wedges_the_box_iff_mu_table_times_mu_finger_at_least_one(product):
+    mu_f = 0.5
+    r = solve_with_friction(wedged_box(product / mu_f, mu_f))
+    if product < 1:
+        assert r.status is MotionStatus.OPTIMAL and r.cause is None
+        assert [m.kind.value for m in r.modes] == ["sliding", "sliding", "sliding"]  # the box slides, the finger slips down
+    else:
+        assert r.status is MotionStatus.JAM and r.cause == "friction", r.message
+        assert r.certified and r.as_dict()["cause"] == "friction"
+        impossible, static = r.certificate.parts
+        assert impossible.residuals["modes_infeasible"] == impossible.residuals["modes"] > 0
+        assert static.kind.value == "optimality" and static.verified  # at rest with the hand stopped
+
+
+def test_a_too_steep_incline_stays_unstable_not_a_jam():
+    r = solve_with_friction(incline(0.5, 0.3))  # mu < tan(alpha): nothing holds it, even with no hand
+    assert r.status is MotionStatus.UNSTABLE and r.cause is None and r.certified
+    assert solve_with_friction(_with_mu(load_scenario(ROOT / "examples" / "squeeze_jam.toml"), 0.4)).cause == "kinematics"

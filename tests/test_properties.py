@@ -28,7 +28,6 @@ from helpers import (
     moved,
     moved_twist,
     scaled_columns,
-    solve_or_crash,
     tight_contacts,
     velocity_lp_truth,
 )
@@ -328,17 +327,13 @@ def _assert_physics(result, problem: MotionProblem, formulation: str) -> None:
         assert physics["farkas_net_wrench"] <= tol * max(1.0, physics["farkas_hand_power"]), physics
     elif result.status is MotionStatus.UNSTABLE:
         assert physics["feasible_violation"] <= tol, physics
-        if formulation == "velocity":  # the force LP's escaping twist has the wrong sign: see test_solvers.py
+        if physics.get("escaping_twist") is not None:
             assert physics["escaping_power"] < 0, physics
             assert physics["escaping_violation"] <= tol * abs(physics["escaping_power"]), physics
 
 
 def _assert_truthful(result, truth: Truth, problem: MotionProblem, formulation: str, fallback: bool) -> bool:
-    """``result`` is the truth, certified, or SOLVER_FAILED with its reasons; True when it failed
-    (None: the program layer's known crash, conftest's KNOWN_CRASH, counts as a failure)."""
-    if result is None:
-        event("known crash (conftest.KNOWN_CRASH)")
-        return True
+    """``result`` is the truth, certified, or SOLVER_FAILED with its reasons; True when it failed."""
     where = (f"{formulation} (fallback={fallback}): truth {truth.status} {truth.value}, got {result.status.value} "
              f"power {result.power} from {result.solver}; attempts {[a.as_dict() for a in result.attempts]}; {result.message!r}")
     if result.status is MotionStatus.SOLVER_FAILED:
@@ -386,8 +381,8 @@ def test_a_backend_alone_tells_the_truth_or_fails(solver, run, dim, family):
             if scene.expected == "optimal":  # run asserts a certified optimum or counts the failure
                 r = run(scene.problem, solver, formulation)
             else:
-                r = solve_or_crash(scene.problem, solver=solver, formulation=formulation, fallback=False)
-            if r is None or _assert_truthful(r, truth, scene.problem, formulation, fallback=False):
+                r = grasp_opt.solve(scene.problem, solver=solver, formulation=formulation, fallback=False)
+            if _assert_truthful(r, truth, scene.problem, formulation, fallback=False):
                 event(f"{solver} {formulation}: refused (SOLVER_FAILED)")
             else:
                 assert r.solver == solver
@@ -407,10 +402,10 @@ def test_with_fallback_the_verdict_is_the_truth(solver, dim, family):
     def check(scene: Scene) -> None:
         truth = velocity_lp_truth(scene.problem)
         for formulation in ("velocity", "force"):
-            r = solve_or_crash(scene.problem, solver=solver, formulation=formulation)
-            assert r is None or r.attempts[0].solver == solver
+            r = grasp_opt.solve(scene.problem, solver=solver, formulation=formulation)
+            assert r.attempts[0].solver == solver
             if _assert_truthful(r, truth, scene.problem, formulation, fallback=True):
-                assert r is None or [a.solver for a in r.attempts] == [solver, *(n for n in _capable(formulation) if n != solver)], r.attempts
+                assert [a.solver for a in r.attempts] == [solver, *(n for n in _capable(formulation) if n != solver)], r.attempts
                 event(f"every backend refused ({formulation})")
             elif len(r.attempts) > 1:
                 event(f"fallback: {' -> '.join(a.solver for a in r.attempts)}")

@@ -52,10 +52,18 @@ def test_every_backend_declares_presets_cones_and_a_status_map():
 
 def test_settings_merge_overrides_on_the_preset(solver):
     backend = backends()[solver]
-    merged = backend.settings("default", {"__probe__": 1})
-    assert merged["__probe__"] == 1
-    assert {k: v for k, v in merged.items() if k != "__probe__"} == dict(backend.presets["default"])
+    merged = backend.settings("default", {"verbose": False})  # a key every backend takes (cvxpy's own)
+    assert merged["verbose"] is False
+    assert {k: v for k, v in merged.items() if k != "verbose"} == dict(backend.presets["default"])
     assert backend.settings("high") == dict(backend.presets["high"])
+
+
+def test_an_unknown_setting_is_the_users_error_naming_key_and_backend(solver):
+    settings = {"osqp": {"no_such_setting": 1}} if solver == "CASADI_OSQP" else (
+        {"highs": {"no_such_setting": 1}} if solver == "CASADI_HIGHS" else {"no_such_setting": 1})
+    with pytest.raises(grasp_opt.ValidationError, match="no_such_setting") as info:
+        grasp_opt.solve(resting_box(), solver=solver, settings=settings)
+    assert solver in str(info.value)
 
 
 def test_default_solver_is_the_first_installed():
@@ -128,13 +136,18 @@ def test_an_iteration_limit_is_a_status_not_a_crash(solver, formulation):
 
 
 @pytest.mark.usefixtures("fresh_programs")
-def test_a_solver_exception_is_a_status_not_a_crash(solver):
-    settings = {"osqp": {"no_such_setting": 1}} if solver == "CASADI_OSQP" else (
-        {"highs": {"no_such_setting": 1}} if solver == "CASADI_HIGHS" else {"no_such_setting": 1})
-    r = grasp_opt.solve(resting_box(), solver=solver, settings=settings)
+def test_a_solver_exception_is_a_status_not_a_crash(solver, monkeypatch):
+    """cvxpy's SolverError (the solver failed) is a status; the exception is kept, visibly."""
+    import cvxpy as cp
+
+    def failing(self, *args, **kwargs):
+        raise cp.error.SolverError(f"Solver '{solver}' failed. Try another solver.")
+
+    monkeypatch.setattr(cp.Problem, "solve", failing)
+    r = grasp_opt.solve(resting_box(), solver=solver, fallback=False)
     assert r.status is MotionStatus.SOLVER_FAILED
     assert r.solver_status is SolverStatus.NUMERICAL_ERROR and r.raw_status == "(no status)"
-    assert re.match(r"\w*(Error|Exception): ", r.message), r.message  # the exception is kept, visibly
+    assert re.search(r"SolverError: ", r.message), r.message
 
 
 # --- the cached re-solve path ---------------------------------------------------------------------
@@ -299,11 +312,9 @@ def test_a_false_claim_on_a_stored_scene_is_refused_and_fallback_answers(solver_
 
 
 @pytest.mark.usefixtures("fresh_programs")
-@pytest.mark.xfail(strict=True, raises=ValueError, reason=(
-    "program-layer crash: HiGHS ends 'kUnknown' on this force LP, cvxpy's unpacking raises ValueError('Cannot unpack "
-    "invalid solution') and CompiledProgram.run lets it through (only cvxpy's SolverError and declared solver errors "
-    "are statuses); tests/helpers.py KNOWN_CRASH counts it as a failure in the property tests until it is fixed"))
 def test_a_solver_ending_unknown_is_a_failure_not_a_crash():
+    """Regression (found by the property tests): HiGHS ends 'kUnknown' on this force LP and cvxpy's
+    unpacking raises ValueError; the solver had finished, so it is the solver's failure, a status."""
     _require("HIGHS")
     problem = load_scenario(DATA / "highs_unknown_crash.json")
     r = grasp_opt.solve(problem, solver="HIGHS", formulation="force", fallback=False)
@@ -315,10 +326,7 @@ def test_a_solver_ending_unknown_is_a_failure_not_a_crash():
 @pytest.mark.usefixtures("fresh_programs")
 @pytest.mark.parametrize("formulation", [
     "velocity",
-    pytest.param("force", marks=pytest.mark.xfail(strict=True, reason=(
-        "motion.py _mechanical_verdict: the force LP's UNSTABLE certificate reports escaping_twist = -(the equilibrium "
-        "Farkas ray), the opposite of the escaping motion: uphill (escaping_power > 0) and violating W_n' d >= 0; the "
-        "verdict is right, the mechanics read from its certificate are not"))),
+    "force",  # regression: the force LP's escaping twist once had the wrong sign (uphill)
 ])
 def test_an_unstable_certificate_shows_the_object_escaping_downhill(formulation):
     """The incline block slides down the slope: the certificate's escaping twist ``d`` (any ray of
