@@ -309,10 +309,17 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         return FrictionResult(MotionStatus.SOLVER_FAILED, message="no representative twist could be computed" + note,
                               wall_time=time.perf_counter() - start, **base)
     solutions.sort(key=lambda s: (s[1], float(np.sum(s[2] ** 2))))
-    modes, power, twist_ref, c_n, c_t = solutions[0]
-    twists = [s[2] for s in solutions]
     v_scale = max(float(np.max(np.abs(np.concatenate([problem.hand_normal_velocity, *problem.hand_tangent_velocities])), initial=0.0)), _VELOCITY_FLOOR)
-    ambiguous = any(float(np.max(np.abs(t - twist_ref))) > 1e-5 * v_scale * max(1.0, problem.object_size) for t in twists[1:])
+    same = 1e-5 * v_scale * max(1.0, problem.object_size)
+    # Each distinct motion once: a "sliding" assignment whose slip is zero moves exactly as the
+    # sticking one (listed first, in the enumeration's order), so it is not another answer.
+    distinct: list[tuple] = []
+    for sol in solutions:
+        if not any(float(np.max(np.abs(sol[2] - kept[2]))) <= same for kept in distinct):
+            distinct.append(sol)
+    solutions = distinct
+    modes, power, twist_ref, c_n, c_t = solutions[0]
+    ambiguous = len(solutions) > 1
     energy = energy_check(problem, twist_ref, c_n, c_t, tolerance=max(backend.check_tolerance, 1e-6) * 10)
     observed = observed_modes(problem, twist_ref, c_n)
     return FrictionResult(

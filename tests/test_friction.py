@@ -433,3 +433,30 @@ def test_a_too_steep_incline_stays_unstable_not_a_jam():
     r = solve_with_friction(incline(0.5, 0.3))  # mu < tan(alpha): nothing holds it, even with no hand
     assert r.status is MotionStatus.UNSTABLE and r.cause is None and r.certified
     assert solve_with_friction(_with_mu(load_scenario(ROOT / "examples" / "squeeze_jam.toml"), 0.4)).cause == "kinematics"
+
+
+def _pushed_with_finger_friction(h: float, mu: float, mu_f: float, width: float = 0.2, height: float = 0.3) -> MotionProblem:
+    contacts = (Contact("trailing", (-width / 2, 0.0), (0, 1), mu), Contact("leading", (width / 2, 0.0), (0, 1), mu),
+                Contact("finger", (-width / 2, h), (1, 0), mu_f, (0.01, 0.0)))
+    return MotionProblem(contacts, mass=1.0, shape=ConvexPolygon([[-width / 2, 0], [width / 2, 0], [width / 2, height], [-width / 2, height]]))
+
+
+@pytest.mark.parametrize("side", [0.9, 1.0, 1.1])
+def test_finger_friction_raises_the_tipping_height_and_each_motion_is_listed_once(side):
+    """Horizontal push with finger friction: the box translates below h* = w/(2 mu_t) + mu_f w/2 and
+    tips above (the finger's friction can hold the trailing corner down); at h* several motions
+    attain the least power, each listed once (a zero-slip 'sliding' mode duplicates sticking)."""
+    mu, mu_f, w = 0.5, 0.3, 0.2
+    r = solve_with_friction(_pushed_with_finger_friction(side * (w / (2 * mu) + mu_f * w / 2), mu, mu_f))
+    assert r.status is MotionStatus.OPTIMAL
+    kinds = [m.kind.value for m in r.modes]
+    twists = [s.twist for s in r.solutions]
+    assert len(r.optimal_modes) == len(twists)
+    assert all(np.max(np.abs(a - b)) > 1e-6 for i, a in enumerate(twists) for b in twists[i + 1:])
+    if side < 1:
+        assert kinds == ["sliding", "sliding", "sticking"] and not r.ambiguous
+        np.testing.assert_allclose(r.twist, [0.01, 0.0, 0.0], atol=1e-7)
+    elif side > 1:
+        assert kinds[0] == "separating" and not r.ambiguous and r.twist[2] < 0  # tips forward (clockwise)
+    else:
+        assert r.ambiguous and len(twists) >= 2
