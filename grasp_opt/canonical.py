@@ -35,6 +35,9 @@ from .formulation import Declaration
 
 __all__ = ["CanonicalProgram", "canonical_program"]
 
+#: Programs with at most this many entries in A are checked with a dense A (see A_matrix).
+DENSE_ENTRIES = 20_000
+
 
 class _Slot:
     """Stands in for one cvxpy Parameter: ``value = ...`` writes into the flat parameter vector,
@@ -258,10 +261,21 @@ class CanonicalProgram:
         return values[self._b:self._q], values[:self._a], values[self._a:self._b], float(values[self._q])
 
     def A_matrix(self, a: Any) -> Any:
-        """A (CSC, the fixed pattern) from its nonzeros ``a`` (as :meth:`split` gives them)."""
-        import scipy.sparse as sp
+        """A from its nonzeros ``a`` (as :meth:`split` gives them), for the certificate checks:
+        a dense array for the small programs of grasp mechanics (a scipy matrix per solve costs
+        more than a fast solve; dense products of a few hundred entries cost a microsecond), CSC
+        beyond ``DENSE_ENTRIES``. One array per program, overwritten in place: valid until the
+        next call."""
+        if self.m * self.n > DENSE_ENTRIES:
+            import scipy.sparse as sp
 
-        return sp.csc_matrix((np.asarray(a, float), self.A_indices, self.A_indptr), shape=(self.m, self.n))
+            return sp.csc_matrix((np.asarray(a, float), self.A_indices, self.A_indptr), shape=(self.m, self.n))
+        dense = getattr(self, "_A_dense", None)
+        if dense is None:
+            dense = self._A_dense = np.zeros((self.m, self.n))
+            self._A_cols = np.repeat(np.arange(self.n), np.diff(self.A_indptr))
+        dense[self.A_indices, self._A_cols] = a
+        return dense
 
     def P_matrix(self) -> Any:
         """The objective's P (full symmetric, CSC) for the current parameter vector; None for an LP.

@@ -123,6 +123,8 @@ def _jsonable(value: Any) -> Any:
         return float(value)
     if isinstance(value, Enum):
         return value.value
+    if hasattr(value, "as_dict"):
+        return _jsonable(value.as_dict())
     return value
 
 
@@ -147,6 +149,11 @@ def _soc_projection(v: np.ndarray) -> np.ndarray:
 
 def project_cone(s: np.ndarray, cones: tuple[tuple[str, int], ...]) -> np.ndarray:
     """The Euclidean projection of ``s`` onto ``K``."""
+    if len(cones) <= 2 and all(kind != "soc" for kind, _ in cones):  # LPs: one vectorised step
+        out = np.maximum(s, 0.0)
+        if cones and cones[0][0] == "zero":
+            out[:cones[0][1]] = 0.0
+        return out
     out = np.empty_like(s)
     for kind, rows in _blocks(cones):
         part = s[rows]
@@ -156,6 +163,11 @@ def project_cone(s: np.ndarray, cones: tuple[tuple[str, int], ...]) -> np.ndarra
 
 def project_dual_cone(z: np.ndarray, cones: tuple[tuple[str, int], ...]) -> np.ndarray:
     """The projection of ``z`` onto ``K*`` (the zero cone's dual is free; the others are self-dual)."""
+    if len(cones) <= 2 and all(kind != "soc" for kind, _ in cones):  # LPs: one vectorised step
+        out = np.maximum(z, 0.0)
+        if cones and cones[0][0] == "zero":
+            out[:cones[0][1]] = z[:cones[0][1]]
+        return out
     out = np.empty_like(z)
     for kind, rows in _blocks(cones):
         part = z[rows]
@@ -164,12 +176,13 @@ def project_dual_cone(z: np.ndarray, cones: tuple[tuple[str, int], ...]) -> np.n
 
 
 def _inf(v: Any) -> float:
+    # ndarray methods, not np.max: the arrays are small and the dispatch would dominate.
     v = np.asarray(v, float)
-    return float(np.max(np.abs(v))) if v.size else 0.0
+    return float(np.abs(v).max()) if v.size else 0.0
 
 
 def _finite(*arrays: Any) -> bool:
-    return all(np.all(np.isfinite(np.asarray(a, float))) for a in arrays)
+    return all(bool(np.isfinite(np.asarray(a, float)).all()) for a in arrays)
 
 
 # --- the three checks -------------------------------------------------------------------------

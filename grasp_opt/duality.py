@@ -37,24 +37,25 @@ def check(problem: MotionProblem, twist_at_reference: np.ndarray, normal_forces:
 
     velocity = W.T @ q  # W_n^T q_dot: normal velocities of the object's points
     slack = velocity - b
-    v_scale = float(np.max(np.abs(b), initial=0.0) + np.max(np.abs(velocity), initial=0.0))
+    v_scale = float(np.abs(b).max(initial=0.0) + np.abs(velocity).max(initial=0.0))
     v_scale = max(v_scale, _FLOOR)
-    primal = float(np.max(np.maximum(-slack, 0.0), initial=0.0)) / v_scale
+    primal = float(np.maximum(-slack, 0.0).max(initial=0.0)) / v_scale
 
+    # (ndarray methods rather than np.max/np.sum: small arrays, where the dispatch dominates.)
     # Moments are divided by a length so that force and moment rows compare in newtons.
     row_scale = np.ones(W.shape[0])
     row_scale[dim:] = 1.0 / problem.length_scale
     residual = (W @ c + g) * row_scale
     magnitude = (np.abs(W) @ np.abs(c) + np.abs(g)) * row_scale
-    equilibrium = float(np.max(np.abs(residual))) / max(float(np.max(magnitude)), _FLOOR)
-    negativity = float(max(0.0, -float(np.min(c)))) / max(float(np.max(np.abs(c))), _FLOOR)
+    equilibrium = float(np.abs(residual).max()) / max(float(magnitude.max()), _FLOOR)
+    negativity = max(0.0, -float(c.min(initial=0.0))) / max(float(np.abs(c).max(initial=0.0)), _FLOOR)
     dual = max(equilibrium, negativity)
 
     primal_power = float(-q @ g)  # P_xc, eq. (65)
     dual_power = float(b @ c)  # P_c = theta_dot^T J_n^T c_n, eq. (66)
-    p_scale = float(np.sum(np.abs(c * b)) + np.sum(np.abs(g * q)) + np.sum(np.abs(c * velocity)))
+    p_scale = float(np.abs(c * b).sum() + np.abs(g * q).sum() + np.abs(c * velocity).sum())
     p_scale = max(p_scale, _FLOOR)
-    complementarity = float(np.max(np.abs(c * slack), initial=0.0)) / p_scale
+    complementarity = float(np.abs(c * slack).max(initial=0.0)) / p_scale
     energy = abs(dual_power - primal_power) / p_scale  # eq. (59) at the optimum
     if reported_objective is None:
         gap = energy

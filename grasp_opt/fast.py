@@ -269,11 +269,14 @@ class FastProgram:
         self._last_outcome = outcome
         if verdict is None:
             return _result(status=MotionStatus.SOLVER_FAILED, certificate=cert, **common)
-        if form.role is Role.MOTION:
+        report = None
+        if form.role is Role.MOTION and verdict is ProgramStatus.OPTIMAL:
             ok, why, physics = duality_acceptance(problem)(outcome)
+            report = physics.get("duality")
             if not ok:
                 return _result(status=MotionStatus.SOLVER_FAILED, certificate=cert, **{**common, "attempts": (
                     Attempt(self.backend.name, status, raw, verdict, False, why),)})
+        if form.role is Role.MOTION:
             mechanical, cert, kinematic_check = mechanical_verdict(problem, form, outcome, self._kinematic_outcome(problem))
         else:
             mechanical, kinematic_check = _ROLE_VERDICT[verdict], None
@@ -283,11 +286,9 @@ class FastProgram:
         program.x, program.z = x, z
         tangential = form.read_tangential(program.declaration) if self._tangential else None
         program.x = program.z = None
-        report = energy = None
+        energy = None
         if tangential is not None:
             energy = duality.energy_check(problem, twist_ref, forces, tangential, tolerance=max(tol, 1e-6) * 10)
-        elif form.role is Role.MOTION:
-            report = duality.check(problem, twist_ref, forces, objective, form.objective_is_primal_power, tol)
         # At the centre of mass; shift_twist would add exact zeros when the reference is the com.
         twist = twist_ref if problem.reference is problem.com else shift_twist(twist_ref, problem.reference, problem.com)
         return _result(status=MotionStatus.OPTIMAL, twist=twist, normal_forces=forces, tangential_forces=tangential,

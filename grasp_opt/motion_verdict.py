@@ -51,7 +51,7 @@ def duality_acceptance(problem: MotionProblem) -> Callable[[ProgramOutcome], tup
         report = duality.check(problem, twist_ref, forces, outcome.raw.objective, form.objective_is_primal_power, tol)
         if not report.passed:
             return False, f"duality report fails (worst {report.worst:.1e} > {tol:.0e})", {"duality": report.as_dict()}
-        return True, "", {"duality": report.as_dict()}
+        return True, "", {"duality": report}  # a DualityReport (its as_dict() in JSON)
 
     return accept
 

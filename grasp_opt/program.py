@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from . import certificate_search as search
 from .canonical import CanonicalProgram, canonical_program
 from .certificate import Certificate, CertificateKind, ConicData, verify_infeasible, verify_optimal, verify_unbounded
 from .errors import SolverCapabilityError, ValidationError
@@ -329,8 +330,6 @@ def certify_claim(conic: ConicData, status: SolverStatus, backend: Backend, tole
     program with the Farkas ray ``native_z`` (or one asked of ``backend``); an unbounded one with
     the ray ``native_x`` (or one asked of ``backend``) and a feasible point asked of ``backend``.
     The one pipeline of the cached path (:func:`certify`) and the native fast path."""
-    from . import certificate_search as search
-
     label = backend.name
     vectors: dict[str, np.ndarray | None] = {"x": None, "z": None, "ray": None}
     if not _claims(status):
