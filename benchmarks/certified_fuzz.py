@@ -66,6 +66,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
 from _jsonl import append_record, load_records  # noqa: E402
 
+from grasp_opt.bench.truth import Truth, conic_lp_truth, linprog_highs, velocity_lp_truth  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "results" / "certified_fuzz.jsonl"
 DEFAULT_PER_BACKEND = 10_000
@@ -349,72 +351,12 @@ def point_velocities(problem: Any, twist: np.ndarray) -> list[np.ndarray]:
 def velocity_lp_solution(problem: Any) -> np.ndarray | None:
     """An optimal twist (at the reference point) of the frictionless velocity LP, by scipy; None when it has none."""
     W, g, b = problem.wrench_normal, problem.external_wrench, problem.hand_normal_velocity
-    res = _linprog(-g, A_ub=-W.T, b_ub=-b, bounds=[(None, None)] * W.shape[0])
+    res = linprog_highs(-g, A_ub=-W.T, b_ub=-b, bounds=[(None, None)] * W.shape[0])
     return np.asarray(res.x, float) if res.status == 0 else None
 
 
-# --- the truth ------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Truth:
-    status: str | None  # optimal | infeasible | unbounded (the program's); None: no reference
-    value: float | None = None
-    scale: float = 1.0
-    note: str = ""
-
-
-def _linprog(c, **kw):
-    """scipy's HiGHS; an answer other than an optimum is asked again without presolve, and the
-    answer with more evidence wins (a feasible point over "infeasible", an optimum over
-    "unbounded"): HiGHS's presolve has called a feasible LP infeasible (the velocity LP of
-    benchmarks/certified_fuzz.py's instance 196, seed 0, which is unbounded), as it has called a
-    feasible bounded force LP unbounded through grasp-opt's HIGHS backend."""
-    from scipy.optimize import linprog
-
-    res = linprog(c, method="highs", **kw)
-    if res.status in (2, 3, 4):
-        again = linprog(c, method="highs", options={"presolve": False}, **kw)
-        if again.status == 0 or (again.status == 3 and res.status != 3):
-            return again
-    return res
-
-
-def _lp_truth(c, kw) -> Truth:
-    feasible = _linprog(np.zeros_like(c), **kw)
-    if feasible.status == 2:
-        return Truth("infeasible")
-    if feasible.status != 0:
-        return Truth(None, note=f"scipy: {feasible.message}")
-    res = _linprog(c, **kw)
-    if res.status == 3:
-        return Truth("unbounded")
-    if res.status != 0:
-        return Truth(None, note=f"scipy: {res.message}")
-    return Truth("optimal", float(res.fun), float(np.sum(np.abs(c * res.x))))
-
-
-def motion_truth(problem: Any) -> Truth:
-    """The velocity LP on the raw matrices (infeasible = JAM, unbounded = UNSTABLE); the value is the power."""
-    W, g, b = problem.wrench_normal, problem.external_wrench, problem.hand_normal_velocity
-    t = _lp_truth(-g, dict(A_ub=-W.T, b_ub=-b, bounds=[(None, None)] * W.shape[0]))
-    return t if t.status != "optimal" else Truth("optimal", t.value, t.scale + float(np.sum(np.abs(b))))
-
-
-def conic_lp_truth(data: Any) -> Truth:
-    """A canonical LP (zero and nonnegative cones only): ``A_eq`` = the zero cone's rows, ``A_ub`` the rest."""
-    import scipy.sparse as sp
-
-    A = sp.csr_matrix(data.A)
-    kinds = np.concatenate([[kind] * dim for kind, dim in data.cones]) if data.cones else np.array([])
-    eq, ub = np.flatnonzero(kinds == "zero"), np.flatnonzero(kinds == "nonneg")
-    kw: dict[str, Any] = dict(bounds=[(None, None)] * data.n)
-    if eq.size:
-        kw.update(A_eq=A[eq], b_eq=data.b[eq])
-    if ub.size:
-        kw.update(A_ub=A[ub], b_ub=data.b[ub])
-    t = _lp_truth(data.q, kw)
-    if t.status != "optimal":
-        return t
-    return Truth("optimal", data.objective_sign * (t.value + data.objective_constant), t.scale + abs(data.objective_constant))
+# --- the truth: scipy's HiGHS on the raw matrices (grasp_opt.bench.truth) --------------------------
+motion_truth = velocity_lp_truth
 
 
 def _selectors(instance: Instance) -> dict[str, np.ndarray]:

@@ -213,11 +213,11 @@ class Paths:
 
     # (d)
     def fast_path(self, problem: Any, data: dict[str, Any], _: Any) -> tuple[str, float | None]:
-        result = self.fast.solve(problem, **data)
+        result = self.fast.solve(problem, check=False, **data)  # the bare solve (uncertified)
         return result.raw_status, result.objective
 
     def fast_check(self, problem: Any, data: dict[str, Any], _: Any) -> tuple[str, float | None]:
-        result = self.fast.solve(problem, check=True, **data)
+        result = self.fast.solve(problem, check=True, **data)  # the default: certified
         return result.raw_status, result.objective
 
     # (e)

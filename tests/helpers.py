@@ -8,6 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasp_opt import Contact, ConvexPolygon, MotionProblem, wrench_normal
+from grasp_opt.bench.truth import Truth
+from grasp_opt.bench.truth import conic_lp_truth as _conic_lp_truth
+from grasp_opt.bench.truth import velocity_lp_truth as _velocity_lp_truth
 from grasp_opt.conventions import STANDARD_GRAVITY
 
 G = STANDARD_GRAVITY
@@ -152,84 +155,15 @@ def examples(weight: float = 1.0) -> int:
 
 
 # --- independent truth (scipy's HiGHS on the raw data, none of grasp-opt's programs) -------------
-@dataclass(frozen=True)
-class Truth:
-    """What a program's answer must be: ``status`` and, when optimal, its optimal ``value``
-    (for the motion programs, the power P_xc in W) and the ``scale`` of the terms that sum to it."""
-
-    status: str  # "optimal" | "infeasible" | "unbounded" (program terms); see motion_status
-    value: float | None = None
-    scale: float = 1.0
-
-    @property
-    def motion_status(self):
-        """The motion problem's verdict: the velocity LP infeasible is JAM, unbounded UNSTABLE."""
-        from grasp_opt import MotionStatus
-
-        return {"optimal": MotionStatus.OPTIMAL, "infeasible": MotionStatus.JAM, "unbounded": MotionStatus.UNSTABLE}[self.status]
-
-
-def _linprog(c, **kw):
-    """scipy's HiGHS; an answer other than an optimum is asked again without presolve, and the
-    answer with more evidence wins (a feasible point over "infeasible", an optimum over
-    "unbounded"): HiGHS's presolve has called a feasible LP infeasible (the velocity LP of
-    benchmarks/certified_fuzz.py's instance 196, seed 0, which is unbounded), as it has called a
-    feasible bounded force LP unbounded through grasp-opt's HIGHS backend."""
-    from scipy.optimize import linprog
-
-    res = linprog(c, method="highs", **kw)
-    if res.status in (2, 3, 4):
-        again = linprog(c, method="highs", options={"presolve": False}, **kw)
-        if again.status == 0 or (again.status == 3 and res.status != 3):
-            return again
-    return res
-
-
 def velocity_lp_truth(problem: MotionProblem) -> Truth:
-    """The velocity LP (65) s.t. (47), ``min -g'q s.t. W_n' q >= b``, on the raw matrices with
-    scipy's HiGHS: infeasible (JAM), unbounded (UNSTABLE; checked to be feasible first, as
-    unboundedness needs (47) feasible) or optimal with the power ``-g'q*``."""
-    W, g, b = problem.wrench_normal, problem.external_wrench, problem.hand_normal_velocity
-    free = [(None, None)] * W.shape[0]
-    feasible = _linprog(np.zeros(W.shape[0]), A_ub=-W.T, b_ub=-b, bounds=free)
-    if feasible.status == 2:
-        return Truth("infeasible")
-    assert feasible.status == 0, f"scipy could not decide (47): {feasible.message}"
-    res = _linprog(-g, A_ub=-W.T, b_ub=-b, bounds=free)
-    if res.status == 3:
-        return Truth("unbounded")
-    assert res.status == 0, f"scipy could not solve the velocity LP: {res.message}"
-    return Truth("optimal", float(res.fun), float(np.sum(np.abs(g * res.x)) + np.sum(np.abs(b))))
+    """The velocity LP's verdict by scipy (:func:`grasp_opt.bench.truth.velocity_lp_truth`), decided."""
+    t = _velocity_lp_truth(problem)
+    assert t.status is not None, f"scipy could not decide the velocity LP: {t.note}"
+    return t
 
 
 def conic_lp_truth(data) -> Truth:
-    """A canonical program ``min q'x (+ d) s.t. A x + s = b, s in K`` (:class:`grasp_opt.certificate.ConicData`)
-    with only zero and nonnegative cones, by scipy's HiGHS: the zero cone's rows are ``A_eq x = b_eq``,
-    the nonnegative ones ``A_ub x <= b_ub``; the value is the program's own (sign and constant applied)."""
-    import scipy.sparse as sp
-
-    assert data.P is None and all(kind in ("zero", "nonneg") for kind, _ in data.cones), data.cones
-    A = sp.csr_matrix(data.A)
-    rows, eq, ub, start = np.arange(data.m), [], [], 0
-    for kind, dim in data.cones:
-        (eq if kind == "zero" else ub).append(rows[start:start + dim])
-        start += dim
-    eq, ub = np.concatenate([[], *eq]).astype(int), np.concatenate([[], *ub]).astype(int)
-    kw = dict(bounds=[(None, None)] * data.n)
-    if eq.size:
-        kw.update(A_eq=A[eq], b_eq=data.b[eq])
-    if ub.size:
-        kw.update(A_ub=A[ub], b_ub=data.b[ub])
-    feasible = _linprog(np.zeros(data.n), **kw)
-    if feasible.status == 2:
-        return Truth("infeasible")
-    assert feasible.status == 0, f"scipy could not decide feasibility: {feasible.message}"
-    res = _linprog(data.q, **kw)
-    if res.status == 3:
-        return Truth("unbounded")
-    assert res.status == 0, f"scipy could not solve the program: {res.message}"
-    value = data.objective_sign * (float(res.fun) + data.objective_constant)
-    return Truth("optimal", value, float(np.sum(np.abs(data.q * res.x))) + abs(data.objective_constant))
-
-
-# --- the program layer's known crash -------------------------------------------------------------
+    """A canonical LP's verdict by scipy (:func:`grasp_opt.bench.truth.conic_lp_truth`), decided."""
+    t = _conic_lp_truth(data)
+    assert t.status is not None, f"scipy could not decide the program: {t.note}"
+    return t
