@@ -9,7 +9,19 @@ import numpy as np
 
 from .conventions import moment
 from .errors import ValidationError
-from .limits import MAX_FRICTION, MAX_SPEED, check_components, check_coordinates, check_range, is_finite, real_array, real_scalar, show
+from .limits import (
+    MAX_FRICTION,
+    MAX_SPEED,
+    all_finite,
+    check_components,
+    check_coordinates,
+    check_range,
+    is_finite,
+    largest,
+    real_array,
+    real_scalar,
+    show,
+)
 
 
 def _vector(value: object, field: str, dim: int | None) -> np.ndarray:
@@ -18,7 +30,7 @@ def _vector(value: object, field: str, dim: int | None) -> np.ndarray:
         raise ValidationError(field, f"has shape {v.shape}", "give a 2D [x, y] or 3D [x, y, z] vector")
     if dim is not None and v.shape[0] != dim:
         raise ValidationError(field, f"has {v.shape[0]} components but the contact is {dim}D", f"give {dim} components")
-    if not np.all(np.isfinite(v)):
+    if not all_finite(v):
         raise ValidationError(field, "is not finite", "give finite numbers")
     v = v.copy()
     v.setflags(write=False)
@@ -28,11 +40,11 @@ def _vector(value: object, field: str, dim: int | None) -> np.ndarray:
 def unit_normal(normal: np.ndarray, field: str) -> np.ndarray:
     """``normal`` (finite) scaled to unit length; any nonzero direction, however large or small its
     components (``[1e300, 0]`` is ``[1, 0]``, not an overflow into the zero vector)."""
-    largest = float(np.max(np.abs(normal)))
-    if largest == 0.0:
+    biggest = largest(normal)
+    if biggest == 0.0:
         raise ValidationError(field, "is the zero vector", "give the inward normal direction (it is normalised for you)")
-    if not 1e-150 <= largest <= 1e150:  # the squares would underflow or overflow: scale first
-        normal = normal / largest
+    if not 1e-150 <= biggest <= 1e150:  # the squares would underflow or overflow: scale first
+        normal = normal / biggest
     return normal / float(np.linalg.norm(normal))
 
 

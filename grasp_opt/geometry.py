@@ -8,7 +8,7 @@ import numpy as np
 
 from .conventions import cross2
 from .errors import ValidationError
-from .limits import MAX_VERTICES, MIN_OBJECT_SIZE, check_coordinates, count_limit, real_array
+from .limits import MAX_VERTICES, MIN_OBJECT_SIZE, ROUNDING, check_coordinates, count_limit, real_array
 
 
 def _as_points(value: object, field_name: str) -> np.ndarray:
@@ -38,7 +38,7 @@ class ConvexPolygon:
         count_limit(len(pts), MAX_VERTICES, self.field_name, "vertices", "approximate the outline by fewer vertices (see Limits in the README)")
         check_coordinates(pts, self.field_name, "the vertices")
         extent = float(np.max(np.ptp(pts, axis=0)))
-        if extent < MIN_OBJECT_SIZE:
+        if extent < MIN_OBJECT_SIZE * (1 - ROUNDING):
             raise ValidationError(self.field_name, f"spans {extent:.3g} m, below the smallest object size of {MIN_OBJECT_SIZE:g} m",
                                   "give the vertices in metres, of an object at least a micrometre across (see Limits in the README)")
         edges = np.roll(pts, -1, axis=0) - pts

@@ -40,6 +40,7 @@ from .scenario_readers import (
     read_name,
     read_vector,
     reject_unknown,
+    scenario_path,
 )
 
 _CONTACT = {"name", "point", "normal", "mu", "velocity"}
@@ -56,7 +57,7 @@ def load_scenario(path: str | Path) -> MotionProblem:
     Every failure is a :class:`ScenarioError` naming the field (or the file) and the fix; the file's
     size, nesting, contact count and magnitudes are bounded (:mod:`grasp_opt.limits`).
     """
-    path = Path(path)
+    path = scenario_path(path)
     return parse_scenario(read_file(path), default_name=path.stem)
 
 

@@ -5,6 +5,12 @@ in the file (``object.com``, ``regions.finger1.edge``, ``plan.rest_on``) and who
 mend it. The parsers built on them: :mod:`grasp_opt.scenario` (``[object]`` and ``[[contacts]]``:
 a motion problem), :mod:`grasp_opt.liftability.scenario` (``[regions]``) and
 :mod:`grasp_opt.planning.scenario` (``[plan]``). This module imports neither package.
+
+The readers are strict and bounded (:mod:`grasp_opt.limits`): :func:`read_file` refuses a file
+that is not a regular file, larger than ``MAX_SCENARIO_BYTES`` or nested deeper than
+``MAX_NESTING_DEPTH`` (before parsing it), and a JSON object that repeats a key; the typed readers
+take no string or boolean for a number and check the documented ranges. A JSON ``null`` is no
+value of the format: an optional key must be omitted, not null.
 """
 
 from __future__ import annotations
@@ -49,6 +55,13 @@ OBJECT_FIELDS = {"vertices", "com", "mass"}
 _LIMITS = "see Limits in the README's Scenario files section"
 
 
+def scenario_path(path: Any) -> Path:
+    """``path`` as a :class:`~pathlib.Path` (a str or an os.PathLike), else a ScenarioError."""
+    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)):
+        raise ScenarioError("path", f"is {show(path)}", "give the scenario file's path as a string or a pathlib.Path")
+    return Path(path)
+
+
 def read_file(path: Path) -> Any:
     """The parsed contents of a ``.toml`` or ``.json`` file; every failure is a :class:`ScenarioError` naming the file.
 
@@ -57,7 +70,7 @@ def read_file(path: Path) -> Any:
     refused, not read), nested at most :data:`~grasp_opt.limits.MAX_NESTING_DEPTH` deep (checked
     before parsing), and a JSON object may not repeat a key (TOML forbids it itself).
     """
-    path = Path(path)
+    path = scenario_path(path)
     raw = _read_bytes(path)
     suffix = path.suffix.lower()
     if suffix not in (".toml", ".json"):
@@ -138,7 +151,7 @@ def nesting_depth(text: str, toml: bool) -> int:
     and in TOML also of its dotted keys (``a.b.c = 1`` is three tables deep; a decimal point is not
     a dot of a key). Linear time (numpy), no recursion: safe on any text."""
     if toml:
-        stripped = _TOML_STRINGS.sub(lambda m: "" if m.group(0).startswith("#") else "x", text)
+        stripped = _TOML_STRINGS.sub("x", text)
     else:
         stripped = _JSON_STRINGS.sub("x", text)
     codes = np.frombuffer(stripped.encode("utf-8", "replace"), dtype=np.uint8)
@@ -211,7 +224,8 @@ def reject_unknown(keys: Any, allowed: set[str], where: str) -> None:
     """Raise for the first of ``keys`` (sorted) not in ``allowed``; ``where`` is the table's path ("" at the top)."""
     extra = sorted(set(keys) - allowed)
     if extra:
-        raise ScenarioError(f"{where}.{extra[0]}" if where else extra[0], "is not a scenario field",
+        key = extra[0] if extra[0].isprintable() and len(extra[0]) <= 60 else show(extra[0])  # one short line
+        raise ScenarioError(f"{where}.{key}" if where else key, "is not a scenario field",
                             f"remove it or use one of: {', '.join(sorted(allowed))}")
 
 
@@ -301,9 +315,9 @@ def read_vector(value: Any, field: str, fix: str) -> np.ndarray:
 
 def read_choice(raw: dict, key: str, where: str, allowed: tuple[str, ...], meaning: str) -> str | None:
     """``raw[key]``, one of ``allowed``, or None when omitted; ``meaning`` says what the choice is about."""
-    value = raw.get(key)
-    if value is None:
+    if key not in raw:
         return None
+    value = raw[key]
     if not isinstance(value, str) or value not in allowed:
         raise ScenarioError(f"{where}.{key}", f"is {show(value)}", f"give {' or '.join(repr(a) for a in allowed)} ({meaning}), or omit it")
     return value
@@ -359,9 +373,9 @@ def read_mass(obj: dict, why_optional: str, default: float | None = None) -> flo
 
 def check_downward_gravity(data: dict, what: str) -> None:
     """Gravity, if given, must point along -y (the resting pose's down); ``what`` names who needs that."""
-    gravity = data.get("gravity")
-    if gravity is None:
+    if "gravity" not in data:  # (a JSON null is refused below, like any other non-vector)
         return
+    gravity = data["gravity"]
     g = finite_vector(gravity, 2)
     if g is None or abs(g[0]) > 1e-12 * abs(g[1]) or g[1] >= 0:
         raise ScenarioError("gravity", f"is {show(gravity)}", f"{what} take gravity along -y in the resting pose: give [0, -9.81] or omit it")
@@ -373,9 +387,9 @@ def check_downward_gravity(data: dict, what: str) -> None:
 
 def read_planar_com(obj: dict) -> np.ndarray | None:
     """``object.com`` as a 2-vector within the coordinate range, or None when omitted (the area centroid)."""
-    com = obj.get("com")
-    if com is None:
+    if "com" not in obj:  # (a JSON null is refused below)
         return None
+    com = obj["com"]
     value = finite_vector(com, 2)
     if value is None:
         raise ScenarioError("object.com", f"is {show(com)}", "give the centre of mass as [x, y] (m), or omit it for the area centroid")

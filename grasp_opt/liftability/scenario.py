@@ -43,6 +43,7 @@ from ..scenario_readers import (
     read_number,
     read_planar_com,
     reject_unknown,
+    scenario_path,
 )
 from .grasp import EdgePoint, LiftabilityGrasp, PerimeterPoint, VertexPoint, place_on_edge
 
@@ -73,7 +74,7 @@ class RegionsScenario:
 
 def load_regions_scenario(path: str | Path) -> RegionsScenario:
     """Read a ``.toml`` or ``.json`` regions scenario file (an ``[object]`` and a ``[regions]`` table)."""
-    path = Path(path)
+    path = scenario_path(path)
     return parse_regions_scenario(read_file(path), default_name=path.stem)
 
 

@@ -39,6 +39,7 @@ from ..scenario_readers import (
     read_name,
     read_planar_com,
     reject_unknown,
+    scenario_path,
 )
 from .hand import PlanarHand
 from .planner import Plan, default_hand, resting_pose, strategy_order
@@ -74,7 +75,7 @@ class PlanScenario:
 
 def load_plan_scenario(path: str | Path) -> PlanScenario:
     """Read a ``.toml`` or ``.json`` plan scenario file (an ``[object]`` and a ``[plan]`` table)."""
-    path = Path(path)
+    path = scenario_path(path)
     return parse_plan_scenario(read_file(path), default_name=path.stem)
 
 
