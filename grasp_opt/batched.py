@@ -748,6 +748,8 @@ def solve_problems(problems: Sequence[Any], **options: Any) -> BatchResult:
     :func:`grasp_opt.solve` reports them. Friction coefficients are ignored (frictionless)."""
     from .problem import MotionProblem
 
+    if isinstance(problems, (str, bytes)) or not hasattr(problems, "__iter__"):
+        raise ValidationError("problems", f"is {problems!r:.60} ({type(problems).__name__})", "give a list of MotionProblem objects")
     problems = list(problems)
     if not problems:
         raise ValidationError("problems", "is empty", "give at least one MotionProblem")

@@ -22,6 +22,7 @@ import numpy as np
 from ._stdio import native_stdout_to_stderr
 from .errors import GraspOptError
 from .formulation import formulations
+from .limits import MAX_DIRECTIONS
 from .modes import DEFAULT_DIRECTIONS
 from .status import MotionStatus
 
@@ -53,10 +54,15 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--set", action="append", metavar="KEY=VALUE", default=None,
                    help="a solver option over the preset (repeatable; checked against the solver's options), e.g. --set max_iter=500")
     m.add_argument("--directions", type=int, default=None,
-                   help=f"3D friction scenes only: sliding sectors per contact (default {DEFAULT_DIRECTIONS})")
+                   help=f"3D friction scenes only: sliding sectors per contact, 3 to {MAX_DIRECTIONS} (default {DEFAULT_DIRECTIONS})")
+    m.add_argument("--time-limit", type=float, default=None, metavar="S",
+                   help="friction scenes only: end the mode enumeration after S seconds (status solver_failed); "
+                        "needed for scenes past the enumeration limit")
     m.add_argument("--cone", default=None, choices=["soc", "polyhedral"],
                    help="3D friction scenes only: exact second-order cone (SOCPs, the default) or polyhedral cone (LPs)")
-    m.add_argument("--plot", metavar="DIR", default=None, help="also draw each scene (2D, or 3D on a 3D axes) with its forces and motion into DIR/NAME.png")
+    m.add_argument("--plot", metavar="DIR", default=None,
+                   help="also draw each scene (2D, or 3D on a 3D axes) with its forces and motion into DIR/NAME.png "
+                        "(NAME-2.png, ... when two files share a name)")
     from .liftability.cli_regions import add_arguments as add_regions_arguments
 
     add_regions_arguments(sub.add_parser("regions", help="liftability regions of a polygon on a support, touched by finger 1 (paper §2)"))
@@ -138,6 +144,9 @@ def _check_flags(args: argparse.Namespace, problem: Any) -> None:
     if friction and args.formulation is not None:
         raise _FlagError(f"--formulation {args.formulation} applies to frictionless scenes; this scene has friction "
                          "(mu > 0), solved by mode enumeration")
+    if args.time_limit is not None and not friction:
+        raise _FlagError(f"--time-limit {args.time_limit:g} applies to scenes with friction (the mode enumeration); "
+                         "this scene is frictionless (mu = 0 everywhere): one LP, no time limit needed")
     for flag, value in (("--directions", args.directions), ("--cone", args.cone)):
         if value is not None and not (friction and problem.dim == 3):
             scene = "is frictionless (mu = 0 everywhere)" if not friction else "is 2D (its sliding directions are +t and -t)"
@@ -168,9 +177,19 @@ def _motion(args: argparse.Namespace) -> int:
     settings = _settings(args.set)
     if settings:
         backend.settings(args.preset, settings)  # a settings typo is one error for the whole run
-    if args.plot:
+    if args.directions is not None and not 3 <= args.directions <= MAX_DIRECTIONS:
+        raise _FlagError(f"--directions {args.directions}: give 3 to {MAX_DIRECTIONS} sliding sectors per contact "
+                         "(the limit: see 'Limits and outputs' in the README)")
+    if args.time_limit is not None and not (np.isfinite(args.time_limit) and args.time_limit > 0):
+        raise _FlagError(f"--time-limit {args.time_limit:g}: give a positive number of seconds")
+    figures: list[tuple[str, str | None]] = []
+    if args.plot is not None:
         import importlib.util
 
+        from .outputs import figure_names, output_folder
+
+        output_folder(args.plot, "--plot", inputs=args.scenarios)  # empty, a file, unwritable: one error for the run
+        figures = figure_names(args.scenarios)
         if importlib.util.find_spec("matplotlib") is None:
             raise _FlagError("--plot needs matplotlib (pip install 'grasp-opt[plot]')")
     code = EXIT_OK
@@ -183,7 +202,7 @@ def _motion(args: argparse.Namespace) -> int:
         else:
             print(f"grasp-opt: error: {path}: {exc}", file=sys.stderr, flush=True)
 
-    for path in args.scenarios:
+    for index, path in enumerate(args.scenarios):
         try:
             problem = load_scenario(path)
             _check_flags(args, problem)
@@ -191,7 +210,8 @@ def _motion(args: argparse.Namespace) -> int:
                 if any(c.mu > 0 for c in problem.contacts):
                     from .friction import solve_with_friction
 
-                    options = {k: v for k, v in (("directions", args.directions), ("cone", args.cone)) if v is not None}
+                    options = {k: v for k, v in (("directions", args.directions), ("cone", args.cone),
+                                                 ("time_limit", args.time_limit)) if v is not None}
                     result = solve_with_friction(problem, solver=args.solver, preset=args.preset, settings=settings, **options)
                 else:
                     result = solve(problem, solver=args.solver, formulation=args.formulation or "velocity", preset=args.preset,
@@ -205,22 +225,28 @@ def _motion(args: argparse.Namespace) -> int:
             print(json.dumps({"file": path, **result.as_dict()}), flush=True)
         else:
             print(_text(path, result), flush=True)
-        if args.plot:
+        if args.plot is not None:
+            name, note = figures[index]
             try:
-                _plot(problem, result, Path(args.plot) / f"{Path(path).stem}.png", quiet=args.json)
-            except OSError as exc:  # stderr even with --json: the file's JSON line is already out
+                _plot(problem, result, Path(args.plot) / name, args.scenarios, note, quiet=args.json)
+            except (OSError, ValueError, GraspOptError) as exc:  # stderr even with --json: the JSON line is out
                 code = EXIT_USAGE
-                print(f"grasp-opt: error: {path}: --plot {args.plot}: cannot write the figure ({exc.strerror or exc})",
+                why = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+                print(f"grasp-opt: error: {path}: --plot {args.plot}: cannot write the figure ({why})",
                       file=sys.stderr, flush=True)
     return code
 
 
-def _plot(problem: Any, result: Any, out: Path, quiet: bool) -> None:
+def _plot(problem: Any, result: Any, out: Path, inputs: Sequence[str], note: str | None, quiet: bool) -> None:
+    from .outputs import output_file
     from .plotting import save_motion_figure
 
+    output_file(out, "--plot", inputs=inputs)  # never over an input, a folder or a special file
     save_motion_figure(problem, result, out)
+    if note and quiet:
+        print(f"grasp-opt: note: {note}", file=sys.stderr, flush=True)
     if not quiet:
-        print(f"  figure: {out}")
+        print(f"  figure: {out}" + (f" ({note})" if note else ""))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

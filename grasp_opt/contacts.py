@@ -114,6 +114,17 @@ def wrench_normal(contacts: Sequence[Contact], reference: np.ndarray) -> np.ndar
     Shape (3, n) in 2D, (6, n) in 3D. ``W_n^T q_dot`` is the vector of normal velocities of the
     object's material points at the contacts when ``q_dot`` is the twist at ``reference``.
     """
-    ref = np.asarray(reference, dtype=float)
+    from .errors import ValidationError
+
+    if isinstance(contacts, (str, bytes)) or not hasattr(contacts, "__iter__") or not all(isinstance(c, Contact) for c in contacts):
+        raise ValidationError("contacts", f"is {contacts!r:.60}", "give a sequence of grasp_opt.Contact")
+    if not contacts:
+        raise ValidationError("contacts", "is empty", "give at least one contact")
+    try:
+        ref = np.asarray(reference, dtype=float)
+    except (TypeError, ValueError):
+        raise ValidationError("reference", f"is {reference!r:.60}", "give a point (2 or 3 coordinates, m)") from None
+    if ref.shape != contacts[0].point.shape or not np.all(np.isfinite(ref)):
+        raise ValidationError("reference", f"is {reference!r:.60}", f"give a finite point of {contacts[0].point.size} coordinates (m)")
     cols = [np.concatenate([c.normal, np.atleast_1d(moment(c.point - ref, c.normal))]) for c in contacts]
     return np.column_stack(cols)

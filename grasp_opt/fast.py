@@ -57,6 +57,7 @@ from .conventions import shift_twist
 from .duality import EnergyReport
 from .errors import SolverCapabilityError, ValidationError
 from .formulation import Formulation, Role, get_formulation
+from .limits import MAX_CONTACTS, show
 from .motion_verdict import duality_acceptance, mechanical_verdict
 from .problem import MotionProblem
 from .program import Attempt, ProgramOutcome, ProgramStatus, RawSolve, certify_claim, validate_tolerance
@@ -157,10 +158,13 @@ class FastProgram:
         form = get_formulation(formulation)
         if not backend.takes(form):
             raise SolverCapabilityError(f"solver {backend.name} does not take formulation {form.name!r}")
-        if twist_size not in (3, 6):
-            raise ValidationError("twist_size", f"is {twist_size}", "give 3 (2D) or 6 (3D)")
-        if int(n_contacts) < 1:
-            raise ValidationError("n_contacts", f"is {n_contacts}", "give at least one contact")
+        if isinstance(twist_size, (bool, np.bool_)) or not isinstance(twist_size, (int, np.integer)) or twist_size not in (3, 6):
+            raise ValidationError("twist_size", f"is {twist_size!r:.60}", "give 3 (2D) or 6 (3D)")
+        if isinstance(n_contacts, (bool, np.bool_)) or not isinstance(n_contacts, (int, np.integer)):
+            raise ValidationError("n_contacts", f"is {n_contacts!r:.60} ({type(n_contacts).__name__}), not a whole number",
+                                  f"give the number of contacts, 1 to {MAX_CONTACTS:,}")
+        if not 1 <= n_contacts <= MAX_CONTACTS:
+            raise ValidationError("n_contacts", f"is {show(n_contacts)}", f"give the number of contacts, 1 to {MAX_CONTACTS:,} (MAX_CONTACTS)")
         self.formulation, self.backend = form, backend
         self.twist_size, self.n_contacts = int(twist_size), int(n_contacts)
         self.preset = preset

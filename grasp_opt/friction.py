@@ -32,6 +32,7 @@ from .conventions import shift_twist, tangent_basis
 from .duality import EnergyReport, energy_check
 from .errors import SolverCapabilityError, ValidationError
 from .formulation import get_formulation
+from .limits import MAX_DIRECTIONS, is_finite, is_real, show
 from .modes import DEFAULT_DIRECTIONS, MAINTAINED_FRICTIONLESS, STICKING, ContactMode, Mode, candidate_modes, mode_selectors
 from .problem import MotionProblem
 from .program import ProgramOutcome, ProgramStatus, attempts_summary, run_program
@@ -47,6 +48,18 @@ POWER_TIE_TOLERANCE = 1e-7
 #: tangential relative velocity counts as zero when modes are read back from a motion.
 VELOCITY_TOLERANCE = 1e-6
 _VELOCITY_FLOOR = 1e-3
+#: Most contact-mode assignments (prod_i |modes_i|: 2 per frictionless contact, 4 per 2D
+#: frictional contact, 2 + ``directions`` per 3D one) a scene may have for the enumeration to run
+#: without a ``time_limit``: 4**8 = 65,536, eight frictional contacts in 2D, four in 3D at the
+#: default 8 directions. The pruned enumeration usually solves far fewer programs, but its worst
+#: case is the brute-force count, and 14 frictional contacts (4**14, 2.7e8) would run for days.
+#: Past it the scene is refused unless ``time_limit`` bounds the work.
+MAX_MODE_ASSIGNMENTS = 4**8
+# MAX_DIRECTIONS (grasp_opt.limits, 64): most sliding sectors per 3D contact, re-exported here.
+
+
+class _TimeLimitReached(Exception):
+    """The enumeration's deadline passed (raised between per-mode programs, caught below)."""
 
 
 @dataclass(frozen=True)
@@ -149,7 +162,8 @@ class FrictionResult(ResultMixin):
 
 def solve_with_friction(problem: MotionProblem, solver: str | None = None, preset: str = "default",
                         settings: Mapping[str, Any] | None = None, brute_force: bool = False,
-                        directions: int = DEFAULT_DIRECTIONS, refine: bool = True, cone: str = "soc") -> FrictionResult:
+                        directions: int = DEFAULT_DIRECTIONS, refine: bool = True, cone: str = "soc",
+                        time_limit: float | None = None) -> FrictionResult:
     """Predict the motion with Coulomb friction by pruned mode enumeration (§2.7), 2D or 3D.
 
     ``brute_force`` solves the per-mode program for every assignment (for checking the pruning).
@@ -163,10 +177,16 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     is below the best exact power; ``method`` says which was used. ``cone``: ``"soc"`` (3D
     sticking in the exact cone: SOCPs) or ``"polyhedral"`` (the pyramid over the inscribed
     ``directions``-gon: every program an LP).
+
+    Bounded work: ``directions`` is 3 to :data:`MAX_DIRECTIONS` (64); a scene of more than
+    :data:`MAX_MODE_ASSIGNMENTS` brute-force assignments is refused unless ``time_limit`` (seconds)
+    is given. With ``time_limit`` the enumeration stops at the first check after the deadline
+    (checked between its programs) and the result is SOLVER_FAILED, "time limit reached after N
+    programs": never a partial enumeration presented as the answer.
     """
-    if directions < 3:
-        raise ValidationError("directions", f"is {directions}", "give at least 3 sliding directions per 3D contact")
+    _check_arguments(problem, brute_force, directions, refine, cone, time_limit)
     start = time.perf_counter()
+    deadline = None if time_limit is None else start + float(time_limit)
     backend = get_backend(solver)
     backend.settings(preset, settings)  # validated here: a settings typo is the user's error, raised before any solve
     n, dim = problem.n_contacts, problem.dim
@@ -174,8 +194,11 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     axes = dim - 1
     candidates = [candidate_modes(float(m), dim, directions) for m in mu]
     brute_count = math.prod(len(c) for c in candidates)
-    if cone not in ("soc", "polyhedral"):
-        raise ValidationError("cone", f"is {cone!r}", "choose 'soc' (exact cone) or 'polyhedral' (an LP)")
+    if brute_count > MAX_MODE_ASSIGNMENTS and time_limit is None:
+        raise ValidationError("contacts", f"have {brute_count:,} contact-mode assignments to enumerate ({n} contacts, "
+                              f"{int(np.sum(mu > 0))} with friction), more than the limit of {MAX_MODE_ASSIGNMENTS:,}",
+                              "give a time limit (time_limit=SECONDS; grasp-opt motion --time-limit S) to enumerate "
+                              "anyway, or fewer frictional contacts or directions (see 'Limits and outputs' in the README)")
     if dim == 2:
         per_mode_form = get_formulation("contact_mode")
     elif cone == "soc":
@@ -204,7 +227,12 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         solved += len(outcome.attempts)
         return outcome
 
+    def on_time() -> None:  # between programs: past the deadline, the enumeration ends (no partial answer)
+        if deadline is not None and time.perf_counter() > deadline:
+            raise _TimeLimitReached
+
     def solve_leaf(modes: tuple[Mode, ...]) -> None:
+        on_time()
         outcome = run(per_mode_form, modes)
         status = _PROGRAM_TO_SOLVER[outcome.status]
         proofs[modes] = outcome.certificate
@@ -220,6 +248,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
 
     def visit(prefix: tuple[Mode, ...]) -> None:
         if prefix and len(prefix) < n:  # a full assignment's own program checks its velocities
+            on_time()
             if run(kinematics, prefix + (None,) * (n - len(prefix))).status is ProgramStatus.INFEASIBLE:
                 return  # certified: no completion of this partial assignment can move
         if len(prefix) == n:
@@ -230,11 +259,19 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
 
     # Every mode implies (47), and any motion satisfying (47) fits some mode: (47) infeasible is JAM.
     root = run(kinematics, (None,) * n)
-    if brute_force:
-        for modes in itertools.product(*candidates):
-            solve_leaf(tuple(modes))
-    elif root.status is not ProgramStatus.INFEASIBLE:
-        visit(())
+    try:
+        if brute_force:
+            for modes in itertools.product(*candidates):
+                solve_leaf(tuple(modes))
+        elif root.status is not ProgramStatus.INFEASIBLE:
+            visit(())
+    except _TimeLimitReached:
+        return FrictionResult(MotionStatus.SOLVER_FAILED, backend.name, problem.contact_names, subproblems=solved,
+                              mode_programs=len(leaves), brute_force_subproblems=brute_count,
+                              wall_time=time.perf_counter() - start,
+                              message=f"time limit reached after {solved} programs ({float(time_limit):g} s, "
+                              f"{len(leaves)} of {brute_count:,} assignments solved): the enumeration is incomplete, "
+                              "so no motion is predicted; give a longer time limit")
     if root.status is ProgramStatus.INFEASIBLE:
         return FrictionResult(MotionStatus.JAM, backend.name, problem.contact_names, certificate=root.certificate, cause="kinematics",
                               subproblems=solved,
@@ -333,6 +370,25 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         solutions=tuple(ModeSolution(s[0], float(s[1]), shift_twist(s[2], problem.reference, problem.com), s[3],
                                      tangential_report(problem, s[4])) for s in solutions),
         message=(("several modes attain the least power with different motions" if ambiguous else "") + note).strip("; "), **base)
+
+
+def _check_arguments(problem: Any, brute_force: Any, directions: Any, refine: Any, cone: Any, time_limit: Any) -> None:
+    """solve_with_friction's arguments, refused with a ValidationError naming each."""
+    if not isinstance(problem, MotionProblem):
+        raise ValidationError("problem", f"is {type(problem).__name__}", "give a grasp_opt.MotionProblem")
+    for name, value in (("brute_force", brute_force), ("refine", refine)):
+        if not isinstance(value, (bool, np.bool_)):
+            raise ValidationError(name, f"is {value!r} ({type(value).__name__})", "give True or False")
+    if isinstance(directions, (bool, np.bool_)) or not isinstance(directions, (int, np.integer)):
+        raise ValidationError("directions", f"is {directions!r} ({type(directions).__name__}), not a whole number",
+                              f"give 3 to {MAX_DIRECTIONS} sliding directions per 3D contact")
+    if not 3 <= directions <= MAX_DIRECTIONS:
+        raise ValidationError("directions", f"is {show(directions)}, outside 3 to {MAX_DIRECTIONS}",
+                              f"give 3 to {MAX_DIRECTIONS} sliding directions per 3D contact (MAX_DIRECTIONS)")
+    if not isinstance(cone, str) or cone not in ("soc", "polyhedral"):
+        raise ValidationError("cone", f"is {cone!r}", "choose 'soc' (exact cone) or 'polyhedral' (an LP)")
+    if time_limit is not None and not (is_real(time_limit) and is_finite(time_limit) and 0 < time_limit < 1e300):
+        raise ValidationError("time_limit", f"is {show(time_limit)}", "give a positive number of seconds, or None for no limit")
 
 
 def _slides(modes: tuple[Mode, ...], mu: np.ndarray) -> bool:

@@ -29,6 +29,7 @@ from .program import (
     compiled_program,
     require_capable,
     run_program,
+    validate_fallback,
     validate_tolerance,
 )
 from .program import _programs as _programs  # the compiled-program cache (tests swap it for an empty one)
@@ -80,6 +81,10 @@ def solve(problem: MotionProblem, solver: str | None = None, formulation: str | 
                               "but solve() is the frictionless program",
                               "use grasp_opt.solve_with_friction(problem), or set mu = 0 for the frictionless prediction")
     tolerance = validate_tolerance(tolerance)
+    for name, value in (("check", check), ("tie_break", tie_break)):
+        if not isinstance(value, (bool, np.bool_)):
+            raise ValidationError(name, f"is {value!r} ({type(value).__name__})", "give True or False")
+    fallback = validate_fallback(fallback)
     backend = get_backend(solver)
     require_capable(backend, form)
     options = backend.settings(preset, settings)

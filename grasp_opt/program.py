@@ -222,10 +222,30 @@ def validate_tolerance(tolerance: Any) -> float | None:
         return None
     if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float, np.floating, np.integer)):
         raise ValidationError("tolerance", f"is {tolerance!r} ({type(tolerance).__name__})", "give a number such as 1e-6, or None")
-    value = float(tolerance)
+    try:
+        value = float(tolerance)
+    except OverflowError:  # an integer too large for a float
+        raise ValidationError("tolerance", "is too large", "give a relative tolerance in (0, 1), e.g. 1e-6") from None
     if not (np.isfinite(value) and 0.0 < value < 1.0):
         raise ValidationError("tolerance", f"is {value!r}", "give a relative tolerance in (0, 1), e.g. 1e-6")
     return value
+
+
+def validate_fallback(fallback: Any) -> bool | tuple[str, ...]:
+    """``fallback`` as True/False or a tuple of backend names; a ValidationError names the argument."""
+    if isinstance(fallback, (bool, np.bool_)):
+        return bool(fallback)
+    if isinstance(fallback, (list, tuple)) and all(isinstance(n, str) for n in fallback):
+        return tuple(fallback)
+    raise ValidationError("fallback", f"is {fallback!r:.60} ({type(fallback).__name__})",
+                          "give True (the next capable installed backends), False, or a list of solver names")
+
+
+def validate_problem(problem: Any) -> None:
+    """A MotionProblem (or an object with its matrices, as the batched path's stand-ins)."""
+    if not isinstance(problem, MotionProblem) and not all(
+            hasattr(problem, a) for a in ("wrench_normal", "external_wrench", "hand_normal_velocity", "twist_size", "n_contacts")):
+        raise ValidationError("problem", f"is {problem!r:.60} ({type(problem).__name__})", "give a grasp_opt.MotionProblem")
 
 
 # --- certification ----------------------------------------------------------------------------
@@ -417,7 +437,9 @@ def run_program(formulation: str | Formulation, problem: MotionProblem, solver: 
     check of a certified verdict on the problem data (e.g. the duality report of a motion program),
     returning ``(ok, reason, physics)``: a verdict it refuses counts as not verified."""
     form = get_formulation(formulation)
+    validate_problem(problem)
     tolerance = validate_tolerance(tolerance)
+    fallback = validate_fallback(fallback)
     first = get_backend(solver) if solver is not None else next(
         (backends()[n] for n in available() if backends()[n].takes(form)), None)
     if first is None:
@@ -465,4 +487,4 @@ def attempts_summary(attempts: Sequence[Attempt]) -> str:
     return "; ".join(f"{a.solver} {a.raw_status}: {a.reason}" for a in failed)
 
 
-__all__ += ["CertificateKind", "attempts_summary", "validate_tolerance"]
+__all__ += ["CertificateKind", "attempts_summary", "validate_fallback", "validate_problem", "validate_tolerance"]

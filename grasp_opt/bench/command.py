@@ -73,11 +73,11 @@ def _solvers(names: list[str] | None) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     """The ``bench`` subcommand (see the module docstring)."""
     _check(args)
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise GraspOptError(f"--out {out}: cannot be created ({exc.strerror or exc})") from exc
+    from ..outputs import output_folder
+
+    # Empty, a file, not creatable or not writable (a read-only folder): one line, exit 2, before any work.
+    out = output_folder(args.out, "--out", files=("results.jsonl", "instances.json", "report.md", "report.html"),
+                        optional=False)
     from .report import ReportInfo, write_report
     from .runner import read_results
 

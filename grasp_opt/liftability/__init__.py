@@ -15,7 +15,7 @@ contact 3 or 4, or translate off the support.
 """
 
 from .friction import friction_translation_region
-from .grasp import EdgePoint, LiftabilityGrasp, PerimeterPoint, VertexPoint, normal_cone, place_on_edge
+from .grasp import EdgePoint, LiftabilityGrasp, PerimeterPoint, VertexPoint, normal_cone, place_on_edge, require_grasp
 from .region_set import Label, LiftabilityRegions, RegionInterval
 from .squeeze import SqueezeOutcome, squeeze_outcome, squeeze_problem
 from .three_point import three_point_labels, three_point_regions, translation_region
@@ -24,6 +24,7 @@ from .two_point import two_point_labels, two_point_regions
 
 def regions(grasp: LiftabilityGrasp) -> LiftabilityRegions:
     """The full frictionless regions of ``grasp``: three-point if it has a finger 5, else two-point."""
+    require_grasp(grasp)
     return three_point_regions(grasp) if grasp.finger5 is not None else two_point_regions(grasp)
 
 
@@ -31,6 +32,7 @@ def graphical_regions(grasp: LiftabilityGrasp) -> LiftabilityRegions:
     """The regions by the graphical construction of §2.4 (:mod:`.graphical`, :mod:`.graphical_partition`)."""
     from .graphical_partition import graphical_partition
 
+    require_grasp(grasp)
     return graphical_partition(grasp)
 
 

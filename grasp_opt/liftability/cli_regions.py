@@ -25,7 +25,8 @@ EXIT_OK, EXIT_USAGE = 0, 2
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", metavar="SCENARIO", help="TOML or JSON scenario file with [object] and [regions] tables")
-    p.add_argument("--out", metavar="FIG.png", default=None, help="also draw the regions (paper Fig. 2 codes) into this PNG")
+    p.add_argument("--out", metavar="FIG.png", default=None,
+                   help="also draw the regions (paper Fig. 2 codes) into this PNG (a .png name; never the scenario itself)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--style", default="paper", choices=["paper", "colour"], help="figure style: the paper's line codes, or coloured too")
     p.add_argument("--method", default="closed-form", choices=["closed-form", "graphical"],
@@ -157,6 +158,10 @@ def run(args: argparse.Namespace) -> int:
     path = args.scenario
     try:
         scenario = load_regions_scenario(path)
+        if args.out is not None:  # checked before the regions: never the scenario, a folder, a device or a .jpg name
+            from ..outputs import output_file
+
+            output_file(args.out, "--out", inputs=[path])
         data = _regions_data(scenario, args.method)
     except ScenarioError as exc:
         where = "" if exc.field == str(path) else f"{path}: "
@@ -165,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
     except GraspOptError as exc:
         print(f"grasp-opt: error: {path}: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    figure = _regions_figure(scenario, data, args.out, args.style) if args.out else None
+    figure = _regions_figure(scenario, data, args.out, args.style) if args.out is not None else None
     if args.json:
         out = _regions_json(path, scenario, data)
         if figure is not None:

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ValidationError
-from .grasp import LiftabilityGrasp, line_meets_vertical
+from .grasp import LiftabilityGrasp, line_meets_vertical, require_grasp
 from .region_set import CODES, NOT_T, Label, LiftabilityRegions, to_original, windows_original
 from .three_point import translation_codes, translation_forms
 
@@ -65,6 +65,7 @@ def friction_translation_region(grasp: LiftabilityGrasp, sliding: str | None = N
     (finger 2's contact point sliding counter-clockwise / clockwise around the object) the region is
     eq. 21 with rotated normals; without it, the whole cone of f2 must pass through the rotated window.
     """
+    require_grasp(grasp)
     if grasp.finger5 is None:
         raise ValidationError("regions.finger5", "is missing", "the friction translation region needs a three-point grasp (finger5 on finger 1's edge)")
     if sliding not in (None, "up", "down"):

@@ -316,3 +316,13 @@ class CanonicalGrasp:
             out.update(q53=line_meets_vertical(self.p5, self.n1, self.p3[0]), q54=line_meets_vertical(self.p5, self.n1, self.p4[0]),
                        q5g=line_meets_vertical(self.p5, self.n1, self.com[0]))
         return out
+
+
+def require_grasp(grasp: object) -> LiftabilityGrasp:
+    """``grasp`` itself when it is a :class:`LiftabilityGrasp`; else a ValidationError naming it."""
+    if not isinstance(grasp, LiftabilityGrasp):
+        from ..errors import ValidationError
+
+        raise ValidationError("grasp", f"is {grasp!r:.60} ({type(grasp).__name__})",
+                              "give a grasp_opt.liftability.LiftabilityGrasp (a polygon on its support edge, touched by finger 1)")
+    return grasp

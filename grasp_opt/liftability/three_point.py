@@ -38,7 +38,7 @@ import numpy as np
 
 from ..conventions import cross2
 from ..errors import ValidationError
-from .grasp import CanonicalGrasp, LiftabilityGrasp, PerimeterPoint
+from .grasp import CanonicalGrasp, LiftabilityGrasp, PerimeterPoint, require_grasp
 from .perimeter import Form, Perimeter
 from .region_set import CODES, LABELS, NOT_T, Label, LiftabilityRegions, to_original, windows_original
 from .two_point import two_point_codes, two_point_forms
@@ -48,7 +48,7 @@ IMPOSSIBLE = -3  # a combination the appendix proves empty (B4_1 âˆ© B3_5, T1 âˆ
 
 
 def _require_three_point(grasp: LiftabilityGrasp) -> CanonicalGrasp:
-    if grasp.finger5 is None:
+    if require_grasp(grasp).finger5 is None:
         raise ValidationError("regions.finger5", "is missing", "a three-point grasp needs finger5 = {edge = k, s = ...} on finger 1's edge")
     return grasp.canonical
 

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .grasp import CanonicalGrasp, LiftabilityGrasp, PerimeterPoint
+from .grasp import CanonicalGrasp, LiftabilityGrasp, PerimeterPoint, require_grasp
 from .perimeter import Form, Perimeter
 from .region_set import CODES, LABELS, Label, LiftabilityRegions, to_original, windows_original
 
@@ -100,7 +100,7 @@ def two_point_regions(grasp: LiftabilityGrasp) -> LiftabilityRegions:
     """The exact two-point liftability regions of finger 2 (eq. 11): S, J, B3, B4 and T partition the perimeter.
 
     Uses finger 1 alone: a ``finger5`` of the grasp is ignored (see :func:`three_point_regions`)."""
-    canon = grasp.canonical
+    canon = require_grasp(grasp).canonical
     per = canon.perimeter
     tp = two_point_forms(per, canon, canon.p1, canon.psi1)
     pieces = per.partition(tp.forms, two_point_codes)

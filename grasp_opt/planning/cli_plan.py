@@ -37,12 +37,17 @@ def run(args: argparse.Namespace) -> int:
     get(args.solver)  # an unknown or missing solver: one line, exit 2 (grasp_opt.cli.main)
     try:
         scenario = load_plan_scenario(path)
+        if args.out is not None:  # checked (and created) before planning: never over the scenario, a folder or a device
+            from ..outputs import output_folder
+            from .plan_output import OUTPUTS
+
+            output_folder(args.out, "--out", inputs=[path], files=OUTPUTS.values())
         with native_stdout_to_stderr():
             plan = scenario.plan(solver=args.solver)
     except GraspOptError as exc:  # one line on standard error, exit 2 (grasp_opt.cli.main)
         where = "" if isinstance(exc, ScenarioError) and exc.field == str(path) else f"{path}: "
         raise GraspOptError(f"{where}{exc}") from exc
-    written = _write(plan, Path(args.out)) if args.out else {}
+    written = _write(plan, Path(args.out)) if args.out is not None else {}
     if args.json:
         print(json.dumps(plan.as_dict()))
     else:

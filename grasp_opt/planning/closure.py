@@ -70,7 +70,7 @@ from ..formulation import get_formulation
 from ..formulations.force_closure_lp import unit_load
 from ..formulations.form_closure_lp import scaled_wrench_normal, verdict
 from ..problem import MotionProblem
-from ..program import ProgramStatus, attempts_summary, run_program
+from ..program import ProgramStatus, attempts_summary, run_program, validate_tolerance
 from ..solvers.registry import get as get_backend
 from ..status import SolverStatus
 from .hand import FINGER1, FINGER2
@@ -120,9 +120,15 @@ def _problem(grasp: Grasp, com: Sequence[float] | None, mass: float, gravity: Se
     """The grasp as a MotionProblem written about its centre of mass."""
     if isinstance(grasp, MotionProblem):
         return grasp.with_reference(None)
+    fix = "give a grasp_opt.MotionProblem or a list of grasp_opt.Contact"
+    if not isinstance(grasp, (list, tuple)):
+        raise ValidationError("grasp", f"is {grasp!r:.60} ({type(grasp).__name__})", fix)
     contacts = tuple(grasp)
     if not contacts:
-        raise ValidationError("contacts", "is empty", "give at least one contact")
+        raise ValidationError("grasp", "is empty", "give at least one contact")
+    wrong = next((c for c in contacts if not isinstance(c, Contact)), None)
+    if wrong is not None:
+        raise ValidationError("grasp", f"holds {wrong!r:.60} ({type(wrong).__name__}), not a Contact", fix)
     if com is None:
         com = np.mean([c.point for c in contacts], axis=0)
     return MotionProblem(contacts, mass=mass, com=com, gravity=gravity)
@@ -172,6 +178,7 @@ def form_closure(grasp: Grasp, solver: str | None = None, *, preset: str = "defa
     3D; friction ignored; their centroid is the reference). ``solver``: a registry name (default:
     the first installed).
     """
+    tolerance = validate_tolerance(tolerance)
     problem = _problem(grasp, None, 1.0, None)
     length = problem.length_scale
     rank = _rank(problem, length)
@@ -230,6 +237,10 @@ def force_closure(grasp: Grasp, solver: str | None = None, *, com: Sequence[floa
     ``strict``: every force > 0 (all contacts maintained: the LPP test's condition);
     ``friction``: each contact with ``mu > 0`` contributes its two friction-cone edges (eq. 79).
     """
+    tolerance = validate_tolerance(tolerance)
+    for name, value in (("strict", strict), ("friction", friction)):
+        if not isinstance(value, (bool, np.bool_)):
+            raise ValidationError(name, f"is {value!r:.60} ({type(value).__name__})", "give True or False")
     if not isinstance(grasp, MotionProblem) and com is None:
         raise ValidationError("com", "is missing", "give the centre of mass: gravity's moment about the contacts depends on it")
     problem = _problem(grasp, com, mass, gravity)

@@ -44,6 +44,7 @@ import numpy as np
 from ..errors import ValidationError
 from ..geometry import ConvexPolygon
 from ..liftability import EdgePoint, place_on_edge
+from ..limits import MAX_FRICTION, MAX_MASS, MIN_MASS, check_range, real_array, real_scalar
 from .contacts import SUPPORT, TABLE, Support, support_contacts
 from .hand import HandConfiguration, PlanarHand
 from .lifting import STRATEGIES, LiftingResult, LiftingStep, SimulationSettings, lift
@@ -73,7 +74,8 @@ def resting_pose(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequen
     on the support along an edge), or first placed on edge ``rest_on`` (the com moves with it).
     Raises :class:`~grasp_opt.ValidationError` (fields ``polygon``, ``com``, ``rest_on``)."""
     poly = polygon if isinstance(polygon, ConvexPolygon) else ConvexPolygon(polygon)
-    c = None if com is None else np.asarray(com, dtype=float)
+    fix = "give the centre of mass as (x, y) in metres, or None for the centroid"
+    c = None if com is None else real_array(com, "com", fix)
     if c is not None and (c.shape != (2,) or not np.all(np.isfinite(c))):
         raise ValidationError("com", f"is {np.asarray(com).tolist()}", "give the centre of mass as (x, y) in metres, or None for the centroid")
     if rest_on is not None:
@@ -92,19 +94,41 @@ def resting_pose(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequen
     return poly, c, edge
 
 
-def strategy_order(strategies: str | Sequence[str] | None) -> tuple[str, ...]:
-    """The strategies to try, in order (None: the paper's order); names are checked."""
+def strategy_order(strategies: str | Sequence[str] | None, field: str = "strategy") -> tuple[str, ...]:
+    """The strategies to try, in order (None: the paper's order); names are checked (errors name ``field``)."""
     if strategies is None:
         return PAPER_ORDER
+    if not isinstance(strategies, (str, list, tuple)):
+        raise ValidationError(field, f"is {strategies!r} ({type(strategies).__name__})",
+                              f"give a name or a list of names of {', '.join(PAPER_ORDER)}")
     names = (strategies,) if isinstance(strategies, str) else tuple(strategies)
     if not names:
-        raise ValidationError("strategy", "is empty", f"give one or more of {', '.join(PAPER_ORDER)}, or omit it for the paper's order")
+        raise ValidationError(field, "is empty", f"give one or more of {', '.join(PAPER_ORDER)}, or omit it for the paper's order")
     for name in names:
-        if name not in STRATEGIES:
-            raise ValidationError("strategy", f"names {name!r}", f"give one or more of {', '.join(PAPER_ORDER)}")
+        if not isinstance(name, str) or name not in STRATEGIES:
+            raise ValidationError(field, f"names {name!r}", f"give one or more of {', '.join(PAPER_ORDER)}")
     if len(set(names)) != len(names):
-        raise ValidationError("strategy", f"repeats a name in {list(names)}", "give each strategy once")
+        raise ValidationError(field, f"repeats a name in {list(names)}", "give each strategy once")
     return names
+
+
+def _check_plan_arguments(hand: Any, support: Any, initial: Any, settings: Any, name: Any, solver: Any) -> None:
+    """:func:`plan`'s object arguments: each of its type, or a ValidationError naming it."""
+    for arg, value, kind, what in (("hand", hand, PlanarHand, "a grasp_opt.planning.PlanarHand, or None for the default hand"),
+                                   ("support", support, Support, "a grasp_opt.planning.Support (default: the table)"),
+                                   ("initial", initial, HandConfiguration, "a grasp_opt.planning.HandConfiguration, or None"),
+                                   ("settings", settings, SimulationSettings, "a grasp_opt.planning.SimulationSettings, or None")):
+        if value is None and arg != "support":
+            continue
+        if not isinstance(value, kind):
+            raise ValidationError(arg, f"is {value!r:.60} ({type(value).__name__})", f"give {what}")
+    if not isinstance(name, str):
+        raise ValidationError("name", f"is {name!r:.60} ({type(name).__name__})", "give a string (or omit it)")
+    if solver is not None and not isinstance(solver, str):
+        raise ValidationError("solver", f"is {solver!r:.60} ({type(solver).__name__})", "give a solver name (see `grasp-opt solvers`), or None")
+    from ..solvers.registry import get as get_backend
+
+    get_backend(solver)  # unknown or not installed: an UnknownSolverError naming it, before any work
 
 
 # --- records ----------------------------------------------------------------------------------
@@ -397,12 +421,15 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     these arguments'). Raises :class:`~grasp_opt.ValidationError` on bad input; a plan that cannot
     be found is ``success=False`` with the reason.
     """
+    _check_plan_arguments(hand, support, initial, settings, name, solver)
+    mass = check_range(real_scalar(mass, "mass", "give the object's mass in kg as a number"), "mass", MIN_MASS, MAX_MASS,
+                       "kg", "the object's mass")
     poly, c, support_edge = resting_pose(polygon, com, rest_on, support)
-    if not (isinstance(mu, (int, float, np.integer, np.floating)) and math.isfinite(float(mu)) and float(mu) >= 0):
-        raise ValidationError("mu", f"is {mu!r}", "give a friction coefficient >= 0 (0: frictionless)")
+    mu = check_range(real_scalar(mu, "mu", "give a friction coefficient >= 0 (0: frictionless)"), "mu", 0.0, MAX_FRICTION, "",
+                     "a friction coefficient (0: frictionless)")
     if max_grasps is not None and (isinstance(max_grasps, bool) or not isinstance(max_grasps, (int, np.integer)) or max_grasps < 1):
         raise ValidationError("max_grasps", f"is {max_grasps!r}", "give a whole number >= 1, or None for every grasp")
-    order = strategy_order(strategies)
+    order = strategy_order(strategies)  # errors name "strategy", as the scenario key
     hand_rule = "given" if hand is not None else f"default: palm {PALM_FACTOR:g} x width, fingers {FINGER_FACTOR:g} x height"
     hand = default_hand(poly) if hand is None else hand
     base = settings or SimulationSettings()
