@@ -232,3 +232,17 @@ def test_a_generous_time_limit_changes_nothing():
     assert free.status is limited.status is MotionStatus.OPTIMAL
     assert limited.power == pytest.approx(free.power) and limited.optimal_modes == free.optimal_modes
     assert limited.subproblems == free.subproblems
+
+
+def test_the_planner_stops_at_its_time_limit_with_the_reason_never_a_partial_plan():
+    """A 24-gon takes tens of seconds to plan; with a 2 s limit the plan fails within a few
+    seconds and says why (the limit is checked between simulation steps and pre-liftoff edges)."""
+    import numpy as np
+
+    angles = np.linspace(0.0, 2 * np.pi, 25)[:-1]
+    polygon = np.c_[0.05 * np.cos(angles), 0.05 * np.sin(angles)].tolist()
+    result = plan(polygon, rest_on=0, time_limit=2.0)
+    assert not result.success and "time limit of 2 s reached" in result.reason
+    for bad in (0, -1, "x", math.nan, True):
+        with pytest.raises(go.ValidationError, match="time_limit"):
+            plan(polygon, rest_on=0, time_limit=bad)

@@ -26,6 +26,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", default=None, help="write plan.json, keyframes.png, lpp.png and plan.gif into DIR")
     p.add_argument("--json", action="store_true", help="print the plan's JSON (one line) instead of the summary")
     p.add_argument("--solver", default=None, metavar="NAME", help="solver for the motion and closure LPs (default: the first installed)")
+    p.add_argument("--time-limit", type=float, default=None, metavar="S",
+                   help="wall-clock limit of the planner in seconds (default 120; past it the plan fails with the reason)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -43,7 +45,8 @@ def run(args: argparse.Namespace) -> int:
 
             output_folder(args.out, "--out", inputs=[path], files=OUTPUTS.values())
         with native_stdout_to_stderr():
-            plan = scenario.plan(solver=args.solver)
+            limit = {} if args.time_limit is None else {"time_limit": args.time_limit}
+            plan = scenario.plan(solver=args.solver, **limit)
     except GraspOptError as exc:  # one line on standard error, exit 2 (grasp_opt.cli.main)
         where = "" if isinstance(exc, ScenarioError) and exc.field == str(path) else f"{path}: "
         raise GraspOptError(f"{where}{exc}") from exc

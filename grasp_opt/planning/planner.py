@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -405,10 +406,15 @@ def _grasp_text(g: InitialGrasp) -> str:
     return f"finger {g.flat_finger} flat on edge {g.edge}, finger {g.other_finger} {g.kind} contact on {where}"
 
 
+#: Default wall-clock limit of :func:`plan` (s): planning never waits without bound.
+DEFAULT_TIME_LIMIT = 120.0
+
+
 def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float] | None = None, hand: PlanarHand | None = None,
          mu: float = 0.0, support: Support = TABLE, *, mass: float = 1.0, rest_on: int | None = None,
          strategies: str | Sequence[str] | None = None, initial: HandConfiguration | None = None, max_grasps: int | None = None,
-         settings: SimulationSettings | None = None, solver: str | None = None, name: str = "") -> Plan:
+         settings: SimulationSettings | None = None, solver: str | None = None, name: str = "",
+         time_limit: float | None = DEFAULT_TIME_LIMIT) -> Plan:
     """Plan the manipulation of ``polygon`` (centre of mass ``com``, default its centroid; ``mass``
     kg) from rest on ``support`` to an enveloping grasp (see the module docstring).
 
@@ -418,9 +424,17 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     :data:`PAPER_ORDER`). ``initial``: start the lifting phase from this hand configuration instead
     of the pre-liftoff planner's grasps. ``max_grasps``: try at most this many initial grasps.
     ``settings``: the simulation's tolerances and limits (its ``mu`` and ``solver`` are replaced by
-    these arguments'). Raises :class:`~grasp_opt.ValidationError` on bad input; a plan that cannot
-    be found is ``success=False`` with the reason.
+    these arguments'). ``time_limit`` (s, default :data:`DEFAULT_TIME_LIMIT`; None: none): the
+    lifting simulations stop once it has passed (outcome ``time_limit``) and no further attempt
+    starts; the plan is then ``success=False`` with that reason, never a partial plan. Raises
+    :class:`~grasp_opt.ValidationError` on bad input; a plan that cannot be found is
+    ``success=False`` with the reason.
     """
+    start_time = time.perf_counter()
+    if time_limit is not None:
+        if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float, np.integer, np.floating)) \
+                or not (math.isfinite(float(time_limit)) and float(time_limit) > 0):
+            raise ValidationError("time_limit", f"is {time_limit!r}", "give a positive number of seconds, or None for no limit")
     _check_plan_arguments(hand, support, initial, settings, name, solver)
     mass = check_range(real_scalar(mass, "mass", "give the object's mass in kg as a number"), "mass", MIN_MASS, MAX_MASS,
                        "kg", "the object's mass")
@@ -433,11 +447,13 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     hand_rule = "given" if hand is not None else f"default: palm {PALM_FACTOR:g} x width, fingers {FINGER_FACTOR:g} x height"
     hand = default_hand(poly) if hand is None else hand
     base = settings or SimulationSettings()
-    sim = replace(base, mu=float(mu), solver=solver if solver is not None else base.solver)
+    sim = replace(base, mu=float(mu), solver=solver if solver is not None else base.solver,
+                  deadline=None if time_limit is None else start_time + float(time_limit))
 
     rejected: tuple[InitialGrasp, ...] = ()
     if initial is None:
-        found = plan_initial_grasps(poly, hand, com=c, mu=float(mu), support=support, include_rejected=True, solver=solver)
+        found = plan_initial_grasps(poly, hand, com=c, mu=float(mu), support=support, include_rejected=True, solver=solver,
+                                    deadline=sim.deadline)
         grasps = tuple(g for g in found if g.feasible)
         rejected = tuple(g for g in found if not g.feasible)
         starts = [(i, g.config) for i, g in enumerate(grasps[:max_grasps])]
@@ -446,7 +462,11 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
 
     attempts: list[Attempt] = []
     for index, config in starts:
+        if sim.deadline is not None and attempts and time.perf_counter() > sim.deadline:
+            break  # the last attempt's outcome says time_limit
         for strategy in order:
+            if sim.deadline is not None and attempts and time.perf_counter() > sim.deadline:
+                break
             result = lift(poly, hand, config, strategy, com=c, mass=mass, support=support, settings=sim)
             attempts.append(Attempt(index, strategy, result))
             if result.success:
@@ -456,6 +476,9 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
 
     common = dict(polygon=poly, com=c, mass=float(mass), hand=hand, hand_rule=hand_rule, mu=float(mu), support=support,
                   support_edge=support_edge, strategies=order, grasps=grasps, rejected=rejected, initial_config=initial, name=name)
+    if not attempts and sim.deadline is not None and time.perf_counter() > sim.deadline:
+        return Plan(False, f"time limit of {float(time_limit):g} s reached during the pre-liftoff search (§3.1)",
+                    attempts=(), chosen=None, **common)
     if not attempts:
         why = "; ".join(f"finger {g.flat_finger} on edge {g.edge}: {g.reason}" for g in rejected) or "no edge to lay a finger on"
         return Plan(False, f"no feasible initial grasp (pre-liftoff, §3.1): {why}", attempts=(), chosen=None, **common)
@@ -469,8 +492,10 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
         tried = f"{len(starts)} initial grasp{'s' * (len(starts) != 1)}" if initial is None else "the given configuration"
         reason = (f"no strategy ({', '.join(order)}) reached form closure from {tried} ({len(attempts)} attempts); "
                   f"the last, {last.strategy} from {start}: {last.reason}")
+    if not last.success and sim.deadline is not None and time.perf_counter() > sim.deadline:
+        reason = f"time limit of {float(time_limit):g} s reached (plan(..., time_limit=...), --time-limit): " + reason
     return Plan(last.success, reason, attempts=tuple(attempts), chosen=len(attempts) - 1, **common)
 
 
-__all__ = ["Attempt", "COORDINATES", "FINGER_FACTOR", "PALM_FACTOR", "PAPER_ORDER", "Plan", "Primitive", "default_hand",
+__all__ = ["Attempt", "COORDINATES", "DEFAULT_TIME_LIMIT", "FINGER_FACTOR", "PALM_FACTOR", "PAPER_ORDER", "Plan", "Primitive", "default_hand",
            "lpp_trajectory", "plan", "primitives", "resting_pose", "strategy_order"]

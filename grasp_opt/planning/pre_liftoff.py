@@ -110,6 +110,7 @@ error), :func:`self_correcting_tilts` (the ``dpsi1`` bounds).
 from __future__ import annotations
 
 import math
+import time as _time
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -495,6 +496,7 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
                         max_palm_tilt: float = np.pi / 2, clearance: float | None = None, min_span: float = 0.25,
                         samples: int = 7, targets: int = 5, dpsi1_cap: float = np.pi / 4, keep: str = "best",
                         include_rejected: bool = False, verify: bool = False, solver: str | None = None,
+                        deadline: float | None = None,
                         tol: float = TOLERANCE) -> list[InitialGrasp]:
     """The feasible initial grasps of ``polygon`` (resting on ``support`` along its lowest edge; with
     ``rest_on = k`` it is first placed on edge ``k``) for ``hand``, best first (see the module
@@ -535,6 +537,10 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
             raise ValidationError("fingers", f"contains {f!r}", "give 1 and/or 2")
         for k in range(n) if edges is None else edges:
             if k == ctx.support_edge:
+                continue
+            if deadline is not None and _time.perf_counter() > deadline:
+                if include_rejected:
+                    rejected.append(InitialGrasp(f, k, feasible=False, reason="not searched: the time limit was reached"))
                 continue
             found, reason, region = _plan_edge(ctx, f, k, keep)
             if verify:

@@ -75,6 +75,7 @@ finger against the other), ``joint_limit``, ``step_budget``, ``strategy_exhauste
 from __future__ import annotations
 
 import math
+import time as _time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
@@ -267,6 +268,7 @@ class Outcome(str, Enum):
     INTERFERENCE = "interference"
     JOINT_LIMIT = "joint_limit"
     STEP_BUDGET = "step_budget"
+    TIME_LIMIT = "time_limit"  # the plan's wall-clock limit (SimulationSettings.deadline) passed
     STRATEGY_EXHAUSTED = "strategy_exhausted"
     DROPPED = "dropped"
     SOLVER_FAILED = "solver_failed"
@@ -394,6 +396,9 @@ class SimulationSettings:
     gravity: tuple[float, float] | None = None
     limits: Mapping[str, tuple[float, float]] | None = None
     max_bisections: int = 60
+    #: Wall-clock deadline (a ``time.perf_counter()`` value, set by :func:`grasp_opt.planning.plan`
+    #: from its ``time_limit``): the simulation stops with ``Outcome.TIME_LIMIT`` once it passes.
+    deadline: float | None = None
 
     def resolved(self, size: float) -> _Tolerances:
         pen = PENETRATION_FACTOR * size if self.penetration_tol is None else float(self.penetration_tol)
@@ -778,6 +783,8 @@ class _Run:
             return self.finish(outcome, reason, strategy)
 
         for k in range(settings.max_steps):
+            if settings.deadline is not None and _time.perf_counter() > settings.deadline:
+                return self.finish(Outcome.TIME_LIMIT, f"time limit reached after {k} steps", strategy)
             poly = obj.polygon(pose)
             contacts = self.detect(poly, config)
             current = {c.name: c for c in contacts}
