@@ -2,6 +2,8 @@
 # missing and (re)installs the package when pyproject.toml or constraints.txt changes, with the
 # versions pinned in constraints.txt (`make test-latest`: the newest releases, in .venv-latest).
 PYTHON ?= python3
+# pytest-xdist workers: the 2 cores of the project's machines (make test TEST_WORKERS=0 runs serially)
+TEST_WORKERS ?= 2
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 CONSTRAINTS ?= constraints.txt
@@ -52,14 +54,14 @@ demo: $(VENV)/.installed
 
 ## test: every test and notebook
 test: $(VENV)/.installed-dev
-	$(BIN)/python -m pytest --nbmake tests notebooks
+	$(BIN)/python -m pytest --nbmake -n $(TEST_WORKERS) tests notebooks
 
 ## test-numerics: NUMERICS_TESTS again with numpy's baseline SIMD kernels and an older OpenBLAS
 ## kernel set (.ci/numerics_env.py), so a test that holds only for this machine's rounding fails here
 test-numerics: $(VENV)/.installed-dev
 	@vars="$$($(BIN)/python .ci/numerics_env.py)" && echo "numerics pass under:" $$vars && \
 	env $$vars OPENBLAS_VERBOSE=2 $(BIN)/python -c "import numpy, scipy.linalg" && \
-	env $$vars $(BIN)/python -m pytest -q -p no:cacheprovider $(NUMERICS_TESTS) $(addprefix --deselect ,$(NUMERICS_DESELECT))
+	env $$vars $(BIN)/python -m pytest -q -p no:cacheprovider -n $(TEST_WORKERS) $(NUMERICS_TESTS) $(addprefix --deselect ,$(NUMERICS_DESELECT))
 
 ## test-latest: every test and notebook against the newest releases that pyproject.toml allows
 ## (no constraints.txt), in a separate venv $(LATEST), upgraded on every run
