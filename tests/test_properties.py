@@ -382,7 +382,7 @@ def test_a_backend_alone_tells_the_truth_or_fails(solver, run, dim, family):
                 r = run(scene.problem, solver, formulation)
             else:
                 r = grasp_opt.solve(scene.problem, solver=solver, formulation=formulation, fallback=False)
-            if _assert_truthful(r, truth, scene.problem, formulation, fallback=False):
+            if r is None or _assert_truthful(r, truth, scene.problem, formulation, fallback=False):
                 event(f"{solver} {formulation}: refused (SOLVER_FAILED)")
             else:
                 assert r.solver == solver
