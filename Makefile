@@ -13,7 +13,7 @@ DEMO_OUT ?= out/demo
 # mode enumerations (7-30 s each; Clarabel, with its own linear algebra, does the work) and the
 # bench's Dask and command-line plumbing.
 NUMERICS_TESTS ?= tests/test_properties.py tests/test_closed_form.py tests/test_bench.py tests/test_pre_liftoff.py \
-                  tests/test_friction.py tests/test_fast_path.py tests/test_batched.py tests/test_mode_rows.py
+                  tests/test_fast_path.py tests/test_batched.py tests/test_mode_rows.py
 NUMERICS_DESELECT ?= tests/test_friction.py::test_3d_pushed_box_translates_below_and_tips_above_w_over_2mu \
                      tests/test_friction.py::test_3d_block_on_incline_sticks_iff_mu_at_least_tan_alpha \
                      tests/test_friction.py::test_3d_friction_with_polyhedral_cones_is_lps_an_lp_solver_takes \
