@@ -1,8 +1,8 @@
 """grasp-opt's own exception types.
 
 Infeasible and unbounded motion problems are *answers* (JAM, UNSTABLE), never exceptions;
-exceptions are for malformed input, missing solvers, and solver results that fail the
-duality check although the solver claimed success.
+exceptions are for malformed input and missing solvers; a solver result that fails its
+certificate is a status (SOLVER_FAILED), not an exception.
 """
 
 from __future__ import annotations
@@ -53,7 +53,9 @@ class UnknownFormulationError(GraspOptError, KeyError):
 
 
 class DualityCheckError(GraspOptError):
-    """A solver claimed an accurate optimum that fails grasp-opt's own duality check."""
+    """Kept for code that catches it: grasp-opt no longer raises it. A claimed optimum that fails
+    the duality check is not certified (grasp_opt.program): it is retried on the next backend, or
+    reported as SOLVER_FAILED."""
 
     def __init__(self, message: str, report: object) -> None:
         self.report = report

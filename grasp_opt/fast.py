@@ -58,7 +58,7 @@ from .duality import EnergyReport
 from .errors import SolverCapabilityError, ValidationError
 from .formulation import Formulation, Role, get_formulation
 from .limits import MAX_CONTACTS, show
-from .motion_verdict import duality_acceptance, mechanical_verdict
+from .motion_verdict import claimed_verdict, duality_acceptance, mechanical_verdict
 from .problem import MotionProblem
 from .program import Attempt, ProgramOutcome, ProgramStatus, RawSolve, certify_claim, validate_tolerance
 from .result import DualityReport, ResultMixin, result_dict
@@ -301,12 +301,12 @@ class FastProgram:
     def _uncertified(self, problem: MotionProblem, solution: Any, status: SolverStatus, objective: float | None,
                      common: dict[str, Any]) -> FastResult:
         form, program = self.formulation, self._program
-        outcome = form.outcome(status)
-        if outcome is None:
-            kinematic = self._kinematic_program().solve(problem, check=False)
-            common["kinematic_check"] = kinematic.solver_status.value
-            outcome = {MotionStatus.OPTIMAL: MotionStatus.UNSTABLE, MotionStatus.JAM: MotionStatus.JAM}.get(
-                kinematic.status, MotionStatus.SOLVER_FAILED)
+        def kinematic() -> MotionStatus:
+            result = self._kinematic_program().solve(problem, check=False)
+            common["kinematic_check"] = result.solver_status.value
+            return result.status
+
+        outcome = claimed_verdict(form, status, kinematic)
         if outcome is not MotionStatus.OPTIMAL:
             return _result(status=outcome, **common)
         program.x, program.z = np.array(solution.x), np.array(solution.z)

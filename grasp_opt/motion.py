@@ -18,7 +18,7 @@ from .certificate import Certificate
 from .conventions import shift_twist
 from .errors import ValidationError
 from .formulation import ROLE_ENTRY_POINTS, Formulation, Role, get_formulation
-from .motion_verdict import duality_acceptance, mechanical_verdict
+from .motion_verdict import claimed_verdict, duality_acceptance, mechanical_verdict
 from .problem import MotionProblem
 from .program import (
     CompiledProgram,
@@ -30,6 +30,7 @@ from .program import (
     require_capable,
     run_program,
     validate_fallback,
+    validate_problem,
     validate_tolerance,
 )
 from .program import _programs as _programs  # the compiled-program cache (tests swap it for an empty one)
@@ -72,8 +73,8 @@ def solve(problem: MotionProblem, solver: str | None = None, formulation: str | 
     if form.role is not Role.MOTION:
         raise ValidationError("formulation", f"{form.name!r} is a {form.role.value} program, not a motion program",
                               f"solve() takes 'velocity' or 'force'; {form.name!r} is run by {ROLE_ENTRY_POINTS[form.role]}")
-    if not isinstance(problem, MotionProblem) and not all(
-            hasattr(problem, a) for a in ("wrench_normal", "external_wrench", "hand_normal_velocity", "contacts")):
+    validate_problem(problem)
+    if not hasattr(problem, "contacts"):
         raise ValidationError("problem", f"is a {type(problem).__name__}", "give a grasp_opt.MotionProblem")
     friction = [c.name for c in problem.contacts if c.mu > 0]
     if friction:
@@ -158,15 +159,16 @@ def _uncertified(problem: MotionProblem, backend: Backend, form: Formulation, op
     program = compiled_program(form, backend, problem.twist_size, problem.n_contacts)
     raw = program.run(problem, options)
     notes = [raw.message] if raw.message else []
-    outcome = form.outcome(raw.status)
-    kinematic_check = None
-    if outcome is None:
-        kin = compiled_program(get_formulation("kinematic_feasibility"), backend, problem.twist_size, problem.n_contacts)
-        kraw = kin.run(problem, options)
-        kinematic_check = kraw.status.value
-        verdict = get_formulation("kinematic_feasibility").outcome(kraw.status)
-        outcome = {MotionStatus.OPTIMAL: MotionStatus.UNSTABLE, MotionStatus.JAM: MotionStatus.JAM}.get(verdict, MotionStatus.SOLVER_FAILED)
-    base = _base(problem, form, raw, backend.name, (), kinematic_check)
+    checked: list[str] = []
+
+    def kinematic() -> MotionStatus:
+        kin_form = get_formulation("kinematic_feasibility")
+        kraw = compiled_program(kin_form, backend, problem.twist_size, problem.n_contacts).run(problem, options)
+        checked.append(kraw.status.value)
+        return kin_form.outcome(kraw.status)
+
+    outcome = claimed_verdict(form, raw.status, kinematic)
+    base = _base(problem, form, raw, backend.name, (), checked[0] if checked else None)
     if outcome is not MotionStatus.OPTIMAL:
         return MotionResult(status=outcome, message="; ".join(notes), **base)
     return _optimal_result(problem, form, program, raw, None, preset, tie_break, notes, base)

@@ -33,7 +33,7 @@ from .program import ProgramOutcome, ProgramStatus
 from .result import named
 from .status import MotionStatus
 
-__all__ = ["duality_acceptance", "mechanical_verdict"]
+__all__ = ["claimed_verdict", "duality_acceptance", "mechanical_verdict"]
 
 
 def duality_acceptance(problem: MotionProblem) -> Callable[[ProgramOutcome], tuple[bool, str, dict[str, Any]]]:
@@ -130,3 +130,13 @@ def _replace(cert: Certificate, **changes: Any) -> Certificate:
     from dataclasses import replace
 
     return replace(cert, **changes)
+
+
+def claimed_verdict(form: Formulation, status: Any, kinematic: Callable[[], MotionStatus]) -> MotionStatus:
+    """A motion program's *uncertified* reading of a raw solver status (``check=False``): the
+    formulation's own mapping, and where that cannot tell JAM from UNSTABLE, (47)'s feasibility
+    (``kinematic()``: the kinematic LP's outcome, OPTIMAL when (47) admits a motion)."""
+    outcome = form.outcome(status)
+    if outcome is not None:
+        return outcome
+    return {MotionStatus.OPTIMAL: MotionStatus.UNSTABLE, MotionStatus.JAM: MotionStatus.JAM}.get(kinematic(), MotionStatus.SOLVER_FAILED)

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from . import certificate_search as search
-from .canonical import CanonicalProgram, canonical_program
+from .canonical import CanonicalProgram, _read, canonical_program
 from .certificate import Certificate, CertificateKind, ConicData, verify_infeasible, verify_optimal, verify_unbounded
 from .errors import SolverCapabilityError, ValidationError
 from .formulation import Declaration, Formulation, get_formulation
@@ -280,12 +280,9 @@ class ProgramOutcome:
             return None
         decl = self.canonical.declaration
         selection = (decl.variables if kind == "variable" else decl.constraints)[name]
-        take, sign = selection._take, selection._sign
-        if take is None:
+        if selection._take is None:
             return None
-        out = values[take] if sign is None else values[take] * sign
-        out = np.asarray(out, float)
-        return out.reshape(selection._shape, order="F").copy() if len(selection._shape) > 1 else out.copy()
+        return np.array(_read(values, selection._take, selection._sign, selection._shape), float)
 
     def read(self) -> tuple[np.ndarray | None, np.ndarray | None]:
         """The formulation's own reading (twist at the reference point, normal forces) of the
