@@ -529,6 +529,21 @@ def _native_stdout_silenced() -> Iterator[None]:
 
 
 # --- command line -----------------------------------------------------------------------------------
+#: Instances are solved in blocks of this many, each sorted by program shape: consecutive solves
+#: then share compiled programs (the caches hold a few hundred shapes; the fuzz has about 800).
+SHAPE_BLOCK = 1000
+
+
+def _shape_ordered(seed: int, indices: Sequence[int]) -> Iterator[tuple[int, Instance]]:
+    """``(index, instance)`` for ``indices``, block by block, each block ordered by its programs'
+    shape (formulation, contact count). Records are per index, so the order changes no result and
+    an interrupted run resumes where it stopped."""
+    for start in range(0, len(indices), SHAPE_BLOCK):
+        block = [(i, make_instance(seed, i)) for i in indices[start:start + SHAPE_BLOCK]]
+        block.sort(key=lambda item: (item[1].formulation, item[1].problem.n_contacts, item[0]))
+        yield from block
+
+
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--per-backend", type=int, default=DEFAULT_PER_BACKEND, metavar="N",
@@ -580,8 +595,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     start = time.perf_counter()
     try:
         with _native_stdout_silenced():
-            for i in todo:
-                instance = make_instance(args.seed, i)
+            for i, instance in _shape_ordered(args.seed, todo):
                 bar.set_description(f"{instance.program} {instance.dim}D {instance.family}")
                 truth = truth_of(instance)
                 base = {"schema": SCHEMA, "seed": args.seed, "index": i, "program": instance.program, "formulation": instance.formulation,
