@@ -1,0 +1,89 @@
+"""The replay's modelling and driving choices, in one frozen record (:class:`ReplaySettings`).
+
+Every default below was chosen by checking the MuJoCo set-up against closed forms
+(``tests/test_mujoco_replay.py``; the reasons are in the README's replay section):
+
+* ``speed`` 5 mm/s: the fastest point of the hand (or of the object) moves at most this fast, so
+  the replay is quasi-static like the plan (inertial forces ``m v^2 / L`` are under 1e-4 of the weight);
+* ``sphere_radius_factor`` 0.5% of the object's size: every vertex that touches a face (the
+  object's corners, the fingertips, a pusher) is a sphere of that radius on the vertex, and every
+  face steps back by the radius, so a vertex-face contact is exact at any orientation and a flush
+  edge has its two contact points (:mod:`.model`);
+* ``contact_timeconst`` 1 ms (``solref``), 5 time steps of 0.2 ms: stiff contacts (a few
+  micrometres of overlap under the grasp's forces) that the step still resolves;
+* ``impratio`` 100 with elliptic cones: static friction that holds (creep under a micrometre in
+  0.4 s on an incline 1 degree below ``tan alpha = mu``);
+* ``hand_mass_ratio`` 1000 and ``servo_frequency`` 20 Hz: each link is a heavy body driven by a
+  stiff critically damped position servo with velocity feed-forward (not a kinematic mocap body,
+  which issue 13's check found less faithful), so the contact forces move a fingertip by about
+  1e-6 m. On the
+  shipped example the deviation from the plan falls with each of these (a softer servo, a softer
+  contact, larger spheres each add to it; README).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from ..errors import ValidationError
+
+
+@dataclass(frozen=True)
+class ReplaySettings:
+    """How a plan is replayed (SI units; ``*_factor`` and ``*_tolerance`` relative to the object's
+    size ``L``, the largest distance from its centre of mass to a vertex).
+
+    Driving: ``speed`` (m/s), the fastest hand or object point's speed; ``settle_time`` (s) at the
+    initial grasp before the hand moves; ``slide_time_limit`` (s): during a plan's guarded slide the
+    hand stays still until the object has slid and come to rest, at most this long (just past
+    horizontal, gravity's pull along the finger is small); ``hold_time`` (s) the hand stays still
+    at the end.
+    Model: ``timestep`` (s), ``contact_timeconst`` (s, MuJoCo's ``solref``), ``contact_dampratio``,
+    ``impratio``, ``sphere_radius_factor`` (corner spheres, x L), ``link_thickness_factor`` (collision
+    boxes of zero-thickness links, x L), ``hand_mass_ratio`` (each link's mass / the object's),
+    ``servo_frequency`` (Hz) and ``servo_damping`` (ratio). Verdicts: ``agreement_tolerance`` (largest
+    position deviation, x L) and ``angle_tolerance`` (rad) for :attr:`ReplayReport.agrees`;
+    ``hold_tolerance`` (x L) and ``hold_angle_tolerance`` (rad): the most the object may move during
+    the last half of the hold for the grasp to hold it."""
+
+    speed: float = 0.005
+    settle_time: float = 0.2
+    slide_time_limit: float = 5.0
+    hold_time: float = 1.0
+    timestep: float = 2e-4
+    contact_timeconst: float = 0.001
+    contact_dampratio: float = 1.0
+    impratio: float = 100.0
+    sphere_radius_factor: float = 0.005
+    link_thickness_factor: float = 0.1
+    hand_mass_ratio: float = 1000.0
+    servo_frequency: float = 20.0
+    servo_damping: float = 1.0
+    agreement_tolerance: float = 0.02
+    angle_tolerance: float = 0.05
+    hold_tolerance: float = 1e-3
+    hold_angle_tolerance: float = 1e-2
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
+                raise ValidationError(f"replay.{f.name}", f"is {value!r}", "give a finite number")
+            object.__setattr__(self, f.name, float(value))
+            zero_ok = f.name in ("settle_time", "slide_time_limit")
+            if float(value) < 0 or (float(value) == 0 and not zero_ok):
+                raise ValidationError(f"replay.{f.name}", f"is {value!r}", "give a positive number" + (" or 0" if zero_ok else ""))
+        if self.contact_timeconst < 2 * self.timestep:
+            raise ValidationError("replay.contact_timeconst", f"is {self.contact_timeconst:g} s, below 2 time steps ({2 * self.timestep:g} s)",
+                                  "give a time constant of at least twice the time step (MuJoCo cannot resolve a stiffer contact)")
+        if self.hold_time < 10 * self.timestep:
+            raise ValidationError("replay.hold_time", f"is {self.hold_time:g} s", f"give at least 10 time steps ({10 * self.timestep:g} s)")
+        if self.speed > 1.0:
+            raise ValidationError("replay.speed", f"is {self.speed:g} m/s", "give a quasi-static speed, a few mm/s (at most 1 m/s)")
+        if self.servo_frequency * self.timestep > 0.05:
+            raise ValidationError("replay.servo_frequency", f"is {self.servo_frequency:g} Hz with a {self.timestep:g} s step",
+                                  "keep servo_frequency x timestep <= 0.05 (a stiffer servo needs a smaller step)")
+
+
+__all__ = ["ReplaySettings"]
