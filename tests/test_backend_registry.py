@@ -27,7 +27,7 @@ from grasp_opt.solvers import (
     unregister,
 )
 from grasp_opt.solvers.clarabel import clarabel_option_names
-from grasp_opt.solvers.table import BEGIN, END, REGENERATE, current_block, markdown_table, readme_block
+from grasp_opt.solvers.table import BEGIN, END, markdown_table, readme_block
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data"
@@ -345,18 +345,35 @@ def test_the_solver_table_lists_every_backend_with_its_facts():
     assert "`tests/data/ecos_numerical_error.json`" in table
 
 
-def test_the_readme_solver_table_is_generated_from_the_registry():
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    block = current_block(readme)
-    assert block is not None, f"README.md lacks the {BEGIN} ... {END} markers"
-    assert block == readme_block(), f"README.md's solver table is stale: regenerate it with `{REGENERATE}`"
+def test_the_docs_solver_table_is_generated_from_the_registry(tmp_path):
+    # The solvers page includes the table that docs/_ext/grasp_docs.py writes from the registry at
+    # build time (the built-in backends, in preference order), so it cannot go stale.
+    page = (ROOT / "docs" / "guide" / "solvers.md").read_text(encoding="utf-8")
+    assert "```{include} ../_generated/solvers_table.md" in page
+    assert "| CLARABEL |" not in page, "the solver table is generated: do not write it into the page"
+    sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+    try:
+        import grasp_docs
+    finally:
+        sys.path.remove(str(ROOT / "docs" / "_ext"))
+    grasp_docs.write_generated(tmp_path)
+    generated = (tmp_path / "solvers_table.md").read_text(encoding="utf-8")
+    assert f"{BEGIN}\n{generated}{END}" == readme_block()
 
 
-def test_the_solvers_command_prints_the_table():
+def test_the_solvers_command_prints_the_table(tmp_path):
     out = subprocess.run([sys.executable, "-m", "grasp_opt", "solvers", "--markdown"], capture_output=True, text=True,
                          timeout=300, cwd=ROOT)
     assert out.returncode == 0, out.stderr
     assert out.stdout == markdown_table()
-    check = subprocess.run([sys.executable, "-m", "grasp_opt.solvers.table", "--check", "README.md"],
+    # the module's --write/--check on a file with the markers: a stale block is found and rewritten
+    page = tmp_path / "page.md"
+    page.write_text(f"before\n{BEGIN}\n| stale |\n{END}\nafter\n", encoding="utf-8")
+    stale = subprocess.run([sys.executable, "-m", "grasp_opt.solvers.table", "--check", str(page)],
+                           capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert stale.returncode == 1, stale.stderr
+    subprocess.run([sys.executable, "-m", "grasp_opt.solvers.table", "--write", str(page)], check=True, timeout=300, cwd=ROOT)
+    check = subprocess.run([sys.executable, "-m", "grasp_opt.solvers.table", "--check", str(page)],
                            capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert check.returncode == 0, check.stderr
+    assert page.read_text(encoding="utf-8") == f"before\n{readme_block()}\nafter\n"

@@ -2,7 +2,7 @@
 one ScenarioError (or ValidationError) naming the field and the fix; strict types (no coercion);
 duplicate keys refused; and the Python constructors never raise a raw TypeError/ValueError/...
 
-The limits are listed in the README's "Scenario files / Limits" table; the last test checks that
+The limits are listed in the docs' "Scenario files / Limits" table (docs/guide/scenarios.md); the last test checks that
 every one of them is there.
 """
 
@@ -461,15 +461,15 @@ def test_numpy_arrays_and_scalars_are_still_taken():
     assert p.mass == 2.0
 
 
-# --- the README documents every limit ------------------------------------------------------------------
-def test_every_limit_is_in_the_readme_limits_table():
-    readme = (ROOT / "README.md").read_text()
-    section = readme[readme.index("## Scenario files"):readme.index("## Command line")]
-    assert "### Limits" in section
+# --- the docs (Scenario files, Limits) document every limit ------------------------------------------
+def test_every_limit_is_in_the_docs_limits_table():
+    # the table moved from the README into the docs' Scenario files page
+    section = (ROOT / "docs" / "guide" / "scenarios.md").read_text(encoding="utf-8")
+    assert "## Limits" in section
     names = [n for n in dir(L) if re.fullmatch(r"(MAX|MIN)_[A-Z_]+", n)]
     assert len(names) >= 12
     for name in names:
         row = next((line for line in section.splitlines() if f"`{name}`" in line), None)
-        assert row is not None, f"{name} is not in the README's Limits table"
+        assert row is not None, f"{name} is not in the Limits table of docs/guide/scenarios.md"
         numbers = [float(t.replace(",", "")) for t in re.findall(r"\d[\d,]*(?:\.\d+)?(?:e[-+]?\d+)?", row)]
         assert getattr(L, name) in numbers, f"{name} = {getattr(L, name)} is not in its row: {row}"
