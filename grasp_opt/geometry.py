@@ -35,12 +35,12 @@ class ConvexPolygon:
         pts = _as_points(self.vertices, self.field_name)
         if len(pts) < 3:
             raise ValidationError(self.field_name, f"has {len(pts)} vertices", "give at least three vertices")
-        count_limit(len(pts), MAX_VERTICES, self.field_name, "vertices", "approximate the outline by fewer vertices (see Limits in the README)")
+        count_limit(len(pts), MAX_VERTICES, self.field_name, "vertices", "approximate the outline by fewer vertices (see Limits in docs/guide/scenarios.md)")
         check_coordinates(pts, self.field_name, "the vertices")
         extent = float(np.max(np.ptp(pts, axis=0)))
         if extent < MIN_OBJECT_SIZE * (1 - ROUNDING):
             raise ValidationError(self.field_name, f"spans {extent:.3g} m, below the smallest object size of {MIN_OBJECT_SIZE:g} m",
-                                  "give the vertices in metres, of an object at least a micrometre across (see Limits in the README)")
+                                  "give the vertices in metres, of an object at least a micrometre across (see Limits in docs/guide/scenarios.md)")
         edges = np.roll(pts, -1, axis=0) - pts
         lengths = np.linalg.norm(edges, axis=1)
         scale = float(np.max(np.abs(pts)))  # >= extent / 2 > 0: rounding of the coordinates is relative to it

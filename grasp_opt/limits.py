@@ -1,7 +1,7 @@
 """Every bound grasp-opt puts on its input, each a named constant with its reason, and the strict
 readers of numbers that enforce the magnitude ranges.
 
-The README's "Scenario files / Limits" table repeats these values. A value outside its range is a
+The "Limits" table of docs/guide/scenarios.md repeats these values. A value outside its range is a
 :class:`~grasp_opt.errors.ValidationError` (a :class:`~grasp_opt.errors.ScenarioError` from a
 scenario file) naming the field, the range and the fix: never an overflow, a solver failure or a
 silently wrong answer. The ranges are wide on purpose — eleven or twelve orders of magnitude each,
@@ -165,7 +165,7 @@ def check_range(value: Any, field: str, low: float, high: float, unit: str, what
         u = f" {unit}" if unit else ""
         given = show(value) if isinstance(value, (int, np.integer)) and abs(value) >= 10**30 else f"{_fmt(value)}{u}"
         raise ValidationError(field, f"is {given}, outside the range {low:g} to {high:g}{u}",
-                              f"give {what} between {low:g} and {high:g}{u} (see Limits in the README)")
+                              f"give {what} between {low:g} and {high:g}{u} (see Limits in docs/guide/scenarios.md)")
     return float(value)
 
 
@@ -235,7 +235,7 @@ def check_coordinates(values: np.ndarray, field: str, what: str = "coordinates")
     worst = largest(values)
     if worst > MAX_COORDINATE * (1 + ROUNDING):
         raise ValidationError(field, f"has a coordinate of magnitude {worst!r} m, beyond {MAX_COORDINATE:g} m",
-                              f"give {what} within {MAX_COORDINATE:g} m of the origin, in metres (see Limits in the README)")
+                              f"give {what} within {MAX_COORDINATE:g} m of the origin, in metres (see Limits in docs/guide/scenarios.md)")
 
 
 def check_components(values: np.ndarray, field: str, bound: float, unit: str, what: str) -> None:
@@ -243,7 +243,7 @@ def check_components(values: np.ndarray, field: str, bound: float, unit: str, wh
     worst = largest(values)
     if worst > bound * (1 + ROUNDING):
         raise ValidationError(field, f"has a component of magnitude {worst!r} {unit}, beyond {bound:g} {unit}",
-                              f"give {what} with components within {bound:g} {unit} (see Limits in the README)")
+                              f"give {what} with components within {bound:g} {unit} (see Limits in docs/guide/scenarios.md)")
 
 
 def count_limit(n: int, limit: int, field: str, what: str, fix: str) -> None:

@@ -57,7 +57,7 @@ class MotionProblem:
             raise ValidationError("contacts", f"is {show(raw)}, not a sequence of contacts", "give a tuple of Contact objects (at least one)") from None
         if not contacts:
             raise ValidationError("contacts", "is empty", "give at least one [[contacts]] entry")
-        count_limit(len(contacts), MAX_CONTACTS, "contacts", "contacts", "split the scene into smaller ones, or merge contacts along an edge (see Limits in the README)")
+        count_limit(len(contacts), MAX_CONTACTS, "contacts", "contacts", "split the scene into smaller ones, or merge contacts along an edge (see Limits in docs/guide/scenarios.md)")
         for c in contacts:
             if not isinstance(c, Contact):
                 raise ValidationError("contacts", f"holds a {type(c).__name__}", "give Contact objects")

@@ -52,7 +52,7 @@ else:  # pragma: no cover
 # Every top-level key of the format: a file written for one command may carry the other commands' tables.
 TOP_FIELDS = {"name", "gravity", "reference", "object", "contacts", "regions", "plan"}
 OBJECT_FIELDS = {"vertices", "com", "mass"}
-_LIMITS = "see Limits in the README's Scenario files section"
+_LIMITS = "see Limits in docs/guide/scenarios.md"
 
 
 def scenario_path(path: Any) -> Path:

@@ -7,7 +7,7 @@ its facts as data: cones, presets and why (``preset_reasons``), the duality-chec
 time-limit option (``time_limit``, and ``time_limit_settings(seconds)``), whether it warm-starts,
 its known issues, and the options it accepts (``option_names()``; ``settings()`` refuses others).
 ``grasp-opt solvers --markdown`` (or :func:`grasp_opt.solvers.table.markdown_table`) renders
-the registry as the README's solver table.
+the registry as the docs' solver table (generated at build time).
 
 Your own backend
 ----------------

@@ -1,8 +1,10 @@
 """The solver table of the docs, rendered from the registry (never written by hand).
 
-``python -m grasp_opt.solvers.table`` prints it; ``--write README.md`` puts it between the
-markers :data:`BEGIN` and :data:`END` of that file; ``--check README.md`` exits 1 when the
-block there is stale. ``grasp-opt solvers --markdown`` prints it too.
+The docs build (``docs/_ext/grasp_docs.py``) writes it into ``docs/_generated/`` at every build,
+so the solvers page cannot go stale. ``python -m grasp_opt.solvers.table`` prints it;
+``--write FILE`` puts it between the markers :data:`BEGIN` and :data:`END` of a Markdown file of
+your own, and ``--check FILE`` exits 1 when the block there is stale. ``grasp-opt solvers
+--markdown`` prints it too.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from .base import Backend
 
 BEGIN = "<!-- solver-table:begin -->"
 END = "<!-- solver-table:end -->"
-REGENERATE = "python -m grasp_opt.solvers.table --write README.md"
+REGENERATE = "python -m grasp_opt.solvers.table --write FILE"
 
 COLUMNS = ("name", "package (extra)", "via", "cones", "QP", "warm start", "time limit",
            "check tolerance", "default preset", "known issues")
