@@ -1,29 +1,55 @@
-"""Coulomb friction as a nonlinear program through CasADi (Opti + IPOPT), with the exact
+"""Coulomb friction as a nonlinear program through CasADi (``nlpsol`` + IPOPT), with the exact
 sliding conditions of the paper (eqs. 60–64); 2D and 3D.
 
-Two uses:
+Three uses:
 
 * :func:`refine_sliding` — with the contact modes fixed (which contacts separate, stick, slide),
   let the sliding *directions* be free: the force on the cone's boundary (50 with equality),
   parallel to the sliding velocity (60, 63) and opposing it (61, 64). The polyhedral mode
-  enumeration's solution (a fixed direction from a finite set) is feasible for this program and
-  is its starting point, so IPOPT can only lower the power.
+  enumeration's solution (a fixed direction from a finite set) is its starting point.
+* :func:`exact_leaves` — branch and bound over the relaxed 3D leaves of the enumeration: refine
+  (at most once per mode structure) only the modes whose relaxed bound can still beat the best
+  exact power, skipping IPOPT where the relaxed point already satisfies the Coulomb conditions.
 * :func:`direct_nlp` — no modes at all: every contact's Coulomb conditions as complementarity
   constraints (``c_n v_n = 0``, ``(mu c_n - |c_tan|) |v_tan| = 0`` and the sliding conditions),
   solved from a given start. An independent check of the enumeration: a converged feasible
   point cannot have lower power than the enumeration's minimum.
+
+Cost: each NLP is built once per shape and structure — (contacts, dimension, each contact's
+kind: separating, frictionless, sticking, sliding; iteration limit) — as a CasADi ``nlpsol``
+function whose data (W_n, W_t, W_o, J theta_dot, g_ext, mu) are parameters, and cached. A solve
+then only passes numbers; no symbolic expression or derivative is rebuilt, and the sectors of
+one mode structure, and every problem of that shape, share one function. The function holds no
+state between calls (no multipliers are carried over), so answers do not depend on the order
+of solves. It has exactly the rows of the per-contact formulation (CasADi ``Opti``) it replaces.
 
 The objective is ``theta_dot^T J_n^T c_n``, equal to P_xc (eq. 46) on these feasible sets.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
+from .errors import ValidationError
 from .modes import ContactMode, Mode
 from .problem import MotionProblem
+
+#: Most mode structures :func:`exact_leaves` refines per solve (as ``friction.MAX_REFINEMENTS``).
+MAX_REFINEMENTS = 60
+#: A point counts as satisfying the Coulomb conditions when :func:`coulomb_violation` is at
+#: most this times ``max(largest relaxed c_n, 1)`` (the check of ``friction._refine``).
+VIOLATION_TOLERANCE = 1e-6
+#: An exact power may undercut the relaxation's bound by this, relative to ``max(|bound|, 1)``,
+#: before it counts as numerical trouble (every exact point is feasible for its relaxation).
+BOUND_TOLERANCE = 1e-6
+
+_IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-10, "constr_viol_tol": 1e-9, "acceptable_tol": 1e-8}
 
 
 @dataclass(frozen=True)
@@ -41,98 +67,310 @@ class NlpSolution:
     violation: float
 
 
-def _setup(problem: MotionProblem):
+_ZERO, _AT_MOST_ZERO = (0.0, 0.0), (-math.inf, 0.0)
+#: The kinds of contact rows :func:`compiled_nlp` takes: a mode of :func:`refine_sliding`, or the
+#: mode-free Coulomb conditions of :func:`direct_nlp`.
+CONTACT_KINDS = ("separating", "frictionless", "sticking", "sliding", "direct_frictionless", "direct_frictional")
+
+
+def _contact_rows(kind: str, axes: int) -> tuple[tuple[str, tuple[float, float]], ...]:
+    """One contact's rows: each a name and its bounds, in the order in which the per-contact
+    (Opti) formulation adds them."""
+    tangent = tuple((f"tangent{a}", _ZERO) for a in range(axes))  # c_tan = 0
+    parallel = (("parallel", _ZERO),) if axes == 2 else ()  # (60) / (63)
+    rows = {
+        "separating": (("normal", _ZERO), *tangent),  # no force
+        "frictionless": (("maintained", _ZERO), *tangent),  # (47) with equality, no friction
+        "sticking": (("maintained", _ZERO), *((f"slip{a}", _ZERO) for a in range(axes)), ("cone", _AT_MOST_ZERO)),  # (48)
+        "sliding": (("maintained", _ZERO), ("cone", _ZERO), *parallel, ("opposing", _AT_MOST_ZERO)),  # (50), (64)
+        "direct_frictionless": (("complementarity", _AT_MOST_ZERO), *tangent),  # with c_n, v_n >= 0: c_n v_n = 0
+        "direct_frictional": (("complementarity", _AT_MOST_ZERO), ("cone", _AT_MOST_ZERO), ("on_cone", _AT_MOST_ZERO),
+                              ("opposing", _AT_MOST_ZERO), *parallel),
+    }
+    return rows[kind]
+
+
+def _mode_kind(mode: Mode, mu: float) -> str:
+    if mode.kind is ContactMode.SEPARATING:
+        return "separating"
+    if mu <= 0:
+        return "frictionless"
+    return "sticking" if mode.kind is ContactMode.STICKING else "sliding"
+
+
+@dataclass(frozen=True)
+class CompiledNlp:
+    """One NLP built once: the CasADi ``nlpsol`` function of a shape (contacts, dimension) and a
+    structure (each contact's kind of rows), and its row bounds. Every datum is a parameter."""
+
+    n: int  # contacts
+    axes: int  # tangent axes: 1 in 2D, 2 in 3D
+    twist: int  # twist size: 3 in 2D, 6 in 3D
+    kinds: tuple[str, ...]  # per contact, a key of _contact_rows
+    solver: Any  # casadi.Function (nlpsol)
+    lbg: np.ndarray
+    ubg: np.ndarray
+
+
+def _build(n: int, dim: int, kinds: tuple[str, ...], max_iter: int, options: dict[str, Any] | None = None) -> CompiledNlp:
+    """The symbolic NLP with the data as parameters (SX: derivatives built once) and only the
+    rows the structure uses: equilibrium, (47) and (49) for every contact, then each contact's
+    rows. (Rows left free by infinite bounds would change IPOPT's path, and cost iterations.)"""
     import casadi as ca
 
-    opti = ca.Opti()
-    n, axes = problem.n_contacts, problem.dim - 1
-    q = opti.variable(problem.twist_size)
-    c_n = opti.variable(n)
-    c_a = [opti.variable(n) for _ in range(axes)]
-    W_n = ca.DM(problem.wrench_normal)
-    W_a = [ca.DM(w) for w in problem.tangent_wrenches]
-    b_n = ca.DM(problem.hand_normal_velocity)
-    b_a = [ca.DM(b) for b in problem.hand_tangent_velocities]
-    v_n = ca.mtimes(W_n.T, q) - b_n
-    v_a = [ca.mtimes(w.T, q) - b for w, b in zip(W_a, b_a, strict=True)]
-    equilibrium = ca.mtimes(W_n, c_n) + sum(ca.mtimes(w, c) for w, c in zip(W_a, c_a, strict=True)) + ca.DM(problem.external_wrench)
-    opti.subject_to(equilibrium == 0)
-    opti.subject_to(v_n >= 0)  # (47)
-    opti.subject_to(c_n >= 0)  # (49)
-    opti.minimize(ca.dot(b_n, c_n))
-    return opti, q, c_n, c_a, v_n, v_a
+    axes, t = dim - 1, 3 if dim == 2 else 6
+    x = ca.SX.sym("x", t + n * (1 + axes))
+    p = ca.SX.sym("p", t * n * (1 + axes) + n * (1 + axes) + t + n)
+    q, c_n = x[:t], x[t:t + n]
+    c_a = [x[t + n * (1 + a):t + n * (2 + a)] for a in range(axes)]
+    off = 0
+    W = []  # W_n, then W_t (and W_o), column-major as numpy's order="F"
+    for _ in range(1 + axes):
+        W.append(ca.reshape(p[off:off + t * n], t, n))
+        off += t * n
+    b = []  # J_n theta_dot, then J_t (and J_o) theta_dot
+    for _ in range(1 + axes):
+        b.append(p[off:off + n])
+        off += n
+    g_ext, mu = p[off:off + t], p[off + t:off + t + n]
+    v_n = ca.mtimes(W[0].T, q) - b[0]
+    v_a = [ca.mtimes(W[1 + a].T, q) - b[1 + a] for a in range(axes)]
+    rows = [ca.mtimes(W[0], c_n) + sum(ca.mtimes(W[1 + a], c_a[a]) for a in range(axes)) + g_ext, v_n, c_n]
+    lo, hi = [np.zeros(t), np.zeros(n), np.zeros(n)], [np.zeros(t), np.full(n, math.inf), np.full(n, math.inf)]
+    for i, kind in enumerate(kinds):
+        ct, vt = [c[i] for c in c_a], [v[i] for v in v_a]
+        tangential2, slip2 = sum(c * c for c in ct), sum(v * v for v in vt)
+        expression = {"normal": c_n[i], "maintained": v_n[i], "complementarity": c_n[i] * v_n[i],
+                      "cone": tangential2 - mu[i] ** 2 * c_n[i] ** 2,  # (48); = 0 on the boundary (50)
+                      "on_cone": (mu[i] ** 2 * c_n[i] ** 2 - tangential2) * slip2,  # slipping: on the boundary
+                      "parallel": ct[0] * vt[-1] - ct[-1] * vt[0],  # (60) / (63), 3D only
+                      "opposing": sum(c * v for c, v in zip(ct, vt, strict=True)),  # (61) / (64)
+                      **{f"tangent{a}": ct[a] for a in range(axes)}, **{f"slip{a}": vt[a] for a in range(axes)}}
+        for name, (row_lo, row_hi) in _contact_rows(kind, axes):
+            rows.append(expression[name])
+            lo.append(np.array([row_lo]))
+            hi.append(np.array([row_hi]))
+    nlp = {"x": x, "p": p, "f": ca.dot(b[0], c_n), "g": ca.vertcat(*rows)}
+    solver = ca.nlpsol("coulomb_nlp", "ipopt", nlp, {"print_time": False, "error_on_fail": False,
+                                                      "ipopt": {**_IPOPT_OPTIONS, "max_iter": int(max_iter), **(options or {})}})
+    return CompiledNlp(n, axes, t, kinds, solver, np.concatenate(lo), np.concatenate(hi))
 
 
-def _solve(opti, q, c_n, c_a, problem: MotionProblem, start: tuple[np.ndarray, np.ndarray, np.ndarray], max_iter: int) -> NlpSolution:
+def compiled_nlp(n_contacts: int, dim: int, kinds: Sequence[str], max_iter: int = 500) -> CompiledNlp:
+    """The cached NLP of ``n_contacts`` contacts in ``dim`` D with each contact's kind of rows
+    (``"separating"``, ``"frictionless"``, ``"sticking"``, ``"sliding"``, or the mode-free
+    ``"direct_frictionless"`` / ``"direct_frictional"``): built on first use, then reused by every
+    problem of that shape and structure, whatever its data."""
+    kinds = tuple(kinds)
+    if dim not in (2, 3):
+        raise ValidationError("dim", f"is {dim!r}", "give 2 or 3")
+    if len(kinds) != n_contacts or n_contacts < 1:
+        raise ValidationError("kinds", f"has {len(kinds)} entries for {n_contacts} contacts", "give one kind per contact")
+    unknown = sorted({str(k) for k in kinds} - set(CONTACT_KINDS))
+    if unknown:
+        raise ValidationError("kinds", f"holds {', '.join(map(repr, unknown))}", f"use {', '.join(CONTACT_KINDS)}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise ValidationError("max_iter", f"is {max_iter!r}", "give a positive whole number of IPOPT iterations")
+    return _cached(int(n_contacts), int(dim), tuple(str(k) for k in kinds), int(max_iter))
+
+
+@lru_cache(maxsize=512)  # one key however the arguments were spelled; a structure's NLP is ~100 kB
+def _cached(n_contacts: int, dim: int, kinds: tuple[str, ...], max_iter: int) -> CompiledNlp:
+    return _build(n_contacts, dim, kinds, max_iter)
+
+
+def _parameters(problem: MotionProblem) -> np.ndarray:
+    """The problem's numbers in the parameter order of :func:`_build`."""
+    parts = [problem.wrench_normal.ravel(order="F"), *(w.ravel(order="F") for w in problem.tangent_wrenches),
+             problem.hand_normal_velocity, *problem.hand_tangent_velocities, problem.external_wrench, problem.friction]
+    return np.concatenate([np.asarray(v, float).ravel() for v in parts])
+
+
+def _start_vector(compiled: CompiledNlp, start: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
     q0, cn0, ca0 = start
-    opti.set_initial(q, q0)
-    opti.set_initial(c_n, cn0)
-    for a, c in enumerate(c_a):
-        opti.set_initial(c, ca0[:, a])
-    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "max_iter": max_iter, "tol": 1e-10,
-                                                 "constr_viol_tol": 1e-9, "acceptable_tol": 1e-8})
-    try:
-        sol = opti.solve()
-        success, stats = True, sol.stats()
-        value = sol.value
-    except RuntimeError:
-        success, stats = False, opti.stats()
-        value = opti.debug.value
-    twist = np.atleast_1d(np.asarray(value(q), float)).ravel()
-    normal = np.atleast_1d(np.asarray(value(c_n), float)).ravel()
-    tangential = np.column_stack([np.atleast_1d(np.asarray(value(c), float)).ravel() for c in c_a])
-    return NlpSolution(success, str(stats.get("return_status", "")), twist, normal, tangential,
+    ca0 = np.asarray(ca0, float).reshape(compiled.n, compiled.axes)
+    return np.concatenate([np.asarray(q0, float).ravel(), np.asarray(cn0, float).ravel(), ca0.ravel(order="F")])
+
+
+def _run(compiled: CompiledNlp, problem: MotionProblem, start: tuple[np.ndarray, np.ndarray, np.ndarray]) -> NlpSolution:
+    out = compiled.solver(x0=_start_vector(compiled, start), p=_parameters(problem), lbg=compiled.lbg, ubg=compiled.ubg)
+    stats = compiled.solver.stats()
+    x = np.asarray(out["x"], float).ravel()
+    t, n = compiled.twist, compiled.n
+    twist, normal = x[:t], x[t:t + n]
+    tangential = x[t + n:].reshape(compiled.axes, n).T.copy()
+    return NlpSolution(bool(stats.get("success", False)), str(stats.get("return_status", "")), twist, normal, tangential,
                        float(problem.hand_normal_velocity @ normal), coulomb_violation(problem, twist, normal, tangential))
 
 
 def refine_sliding(problem: MotionProblem, modes: tuple[Mode, ...], start: tuple[np.ndarray, np.ndarray, np.ndarray],
                    max_iter: int = 500) -> NlpSolution:
-    """IPOPT on the exact sliding conditions with the modes' Omega and Psi fixed and the sliding
-    directions free, started from ``start`` = (twist at reference, c_n, c_tan (n x axes))."""
-    opti, q, c_n, c_a, v_n, v_a = _setup(problem)
-    for i, (mode, mu) in enumerate(zip(modes, problem.friction, strict=True)):
-        ct = [c[i] for c in c_a]
-        vt = [v[i] for v in v_a]
-        if mode.kind is ContactMode.SEPARATING:
-            opti.subject_to(c_n[i] == 0)
-            for c in ct:
-                opti.subject_to(c == 0)
-            continue
-        opti.subject_to(v_n[i] == 0)  # maintained: i in Omega
-        if mu <= 0:
-            for c in ct:
-                opti.subject_to(c == 0)
-        elif mode.kind is ContactMode.STICKING:
-            for v in vt:
-                opti.subject_to(v == 0)
-            opti.subject_to(sum(c**2 for c in ct) <= mu**2 * c_n[i] ** 2)  # (48)
-        else:  # sliding, i in Psi: on the boundary (50), parallel (63) and opposing (64)
-            opti.subject_to(sum(c**2 for c in ct) == mu**2 * c_n[i] ** 2)
-            if len(ct) == 2:
-                opti.subject_to(ct[0] * vt[1] - ct[1] * vt[0] == 0)
-            opti.subject_to(sum(c * v for c, v in zip(ct, vt, strict=True)) <= 0)
-    return _solve(opti, q, c_n, c_a, problem, start, max_iter)
+    """IPOPT on the exact sliding conditions (50 with equality, 60–64) with the modes' Omega and
+    Psi fixed and the sliding directions free, started from ``start`` = (twist at reference,
+    c_n (N), c_tan (n x axes, N)). Uses the cached NLP of the problem's shape and the modes'
+    structure (the sectors of one structure share it)."""
+    kinds = tuple(_mode_kind(m, float(f)) for m, f in zip(modes, problem.friction, strict=True))
+    return _run(compiled_nlp(problem.n_contacts, problem.dim, kinds, max_iter), problem, start)
 
 
 def direct_nlp(problem: MotionProblem, start: tuple[np.ndarray, np.ndarray, np.ndarray], max_iter: int = 1000) -> NlpSolution:
     """IPOPT on the Coulomb conditions of every contact as complementarity constraints, from
     ``start`` (no modes). Degenerate by nature (complementarity): converged points are local."""
-    opti, q, c_n, c_a, v_n, v_a = _setup(problem)
-    for i, mu in enumerate(problem.friction):
-        ct = [c[i] for c in c_a]
-        vt = [v[i] for v in v_a]
-        opti.subject_to(c_n[i] * v_n[i] <= 0)  # with both >= 0: c_n v_n = 0
-        if mu <= 0:
-            for c in ct:
-                opti.subject_to(c == 0)
+    kinds = tuple("direct_frictional" if f > 0 else "direct_frictionless" for f in problem.friction)
+    return _run(compiled_nlp(problem.n_contacts, problem.dim, kinds, max_iter), problem, start)
+
+
+def accepted(sol: NlpSolution, bound: float, relaxed_normal: np.ndarray) -> tuple[bool, str]:
+    """Whether a refinement counts: IPOPT converged, its point satisfies the Coulomb conditions
+    (within :data:`VIOLATION_TOLERANCE`, relative to the relaxed normal forces, N) and its power is
+    not below the relaxation's bound (W); else why not."""
+    scale = max(float(np.max(np.abs(relaxed_normal), initial=0.0)), 1.0)
+    if not sol.success:
+        return False, f"IPOPT did not converge ({sol.status})"
+    if sol.violation > VIOLATION_TOLERANCE * scale:
+        return False, f"IPOPT's point violates the Coulomb conditions by {sol.violation:.1e}"
+    if sol.power < bound - BOUND_TOLERANCE * max(abs(bound), 1.0):
+        return False, "IPOPT's point has less power than the relaxation's lower bound (numerical trouble)"
+    return True, ""
+
+
+def _slides(modes: Sequence[Mode], mu: np.ndarray) -> bool:
+    return any(m.kind is ContactMode.SLIDING and m_mu > 0 for m, m_mu in zip(modes, mu, strict=True))
+
+
+def coulomb_start(problem: MotionProblem, modes: Sequence[Mode], twist: np.ndarray, normal: np.ndarray,
+                  tangential: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The refinement's start from a relaxed point: each slipping sliding contact's friction put
+    on the cone, opposite its sliding velocity (the relaxation's force may lie anywhere in its
+    sector, a start from which IPOPT can end "infeasible" although the exact mode is not)."""
+    c_t = np.array(tangential, float).reshape(problem.n_contacts, -1)
+    _, v_tan = problem.relative_velocities(twist)
+    floor = 1e-9 * max(float(np.max(np.abs(v_tan), initial=0.0)), 1e-3)
+    for i, (m, m_mu) in enumerate(zip(modes, problem.friction, strict=True)):
+        speed = float(np.linalg.norm(v_tan[i]))
+        if m.kind is ContactMode.SLIDING and m_mu > 0 and speed > floor:
+            c_t[i] = -m_mu * max(float(normal[i]), 0.0) * v_tan[i] / speed
+    return np.asarray(twist, float), np.asarray(normal, float), c_t
+
+
+#: ``NlpSolution.status`` of a relaxed point that already satisfies the Coulomb conditions.
+ALREADY_EXACT = "relaxed point satisfies the Coulomb conditions"
+#: The key under which :func:`exact_leaves` keeps its starts in ``tried`` (friction.py's protocol).
+_STARTS = ("starts",)
+
+
+def _as_exact(problem: MotionProblem, twist: Any, normal: np.ndarray, tangential: np.ndarray, bound: float) -> NlpSolution | None:
+    """The relaxed point as an exact solution when it satisfies the Coulomb conditions (checked
+    from the data by :func:`coulomb_violation`, as a refined point is), else None."""
+    if twist is None:
+        return None
+    twist, normal = np.asarray(twist, float), np.asarray(normal, float)
+    tangential = np.asarray(tangential, float).reshape(problem.n_contacts, -1)
+    sol = NlpSolution(True, ALREADY_EXACT, twist, normal, tangential, float(problem.hand_normal_velocity @ normal),
+                      coulomb_violation(problem, twist, normal, tangential))
+    return sol if accepted(sol, bound, normal)[0] else None
+
+
+def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarray, tried: dict | None = None,
+                 max_refinements: int = MAX_REFINEMENTS, start_attempts: int = 3, ties: bool = True,
+                 max_iter: int = 500) -> tuple[list, str]:
+    """Exact powers for the relaxed 3D leaves, by bound order, until no bound can beat the best.
+
+    A drop-in for ``friction._exact_leaves`` (same arguments and result): ``feasible`` holds the
+    enumeration's leaves ``(modes, status, bound (W), c_n (N), c_tan (N), twist at reference)``;
+    ``tried`` (kept by the caller across calls) maps each mode structure to its exact solution
+    (None: infeasible or not converged) and ``("starts",)`` to the starts used. The result holds
+    the exact leaves in the leaves' form (``twist`` None where no contact slides, so the
+    relaxation is exact) and a note for the result's message.
+
+    Cheaper than a refinement per leaf: leaves are taken in bound order and the search stops at
+    the first bound above the best exact power (no later leaf can win). The sectors of one mode
+    structure share one NLP, refined from the structure's lowest-bound sector and retried from the
+    next ones only when IPOPT fails (``start_attempts`` starts in all); every solve reuses the
+    cached function of the shape (:func:`compiled_nlp`). A leaf whose relaxed point already
+    satisfies the Coulomb conditions needs no IPOPT at all: it is an exact point with the bound's
+    power, which no point of its structure undercuts (every exact point lies in one of its sectors,
+    whose bounds come later in the order).
+
+    ``ties=False`` also skips the sliding leaves whose bound only ties the least power of the
+    leaves without sliding (exact as they stand): refining them cannot lower the power, only add
+    an alternative of equal power (``optimal_modes``, ``ambiguous``). The default refines them,
+    as ``friction._exact_leaves`` does. ``max_iter``: IPOPT's iteration limit per refinement (a
+    start that has not converged by then counts as failed; most refinements end within 100).
+    """
+    if not feasible:
+        return [], ""
+    from .friction import POWER_TIE_TOLERANCE
+
+    mu = np.asarray(mu, float)
+    tried = {} if tried is None else tried
+    starts = tried.setdefault(_STARTS, {})
+    have_casadi = _casadi_installed()
+    exact: list = []
+    listed: set[tuple[ContactMode, ...]] = set()
+    best = math.inf
+    tol = POWER_TIE_TOLERANCE * max(max(abs(leaf[2]) for leaf in feasible), 1.0)
+    # The least power among the leaves without sliding is exact already (no IPOPT needed).
+    settled = min((leaf[2] for leaf in feasible if not _slides(leaf[0], mu)), default=math.inf)
+    for modes, status, bound, c_n, c_t, twist in sorted(feasible, key=lambda leaf: leaf[2]):
+        if bound > best + tol:
+            break  # sorted: every remaining bound is above the best exact power
+        if not _slides(modes, mu):
+            exact.append((modes, status, bound, c_n, c_t, None))  # no sliding: the relaxation is exact
+            best = min(best, bound)
             continue
-        slip2 = sum(v**2 for v in vt)
-        opti.subject_to(sum(c**2 for c in ct) <= mu**2 * c_n[i] ** 2)  # (48)
-        opti.subject_to((mu**2 * c_n[i] ** 2 - sum(c**2 for c in ct)) * slip2 <= 0)  # slipping: on the boundary
-        opti.subject_to(sum(c * v for c, v in zip(ct, vt, strict=True)) <= 0)  # (64)
-        if len(ct) == 2:
-            opti.subject_to(ct[0] * vt[1] - ct[1] * vt[0] == 0)  # (63)
-    return _solve(opti, q, c_n, c_a, problem, start, max_iter)
+        if not ties and bound >= settled - tol:
+            continue  # can at best tie the settled power
+        structure = tuple(m.kind for m in modes)
+        if structure in tried and (tried[structure] is not None or starts.get(structure, 0) >= start_attempts):
+            sol = tried[structure]
+            if sol is not None and structure not in listed:
+                listed.add(structure)
+                exact.append((modes, status, sol.power, sol.normal_forces, sol.tangential_forces, sol.twist))
+                best = min(best, sol.power)
+            continue
+        if len(tried) - 1 >= max_refinements or modes in starts:
+            continue
+        sol = _as_exact(problem, twist, c_n, c_t, bound)
+        if sol is None and have_casadi:
+            starts[modes] = True
+            starts[structure] = starts.get(structure, 0) + 1
+            sol = refine_sliding(problem, modes, coulomb_start(problem, modes, twist, c_n, c_t), max_iter)
+            sol = sol if accepted(sol, bound, c_n)[0] else None
+        elif sol is None:
+            starts[modes] = True
+            starts[structure] = start_attempts  # nothing to retry with
+        tried[structure] = sol
+        if sol is None:
+            continue
+        listed.add(structure)
+        exact.append((modes, status, sol.power, sol.normal_forces, sol.tangential_forces, sol.twist))
+        best = min(best, sol.power)
+    return exact, _note(tried, have_casadi, max_refinements)
+
+
+def _note(tried: dict, have_casadi: bool, max_refinements: int) -> str:
+    structures = {k: v for k, v in tried.items() if k != _STARTS}
+    starts = tried.get(_STARTS, {})
+    failed = sum(1 for sol in structures.values() if sol is None)
+    runs = sum(v for k, v in starts.items() if k in structures) if have_casadi else 0
+    already = sum(1 for sol in structures.values() if sol is not None and sol.status == ALREADY_EXACT)
+    why = f"; {runs} IPOPT refinements of {len(structures)} mode structures"
+    if already:
+        why += f" ({already} exact as relaxed, without IPOPT)"
+    if failed:
+        why += f" ({failed} infeasible or not converged)"
+    if failed and not have_casadi:
+        why += " (casadi is not installed: pip install 'grasp-opt[casadi]')"
+    if len(structures) >= max_refinements:
+        why += f" (capped at {max_refinements}: the result may not be the least exact power)"
+    return why
+
+
+def _casadi_installed() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("casadi") is not None
 
 
 def coulomb_violation(problem: MotionProblem, twist: np.ndarray, normal: np.ndarray, tangential: np.ndarray) -> float:
