@@ -759,3 +759,79 @@ def scenario_files(draw, commands: tuple[str, ...] = ("motion", "regions", "plan
 
 
 __all__ += ["scenario_files"]
+
+
+# --- the friction problem for the mixed-integer cross-check (grasp_opt.mixed_integer) ----------
+@dataclass(frozen=True)
+class LeastPowerScene:
+    """A frictional problem small enough to enumerate (brute force included) and its number of
+    3D sliding directions (2D: 2)."""
+
+    problem: MotionProblem
+    directions: int
+
+
+@st.composite
+def least_power_scenes(draw, dim: int, frictionless: bool = True, max_contacts: int | None = None) -> LeastPowerScene:
+    """2–4 (2D) or 2–3 (3D) contacts (at most ``max_contacts``) within ``size`` (1/16–1 m) of the centre of mass, normals
+    pointing roughly at it (the direction to the centre of mass plus a quantized tilt, so that
+    equilibrium is often possible), friction 1/16–1 (and 0 a quarter of the time with
+    ``frictionless``), gravity 1–20 m/s^2 in any quantized direction, 3D: 3 or 4 sliding sectors.
+    Hand velocities: half the time the object's point velocities under a random twist ``q0``
+    minus a separation or a sliding velocity (as :func:`mode_scenes`' ``kinematic`` variant: (47)
+    holds at ``q0``), else any. Every verdict may occur."""
+    from grasp_opt.conventions import tangent_basis
+
+    n = draw(st.integers(2, min(4 if dim == 2 else 3, max_contacts or 4)))
+    com, size = np.array([draw(_q(-1.0, 1.0)) for _ in range(dim)]), draw(_q(1 / _STEP, 1.0))
+    directions = 2 if dim == 2 else draw(st.sampled_from((3, 4)))
+    kinematic = draw(st.booleans())
+    q0 = np.array([draw(_q(-1.0, 1.0)) for _ in range(dim)] + [draw(_q(-1.0, 1.0)) / size for _ in range(1 if dim == 2 else 3)])
+    contacts = []
+    for i in range(n):
+        point = _point(draw, com, size)
+        towards = com - point
+        towards = towards / np.linalg.norm(towards) if np.linalg.norm(towards) > 0 else draw(_direction(dim))
+        normal = towards + draw(_q(0.0, 1.0)) * draw(_direction(dim))
+        if np.linalg.norm(normal) < 1e-3:
+            normal = towards
+        normal = normal / np.linalg.norm(normal)
+        mu = draw(st.one_of(st.just(0.0), _q(1 / _STEP, 1.0), _q(1 / _STEP, 1.0), _q(1 / _STEP, 1.0))) if frictionless \
+            else draw(_q(1 / _STEP, 1.0))
+        if kinematic:
+            axes = tangent_basis(normal)
+            kind = draw(st.sampled_from(("separating", "maintained", "sliding")))
+            speed = draw(_q(1 / _STEP, 1.0))
+            velocity = point_velocity(q0, com, point)
+            if kind == "separating":
+                velocity = velocity - speed * normal
+            elif kind == "sliding":
+                velocity = velocity - speed * sum(draw(_q(-1.0, 1.0)) * a for a in axes)
+        else:
+            velocity = np.array([draw(_q(-1.0, 1.0)) for _ in range(dim)])
+        contacts.append(Contact(f"c{i}", point, normal, mu, velocity))
+    problem = MotionProblem(tuple(contacts), mass=draw(_q(1 / _STEP, 5.0)), com=com, gravity=draw(_q(1.0, 20.0)) * draw(_direction(dim)))
+    return LeastPowerScene(problem, directions)
+
+
+__all__ += ["LeastPowerScene", "least_power_scenes"]
+
+
+@st.composite
+def small_frictional_grasps_3d(draw) -> MotionProblem:
+    """A 3D object on a horizontal table: three support contacts with friction (a tripod under the
+    centre of mass, so the object can rest) and one frictionless finger on its side pushing at a
+    random horizontal velocity: 3 sectors per contact give 5^3 x 2 = 250 brute-force assignments."""
+    mu = draw(_q(1 / _STEP, 1.0))
+    radius = draw(_q(0.25, 1.0)) * 0.1
+    phase = draw(_q(0.0, 1.0)) * 2 * np.pi
+    supports = [Contact(f"s{k}", (radius * np.cos(phase + 2 * np.pi * k / 3), radius * np.sin(phase + 2 * np.pi * k / 3), 0.0),
+                        (0.0, 0.0, 1.0), mu) for k in range(3)]
+    height = draw(_q(0.1, 1.0)) * 0.1
+    speed = draw(_q(1 / _STEP, 1.0)) * 0.02
+    sideways = draw(_q(-1.0, 1.0)) * 0.01
+    finger = Contact("finger", (-radius, 0.0, height), (1.0, 0.0, 0.0), 0.0, (speed, sideways, 0.0))
+    return MotionProblem(tuple(supports) + (finger,), mass=draw(_q(1 / _STEP, 2.0)), com=(0.0, 0.0, 0.05))
+
+
+__all__ += ["small_frictional_grasps_3d"]
