@@ -27,7 +27,6 @@ from .errors import (
 )
 from .status import Interaction, MotionStatus, SolverStatus
 
-__version__ = "0.1.0"
 
 #: Public name -> (module, attribute), imported when first asked for.
 _LAZY = {
@@ -43,6 +42,7 @@ _LAZY = {
     "Attempt": ("program", "Attempt"), "ProgramOutcome": ("program", "ProgramOutcome"),
     "ProgramStatus": ("program", "ProgramStatus"), "run_program": ("program", "run_program"),
     "DualityReport": ("result", "DualityReport"), "MotionResult": ("result", "MotionResult"),
+    "solve_with_friction_mixed_integer": ("mixed_integer", "solve_with_friction_mixed_integer"),
 }
 
 __all__ = [
@@ -53,6 +53,11 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:
+    if name == "__version__":  # one source: the installed distribution's metadata (pyproject.toml)
+        from importlib.metadata import version
+
+        globals()[name] = value = version("grasp-opt")
+        return value
     target = _LAZY.get(name)
     if target is None:
         raise AttributeError(f"module 'grasp_opt' has no attribute {name!r}")

@@ -72,7 +72,7 @@ def test_text_output_lists_the_regions(capsys):
     for label in LABELS:
         assert f"\n  {label} " in out
     assert "isolated point" in out  # the two-point translation region is a set of points
-    assert "windows: q13" in out
+    assert "windows (m): q13" in out
 
 
 def test_text_output_of_a_three_point_grasp_with_friction(capsys):

@@ -27,13 +27,14 @@ from pathlib import Path
 
 import numpy as np
 
+from ..data import example
 from ..problem import MotionProblem
 from .instances import Instance, problem_to_scenario
 
 #: The solver of the planner's own LPs when generating the set.
 PLAN_SOLVER = "HIGHS"
-#: The shipped example the ``planning_fig18.json`` set comes from.
-FIG18 = Path(__file__).resolve().parents[2] / "examples" / "plan" / "fig18.toml"
+#: The shipped example the ``planning_fig18.json`` set comes from (package data: :mod:`grasp_opt.data`).
+FIG18 = example("plan/fig18.toml")
 
 
 @dataclass(frozen=True)

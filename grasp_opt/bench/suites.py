@@ -13,14 +13,19 @@ import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from ..data import sets_folder
 from ..solvers.base import PRESETS
 from .instances import Instance, load_set, with_references
 from .problems import SETS, generate
 
-#: The shipped fixed sets, in the source tree (absent from an installed wheel: then only the
-#: generated sets run, and the report says so).
-SETS_DIR = Path(__file__).resolve().parents[2] / "benchmarks" / "sets"
+if TYPE_CHECKING:
+    from importlib.resources.abc import Traversable
+
+#: The shipped fixed sets: package data (:mod:`grasp_opt.data`; ``benchmarks/sets/`` in the
+#: checkout), so an installed wheel has them too. A set missing from it is named in the report.
+SETS_DIR = sets_folder()
 
 
 @dataclass(frozen=True)
@@ -67,18 +72,18 @@ SUITES: dict[str, Suite] = {s.name: s for s in (
 _SOURCES = ("problems.py", "closed_form.py", "instances.py", "evaluate.py")
 
 
-def signature(suite: Suite, sets_dir: Path | None) -> str:
+def signature(suite: Suite, sets_dir: Traversable | None) -> str:
     """What determines a suite's instances: its definition, the shipped files' contents and the
     code that generates and solves them."""
     files = {name: hashlib.sha1((sets_dir / name).read_bytes()).hexdigest()
-             for name in suite.fixed if sets_dir is not None and (sets_dir / name).exists()}
+             for name in suite.fixed if sets_dir is not None and (sets_dir / name).is_file()}
     code = hashlib.sha1(b"".join((Path(__file__).parent / m).read_bytes() for m in _SOURCES)).hexdigest()
     body = [suite.name, suite.sizes, suite.count, suite.seed, suite.sets, files, code] + ([suite.every] if suite.every else [])
     body = json.dumps(body, sort_keys=True)
     return hashlib.sha1(body.encode()).hexdigest()[:16]
 
 
-def build_instances(suite: Suite, sets_dir: Path | None = SETS_DIR, progress: Callable[[int], None] | None = None,
+def build_instances(suite: Suite, sets_dir: Traversable | None = SETS_DIR, progress: Callable[[int], None] | None = None,
                     notes: list[str] | None = None) -> list[Instance]:
     """The suite's generated instances and its shipped ones (restricted to ``suite.sets``), each
     with its references (computed here for the generated ones; the shipped ones carry theirs)."""
@@ -87,11 +92,15 @@ def build_instances(suite: Suite, sets_dir: Path | None = SETS_DIR, progress: Ca
         instances += generate(name, suite.sizes.get(name, ()), suite.count, suite.seed)
     for file in suite.fixed:
         path = None if sets_dir is None else sets_dir / file
-        if path is None or not path.exists():
+        if path is None or not path.is_file():
             if notes is not None:
                 notes.append(f"shipped set {file} not found (looked in {sets_dir}); only the generated instances ran")
             continue
-        instances += [i for i in load_set(path)[:: suite.every.get(file, 1)] if i.set in suite.sets]
+        stored = load_set(path)
+        taken = [i for i in stored[:: suite.every.get(file, 1)] if i.set in suite.sets]
+        instances += taken
+        if notes is not None:  # the report names every shipped set it read, even one a --limit run never reached
+            notes.append(f"shipped set {file}: {len(taken)} of its {len(stored)} instances in this suite")
     out = []
     for instance in instances:
         out.append(instance if instance.references else with_references(instance))
@@ -100,7 +109,7 @@ def build_instances(suite: Suite, sets_dir: Path | None = SETS_DIR, progress: Ca
     return out
 
 
-def cached_instances(suite: Suite, cache: Path, sets_dir: Path | None = SETS_DIR, progress: Callable[[int], None] | None = None,
+def cached_instances(suite: Suite, cache: Path, sets_dir: Traversable | None = SETS_DIR, progress: Callable[[int], None] | None = None,
                      notes: list[str] | None = None) -> list[Instance]:
     """:func:`build_instances`, stored in ``cache`` (JSON) and reused while the suite's
     :func:`signature` is unchanged, so a resumed sweep does not recompute its references."""

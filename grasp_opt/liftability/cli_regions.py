@@ -5,13 +5,18 @@
 The scenario has ``[object]`` and ``[regions]`` tables (:func:`grasp_opt.liftability.scenario.load_regions_scenario`).
 It prints a table of the regions (or one JSON object with ``--json``), and with ``--out`` draws them in
 the paper's Fig. 2 codes. A user mistake prints one line and exits with code 2.
+
+The table's angles follow one convention (:func:`grasp_opt.formatting.angle_range`): directions
+counter-clockwise from +x in (-180°, 180°], a range read counter-clockwise from its first angle to
+its second (one through 180° says so). ``--json`` keeps the library's numbers as computed: every
+digit, and a range's ``lo`` in (-pi, pi] with ``hi = lo + width``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
+import logging
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -22,9 +27,12 @@ from ..errors import GraspOptError
 
 EXIT_OK, EXIT_USAGE = 0, 2
 
+log = logging.getLogger("grasp_opt")
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scenario", metavar="SCENARIO", help="TOML or JSON scenario file with [object] and [regions] tables")
+    p.add_argument("scenario", metavar="SCENARIO",
+                   help="TOML or JSON scenario file with [object] and [regions] tables (or example:NAME, a packaged example)")
     p.add_argument("--out", metavar="FIG.png", default=None,
                    help="also draw the regions (paper Fig. 2 codes) into this PNG (a .png name; never the scenario itself)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
@@ -78,26 +86,33 @@ def _regions_json(path: str, scenario: Any, data: dict[str, Any]) -> dict[str, A
 
 
 def _range_text(iv: Any) -> str:
+    from ..formatting import angle_range
+
     if iv.kind == "edge":
         return f"s {iv.lo:.4f}" if iv.is_point else f"s {iv.lo:.4f} .. {iv.hi:.4f}"
-    if iv.is_point:
-        return f"angle {iv.lo:.4f} rad ({np.degrees(iv.lo):.2f} deg)"
-    return f"angle {iv.lo:.4f} .. {iv.hi:.4f} rad ({np.degrees(iv.lo):.2f} .. {np.degrees(iv.hi):.2f} deg)"
+    return angle_range(iv.lo) if iv.is_point else angle_range(iv.lo, iv.hi)
 
 
 def _interval_rows(intervals: Sequence[Any], indent: str = "  ") -> list[str]:
-    rows = [f"{indent}{'label':<6}{'piece':<11}{'range':<54}breaks"]
+    rows = [f"{indent}{'label':<6}{'piece':<11}{'range':<72}breaks"]
     for iv in intervals:
         piece = f"{iv.kind} {iv.index}"
         breaks = ",".join(f"v{b}" for b in iv.breaks) if iv.breaks else "-"
         point = "  (isolated point)" if iv.is_point else ""
-        rows.append(f"{indent}{iv.label.value:<6}{piece:<11}{_range_text(iv):<54}{breaks}{point}")
+        rows.append(f"{indent}{iv.label.value:<6}{piece:<11}{_range_text(iv):<72}{breaks}{point}")
     if not intervals:
         rows.append(f"{indent}(empty)")
     return rows
 
 
+def _sliding_text(scenario: Any) -> str:
+    """``sliding up, finger 2 ccw``: the sliding the expanded friction region assumes."""
+    return f"sliding {scenario.sliding}" + ("" if scenario.finger2_slip is None else f", finger 2 {scenario.finger2_slip}")
+
+
 def _regions_text(path: str, scenario: Any, data: dict[str, Any]) -> str:
+    from ..formatting import significant
+
     g = scenario.grasp
     main = data["main"]
     v3, v4 = g.support_vertices
@@ -105,10 +120,15 @@ def _regions_text(path: str, scenario: Any, data: dict[str, Any]) -> str:
     lines = [f"{path}: {kind} liftability regions [{main.method}], support edge {g.support_edge} "
              f"(contact 3 = vertex {v3}, contact 4 = vertex {v4})"]
     if scenario.rest_on is not None:
-        lines.append(f"  placed on edge {scenario.rest_on}: vertices {(np.round(g.polygon.vertices, 6) + 0.0).tolist()}")
+        scale = float(np.max(np.abs(g.polygon.vertices)))
+        vertices = ", ".join("(" + ", ".join(significant(c, scale=scale) for c in v) + ")" for v in g.polygon.vertices)
+        lines.append(f"  placed on edge {scenario.rest_on}: vertices {vertices}")
     lines += _interval_rows(main.intervals)
-    lines.append("  lengths (m): " + "  ".join(f"{k} {v:.6g}" for k, v in main.as_dict()["lengths"].items()))
-    lines.append("  windows: " + "  ".join(f"{k} ({v[0] + 0.0:.6g}, {v[1] + 0.0:.6g})" for k, v in main.windows.items()))
+    lengths = main.as_dict()["lengths"]
+    scale = max([abs(float(v)) for v in lengths.values()] + [abs(float(c)) for w in main.windows.values() for c in w] + [0.0])
+    lines.append("  lengths (m): " + "  ".join(f"{k} {significant(v, scale=scale)}" for k, v in lengths.items()))
+    lines.append("  windows (m): " + "  ".join(f"{k} ({significant(v[0], scale=scale)}, {significant(v[1], scale=scale)})"
+                                             for k, v in main.windows.items()))
     for note in main.notes:
         lines.append(f"  note: {note}")
     if data["eq21"] is not None:
@@ -119,18 +139,18 @@ def _regions_text(path: str, scenario: Any, data: dict[str, Any]) -> str:
         lines += _interval_rows(data["conservative"].intervals, "    ")
         lines += [f"    note: {n}" for n in data["conservative"].notes]
         if data["expanded"] is not None:
-            lines.append(f"  friction translation region, expanded ({data['expanded'].method}):")
+            lines.append(f"  friction translation region, expanded (mu = {g.mu:g}, {_sliding_text(scenario)}):")
             lines += _interval_rows(data["expanded"].intervals, "    ")
             lines += [f"    note: {n}" for n in data["expanded"].notes]
     return "\n".join(lines)
 
 
 def _regions_figure(scenario: Any, data: dict[str, Any], out: str, style: str) -> Path:
-    try:
-        from .plotting import save_regions_figure, two_point_of
-    except ImportError as exc:
-        raise GraspOptError(f"--out needs matplotlib ({exc}): pip install 'grasp-opt[plot]'") from exc
+    from ..extras import require
+
+    require("matplotlib", "plot", "regions --out")  # one line, exit 2 (the CLI checks it first as well)
     from . import graphical_regions, regions
+    from .plotting import save_regions_figure, two_point_of
 
     g = scenario.grasp
     main = data["main"]
@@ -142,8 +162,7 @@ def _regions_figure(scenario: Any, data: dict[str, Any], out: str, style: str) -
         if data["conservative"] is not None:
             extra.append((f"friction mu = {g.mu:g}, conservative (eq. 40) — T only", data["conservative"]))
         if data["expanded"] is not None:
-            slip = "" if scenario.finger2_slip is None else f", finger 2 {scenario.finger2_slip}"
-            extra.append((f"friction mu = {g.mu:g}, expanded: sliding {scenario.sliding}{slip} — T only", data["expanded"]))
+            extra.append((f"friction mu = {g.mu:g}, expanded: {_sliding_text(scenario)} — T only", data["expanded"]))
     try:
         return save_regions_figure(main, out, style=style, title=scenario.name or None, extra=extra)
     except OSError as exc:
@@ -156,19 +175,20 @@ def run(args: argparse.Namespace) -> int:
     from .scenario import load_regions_scenario
 
     path = args.scenario
+    source = getattr(args, "sources", {}).get(path, path)  # a packaged example: the file it names
     try:
-        scenario = load_regions_scenario(path)
+        scenario = load_regions_scenario(source)
         if args.out is not None:  # checked before the regions: never the scenario, a folder, a device or a .jpg name
             from ..outputs import output_file
 
-            output_file(args.out, "--out", inputs=[path])
+            output_file(args.out, "--out", inputs=[source])
         data = _regions_data(scenario, args.method)
     except ScenarioError as exc:
-        where = "" if exc.field == str(path) else f"{path}: "
-        print(f"grasp-opt: error: {where}{exc}", file=sys.stderr)
+        where = "" if exc.field in (str(path), str(source)) else f"{path}: "
+        log.error("%s%s", where, exc)
         return EXIT_USAGE
     except GraspOptError as exc:
-        print(f"grasp-opt: error: {path}: {exc}", file=sys.stderr)
+        log.error("%s: %s", path, exc)
         return EXIT_USAGE
     figure = _regions_figure(scenario, data, args.out, args.style) if args.out is not None else None
     if args.json:
