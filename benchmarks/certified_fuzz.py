@@ -66,6 +66,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
 from _jsonl import append_record, load_records  # noqa: E402
 
+from grasp_opt.limits import MAX_SPEED  # noqa: E402
 from grasp_opt.bench.truth import Truth, conic_lp_truth, linprog_highs, velocity_lp_truth  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -331,7 +332,9 @@ def make_instance(seed: int, index: int) -> Instance:
         points = point_velocities(problem, twist)
         for i, c in enumerate(problem.contacts):
             if v_n[i] <= 1e-9 * max(1.0, float(np.max(np.abs(problem.hand_normal_velocity), initial=0.0))) and rng.random() < 0.5:
-                velocities[i] = float(c.hand_velocity @ c.normal) * c.normal + (points[i] - float(points[i] @ c.normal) * c.normal)
+                stuck = float(c.hand_velocity @ c.normal) * c.normal + (points[i] - float(points[i] @ c.normal) * c.normal)
+                if float(np.max(np.abs(stuck))) <= MAX_SPEED:  # a huge optimal twist would make an invalid scene
+                    velocities[i] = stuck
     contacts = tuple(Contact(c.name, c.point, c.normal, float(m), v) for c, m, v in zip(problem.contacts, mu, velocities, strict=True))
     problem = MotionProblem(contacts, problem.mass, problem.com, problem.gravity, problem.shape, problem.reference)
     if twist is not None:
