@@ -8,6 +8,7 @@ tangential relative velocities (object minus hand), a mode assignment imposes:
 
     W_n c_n + W_t c_t = -g_ext                                  equilibrium (eq. 1 / 53)
     v_n >= 0                                                    (47), every contact
+    c_n >= 0                                                    (49), every contact
     |c_t| <= mu c_n                                             friction cone (48, 50)
     maintained (i in Omega):   v_n = 0
     separating:                c_n = 0  (so c_t = 0 by the cone)
@@ -128,6 +129,9 @@ class ContactModeLP(Formulation):
             "kinematics": P["wrench_normal"].T @ twist >= P["hand_normal_velocity"],  # (47)
             **_mode_velocity_constraints(P, twist),
             "separating": cp.multiply(P["separating"], c_n) <= 0,
+            # (49): contacts only push. With mu > 0 the cone implies it; a frictionless contact's
+            # cone (|c_tan| <= 0 c_n) bounds nothing, and without this row its finger could pull.
+            "normal_nonnegative": c_n >= 0,
         }
         if axes == 1:  # on the cone's boundary, opposing the sliding direction (60, 61)
             constraints["sliding_force0"] = cp.multiply(P["sliding"], c_tan[0]) + cp.multiply(P["slide_mu0"], c_n) == 0

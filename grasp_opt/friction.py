@@ -4,9 +4,16 @@ enumeration (paper §2.6–2.7).
 For each mode assignment (which contacts are maintained — Omega — and which of those slide, and
 which way — Psi) the per-mode program ``formulations/contact_mode_lp.py`` gives the least power
 ``P_xc`` (eq. 46) of that mode, or says that the mode is impossible. The object moves in the mode
-of least power. The enumeration is a depth-first search over contacts that cuts a partial
-assignment as soon as its velocity constraints are infeasible (``mode_kinematics_lp``): every
-mode of an unassigned contact implies (47), so no completion of a cut assignment is feasible.
+of least power. By default the modes are the faces of the contact-mode arrangement in twist
+space (:mod:`grasp_opt.mode_enumeration`, after Huang, Cheng & Mason, WAFR 2020: polynomially
+many), and only the faces that can attain the least power have their program solved
+(:mod:`grasp_opt.mode_search`: the least power is monotone under taking closures, so minimal
+faces first, then up while the power stays least; a relaxation bounds groups of faces). With
+Clarabel each per-mode program is solved natively on the fast path (:mod:`grasp_opt.fast`) and
+certified there by the program layer's pipeline; other solvers go through ``run_program``. The
+previous enumeration (``enumeration="dfs"``) is a depth-first search over contacts that cuts a
+partial assignment as soon as its velocity constraints are infeasible (``mode_kinematics_lp``):
+every mode of an unassigned contact implies (47), so no completion of a cut assignment is feasible.
 
 Outcomes (§2.7): JAM when no motion satisfies (47) (then no mode is kinematically feasible);
 UNSTABLE when the least power is unbounded, or when admissible motions exist but no mode admits
@@ -29,6 +36,8 @@ import numpy as np
 
 from .certificate import Certificate, CertificateKind
 from .conventions import shift_twist, tangent_basis
+from .coulomb_nlp import MAX_REFINEMENTS
+from .coulomb_nlp import exact_leaves as _exact_leaves  # bound-ordered IPOPT refinement (eqs. 60-64), cached per shape
 from .duality import EnergyReport, energy_check
 from .errors import SolverCapabilityError, ValidationError
 from .formulation import get_formulation
@@ -81,10 +90,12 @@ class FrictionResult(ResultMixin):
     (separating / sticking / sliding with direction +1 along t, -1 against in 2D, an angle in the
     tangent plane in 3D), ``sliding_directions`` the world-frame unit sliding directions;
     ``tangential_forces``: 2D, intensities along ``t`` (N); 3D, world-frame vectors; ``power``: the
-    least P_xc (eq. 46, W); ``optimal_modes``: every assignment attaining it; ``ambiguous``: the
-    optimal assignments predict different motions; ``subproblems``: programs solved (velocity
-    checks of partial assignments plus per-mode programs) against ``brute_force_subproblems``
-    (one per-mode program for each of the prod_i |modes_i| assignments).
+    least P_xc (eq. 46, W); ``optimal_modes``: each distinct motion attaining it once, with the
+    contact modes read back from that motion (least motion first); ``ambiguous``: there are
+    several; ``subproblems``: programs solved (the arrangement's small twist-space LPs and bound
+    relaxations, or the DFS's velocity checks of partial assignments, plus the per-mode programs:
+    ``mode_programs``) against ``brute_force_subproblems`` (one per-mode program for each of the
+    prod_i |modes_i| assignments).
 
     The shared result protocol: ``twist`` at the centre of mass (world frame), ``normal_forces`` /
     ``forces``; ``interactions`` read from ``modes`` (separating, or maintained: sticking and
@@ -163,7 +174,7 @@ class FrictionResult(ResultMixin):
 def solve_with_friction(problem: MotionProblem, solver: str | None = None, preset: str = "default",
                         settings: Mapping[str, Any] | None = None, brute_force: bool = False,
                         directions: int = DEFAULT_DIRECTIONS, refine: bool = True, cone: str = "soc",
-                        time_limit: float | None = None) -> FrictionResult:
+                        time_limit: float | None = None, enumeration: str = "arrangement") -> FrictionResult:
     """Predict the motion with Coulomb friction by pruned mode enumeration (§2.7), 2D or 3D.
 
     ``brute_force`` solves the per-mode program for every assignment (for checking the pruning).
@@ -183,8 +194,16 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     is given. With ``time_limit`` the enumeration stops at the first check after the deadline
     (checked between its programs) and the result is SOLVER_FAILED, "time limit reached after N
     programs": never a partial enumeration presented as the answer.
+
+    ``enumeration``: ``"arrangement"`` (default) solves the per-mode programs of the faces of the
+    mode arrangement only (:mod:`grasp_opt.mode_enumeration`, :mod:`grasp_opt.mode_search`:
+    polynomially many, minimal faces first, bound pruning), natively through the fast path when
+    ``solver`` is Clarabel; ``"dfs"`` is the previous depth-first search over contacts with a
+    kinematic-feasibility LP at every partial assignment (kept as the reference method).
     """
     _check_arguments(problem, brute_force, directions, refine, cone, time_limit)
+    if enumeration not in ("arrangement", "dfs"):
+        raise ValidationError("enumeration", f"is {enumeration!r}", "choose 'arrangement' (default) or 'dfs' (the reference search)")
     start = time.perf_counter()
     deadline = None if time_limit is None else start + float(time_limit)
     backend = get_backend(solver)
@@ -219,6 +238,10 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     proofs: dict[tuple[Mode, ...], Any] = {}  # each leaf's certificate
     attempts: list[Any] = []  # every per-mode attempt that was not certified, for the report
 
+    known_twists: dict[tuple[Mode, ...], np.ndarray] = {}  # least-motion twists settled by the search (r0)
+    refinements: dict[tuple, Any] = {}  # 3D: IPOPT's exact solution per mode structure (None: failed)
+    fast_solver = _fast_per_mode(per_mode_form, problem, backend, preset, settings)
+
     def run(form: Any, modes: tuple[Mode | None, ...]) -> ProgramOutcome:
         # Every per-mode verdict is certified by the program layer (and retried on the next
         # capable backend when its certificate does not verify).
@@ -232,7 +255,11 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             raise _TimeLimitReached
 
     def solve_leaf(modes: tuple[Mode, ...]) -> None:
+        nonlocal solved
         on_time()
+        if fast_solver is not None and _solve_fast(fast_solver, problem, modes, mu, axes, leaves, proofs, attempts):
+            solved += 1
+            return
         outcome = run(per_mode_form, modes)
         status = _PROGRAM_TO_SOLVER[outcome.status]
         proofs[modes] = outcome.certificate
@@ -259,12 +286,20 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
 
     # Every mode implies (47), and any motion satisfying (47) fits some mode: (47) infeasible is JAM.
     root = run(kinematics, (None,) * n)
+    chooser = backend if backend.takes(get_formulation("mode_least_motion")) else next(
+        (b for name in available() if (b := backends()[name]).takes(get_formulation("mode_least_motion"))), None)
     try:
         if brute_force:
             for modes in itertools.product(*candidates):
                 solve_leaf(tuple(modes))
-        elif root.status is not ProgramStatus.INFEASIBLE:
+        elif root.status is not ProgramStatus.INFEASIBLE and enumeration == "dfs":
             visit(())
+        elif root.status is not ProgramStatus.INFEASIBLE:
+            solved += _search_faces(problem, directions, dim == 3 and refine and cone == "soc", solve_leaf, leaves, known_twists,
+                                    lambda: _representative_twist(problem, chooser, preset, (None,) * n) if chooser else None,
+                                    on_time, run, per_mode_form, mu, refinements)
+            if not any(leaf[0] == (None,) * n for leaf in leaves):
+                proofs.pop((None,) * n, None)  # the relaxation decided nothing: its certificate is no mode's
     except _TimeLimitReached:
         return FrictionResult(MotionStatus.SOLVER_FAILED, backend.name, problem.contact_names, subproblems=solved,
                               mode_programs=len(leaves), brute_force_subproblems=brute_count,
@@ -322,7 +357,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         method = (f"polyhedral relaxation (k={directions}, soc cone): the power is a lower bound" if cone == "soc"
                   else f"polyhedral approximation (k={directions}, polyhedral cone)")
         if refine:
-            exact, why = _exact_leaves(problem, feasible, mu)
+            exact, why = _exact_leaves(problem, feasible, mu, refinements)
             if exact:
                 feasible = exact
                 method = f"nlp (ipopt, exact sliding conditions 60-64) from the polyhedral relaxation (k={directions}, {cone} cone)"
@@ -331,12 +366,12 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     scale = max(max(abs(leaf[2]) for leaf in feasible), 1.0)
     optimal = [leaf for leaf in feasible if leaf[2] <= least + POWER_TIE_TOLERANCE * scale]
 
-    chooser = backend if backend.takes(get_formulation("mode_least_motion")) else next(
-        (b for name in available() if (b := backends()[name]).takes(get_formulation("mode_least_motion"))), None)
     solutions = []
     for modes, _, power, c_n, c_t, exact_twist in optimal:
         if method.startswith("nlp") and exact_twist is not None:
             twist_ref = exact_twist  # IPOPT's point: the exact conditions fix the sliding directions
+        elif modes in known_twists:
+            twist_ref = known_twists[modes]  # the least motion of (47) lies in this mode's closure: its least motion
         else:
             twist_ref = _representative_twist(problem, chooser, preset, modes) if chooser is not None else None
         if twist_ref is None:
@@ -345,16 +380,34 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     if not solutions:
         return FrictionResult(MotionStatus.SOLVER_FAILED, message="no representative twist could be computed" + note,
                               wall_time=time.perf_counter() - start, **base)
-    solutions.sort(key=lambda s: (s[1], float(np.sum(s[2] ** 2))))
+    # Least motion first among the modes attaining the least power (they all do, within the tie
+    # tolerance: ordering them by power would let round-off choose the reported motion).
+    from .formulations.least_motion_qp import least_motion_metric
+
+    metric = least_motion_metric(problem)
+    solutions.sort(key=lambda s: (float(np.sum((metric @ s[2]) ** 2)), s[1]))
     v_scale = max(float(np.max(np.abs(np.concatenate([problem.hand_normal_velocity, *problem.hand_tangent_velocities])), initial=0.0)), _VELOCITY_FLOOR)
     same = 1e-5 * v_scale * max(1.0, problem.object_size)
     # Each distinct motion once: a "sliding" assignment whose slip is zero moves exactly as the
     # sticking one (listed first, in the enumeration's order), so it is not another answer.
-    distinct: list[tuple] = []
+    groups: list[list[tuple]] = []
     for sol in solutions:
-        if not any(float(np.max(np.abs(sol[2] - kept[2]))) <= same for kept in distinct):
-            distinct.append(sol)
-    solutions = distinct
+        group = next((g for g in groups if float(np.max(np.abs(sol[2] - g[0][2]))) <= same), None)
+        if group is None:
+            groups.append([sol])
+        else:
+            group.append(sol)
+    # Each motion is listed with the assignment its contacts actually show (the face that holds
+    # it: the same whichever enumeration found it), else the first found.
+    # On a sector boundary two assignments show the motion: the first in a fixed order is listed.
+    def order(sol: tuple) -> tuple:
+        return tuple((m.kind.value, m.direction, -1.0 if m.angle is None else m.angle) for m in sol[0])
+
+    # With none (3D, refined: IPOPT moved the motion off its leaf's sectors) it is labelled by the
+    # sectors its own sliding directions fall in.
+    refined = method.startswith("nlp")
+    solutions = [(None if refined else min((sol for sol in g if _shows(problem, sol[0], sol[2], sol[3])), key=order, default=None))
+                 or (_assignment_shown(problem, g[0][2], g[0][3], directions), *g[0][1:]) for g in groups]
     modes, power, twist_ref, c_n, c_t = solutions[0]
     ambiguous = len(solutions) > 1
     energy = energy_check(problem, twist_ref, c_n, c_t, tolerance=max(backend.check_tolerance, 1e-6) * 10)
@@ -370,6 +423,201 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         solutions=tuple(ModeSolution(s[0], float(s[1]), shift_twist(s[2], problem.reference, problem.com), s[3],
                                      tangential_report(problem, s[4])) for s in solutions),
         message=(("several modes attain the least power with different motions" if ambiguous else "") + note).strip("; "), **base)
+
+
+# --- the arrangement search (grasp_opt.mode_enumeration, grasp_opt.mode_search) ---------------------
+_FAST_PROGRAMS: dict[tuple, Any] = {}
+
+
+def _fast_per_mode(form: Any, problem: MotionProblem, backend: Backend, preset: str, settings: Mapping[str, Any] | None) -> Any:
+    """The per-mode program on the native fast path (Clarabel only; built once per shape)."""
+    from .fast import FAST_SOLVERS, FastProgram
+
+    if backend.name not in FAST_SOLVERS:
+        return None
+    key = (form.name, problem.twist_size, problem.n_contacts, preset, repr(sorted((settings or {}).items())))
+    program = _FAST_PROGRAMS.get(key)
+    if program is None:
+        program = _FAST_PROGRAMS[key] = FastProgram(form, problem.twist_size, problem.n_contacts, backend.name, preset, settings)
+        if len(_FAST_PROGRAMS) > 64:
+            _FAST_PROGRAMS.pop(next(iter(_FAST_PROGRAMS)))
+    return program
+
+
+def _solve_fast(program: Any, problem: MotionProblem, modes: tuple[Mode, ...], mu: np.ndarray, axes: int, leaves: list,
+                proofs: dict, attempts: list) -> bool:
+    """One per-mode program natively, certified by the program layer's pipeline
+    (:meth:`grasp_opt.fast.FastProgram.solve`); False when it did not certify (the caller then
+    goes through :func:`grasp_opt.program.run_program`, with its fallback backends)."""
+    result = program.solve(problem, selectors=mode_selectors(modes, mu, axes))
+    status = _FAST_TO_SOLVER.get(result.status)
+    if status is None:
+        return False
+    proofs[modes] = result.certificate
+    attempts.extend(result.attempts)
+    if status is SolverStatus.OPTIMAL:
+        twist = result.twist if problem.reference is problem.com else shift_twist(result.twist, problem.com, problem.reference)
+        leaves.append((modes, status, float(result.objective), result.normal_forces,
+                       np.asarray(result.tangential_forces, float).reshape(problem.n_contacts, -1), twist))
+    else:
+        leaves.append((modes, status, None, None, None, None))
+    return True
+
+
+_FAST_TO_SOLVER = {MotionStatus.OPTIMAL: SolverStatus.OPTIMAL, MotionStatus.JAM: SolverStatus.INFEASIBLE,
+                   MotionStatus.UNSTABLE: SolverStatus.UNBOUNDED}
+
+
+def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_leaf: Any, leaves: list,
+                  known_twists: dict, least_motion: Any, on_time: Any, run: Any, per_mode_form: Any, mu: np.ndarray,
+                  refinements: dict) -> int:
+    """Solve the per-mode programs the face search needs (:mod:`grasp_opt.mode_search`); the
+    enumeration's LPs solved (their count is returned; the programs count themselves)."""
+    import sys
+
+    from .mode_enumeration import enumerate_mode_faces
+    from .mode_search import FaceSearch, closure_contains
+
+    # Every mode's program adds constraints to the one with no mode at all ((47), forces anywhere in
+    # their cones, equilibrium): when that is infeasible, so is every mode, and its one certified
+    # Farkas ray proves it (no enumeration needed: a block on a too-steep incline).
+    everything = (None,) * problem.n_contacts
+    solve_leaf(everything)
+    if leaves and leaves[-1][0] == everything:
+        if leaves[-1][1] is SolverStatus.INFEASIBLE:
+            return 0
+        leaves.pop()
+    from .mode_enumeration import arrangement
+    from .modes import MAINTAINED_FRICTIONLESS as FREE
+
+    if arrangement(problem, directions).central:
+        # No hand moves: every face is a cone whose closure holds the zero twist, and the face of
+        # rest (every contact maintained, sticking where it has friction) lies in every closure.
+        # Its program decides everything: feasible, it is the least power (zero) and its least
+        # motion, rest, is every optimal face's; infeasible, so is every mode (monotone).
+        rest = tuple(STICKING if m > 0 else FREE for m in mu)
+        solve_leaf(rest)
+        known_twists[rest] = np.zeros(problem.twist_size)
+        return 0
+    start = time.perf_counter()
+    enum = enumerate_mode_faces(problem, directions, on_time)
+    by_modes: dict[tuple[Mode, ...], tuple] = {}
+    r0: list[Any] = []
+    progress = _progress(len(enum.faces), start) if sys.stderr.isatty() else None
+
+    def solve(modes: tuple[Mode, ...], face: Any) -> float | None:
+        if modes not in by_modes:
+            count = len(leaves)
+            solve_leaf(modes)
+            if len(leaves) > count and leaves[-1][1].has_solution:
+                # The face's own point starts the 3D refinement: its sliding directions are the face's
+                # (the per-mode program's twist is any point of the mode's closed sectors).
+                leaves[-1] = (*leaves[-1][:5], face.twist)
+            by_modes[modes] = leaves[-1] if len(leaves) > count else None
+            if progress is not None:
+                progress.update(1)
+        leaf = by_modes[modes]
+        if leaf is None:
+            return None
+        if leaf[1].is_unbounded:
+            return -math.inf
+        if not leaf[1].has_solution or leaf[2] is None:
+            return None if leaf[1] is SolverStatus.NUMERICAL_ERROR else math.inf
+        return float(leaf[2])
+
+    def relax(modes: tuple[Mode, ...]) -> float | None:
+        on_time()
+        outcome = run(per_mode_form, modes)
+        if outcome.status is ProgramStatus.OPTIMAL:
+            return float(outcome.raw.objective)
+        return {ProgramStatus.INFEASIBLE: math.inf, ProgramStatus.UNBOUNDED: -math.inf}.get(outcome.status)
+
+    def contains_r0(face: Any) -> bool:
+        if not r0:  # a central arrangement's faces are cones: the least motion of (47) is rest
+            r0.append(np.zeros(problem.twist_size) if enum.arrangement.central else least_motion())
+        if r0[0] is None:
+            return False
+        inside = closure_contains(enum, face, r0[0], 1e-6 * enum.arrangement.scale)
+        if inside:
+            for modes in face.modes:
+                known_twists[modes] = r0[0]
+        return inside
+
+    search = FaceSearch(enum, solve, relax, contains_r0)
+    try:
+        least = search.minimal_faces()
+        if math.isfinite(least):
+            search.climb(least)
+            if refined:
+                # The exact 3D powers may exceed the relaxation's: raise the threshold to the best
+                # exact power (or, while none is known, to the next relaxed power above it) and
+                # climb again, until every face whose bound can beat the best exact power is solved.
+                while True:
+                    feasible = [leaf for leaf in leaves if leaf[1].has_solution and leaf[2] is not None]
+                    exact, _why = _exact_leaves(problem, feasible, mu, refinements)
+                    best = min((leaf[2] for leaf in exact), default=math.inf)
+                    margin = POWER_TIE_TOLERANCE * max(abs(least), 1.0)
+                    if best <= least + margin:
+                        break
+                    above = [v for v in search.values.values() if least + margin < v < math.inf]
+                    if math.isfinite(best):
+                        target = best
+                    elif above:
+                        target = min(above)
+                    else:
+                        break
+                    if len(refinements) - 1 >= MAX_REFINEMENTS:
+                        break
+                    least = target
+                    search.climb(target)
+    finally:
+        if progress is not None:
+            progress.close()
+    return enum.lps + search.relaxations
+
+
+def _progress(total: int, start: float) -> Any:
+    """A tqdm bar on stderr (a terminal) that shows itself after the first second."""
+    import sys
+
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=total, unit="mode", desc="contact modes", delay=max(0.0, 1.0 - (time.perf_counter() - start)),
+                file=sys.stderr, leave=False, dynamic_ncols=True)
+
+
+def _assignment_shown(problem: MotionProblem, twist_ref: np.ndarray, c_n: np.ndarray, directions: int) -> tuple[Mode, ...]:
+    """The candidate assignment a motion shows: its modes read back, each 3D sliding direction
+    as the first of the ``directions`` sectors that holds it."""
+    out = []
+    for seen, m_mu in zip(observed_modes(problem, twist_ref, c_n), problem.friction, strict=True):
+        if seen.angle is None or m_mu <= 0:
+            out.append(seen)
+            continue
+        sectors = [m for m in candidate_modes(float(m_mu), 3, directions) if m.sector is not None]
+        out.append(next((m for m in sectors if _in_sector(m, seen.angle)), seen))
+    return tuple(out)
+
+
+def _in_sector(mode: Mode, angle: float) -> bool:
+    offset = (angle - mode.angle + math.pi) % (2 * math.pi) - math.pi
+    return abs(offset) <= mode.sector / 2 + 1e-9
+
+
+def _shows(problem: MotionProblem, modes: tuple[Mode, ...], twist_ref: np.ndarray, c_n: np.ndarray) -> bool:
+    """Whether the motion shows exactly ``modes``: the kinds read back from it, and in 3D each
+    sliding direction inside its sector (a boundary direction counts for both sectors)."""
+    for mode, seen in zip(modes, observed_modes(problem, twist_ref, c_n), strict=True):
+        if mode.kind is not seen.kind:
+            return False
+        if mode.sector is not None and seen.angle is not None:
+            if not _in_sector(mode, seen.angle):
+                return False
+        elif mode.sector is None and mode != seen:
+            return False
+    return True
 
 
 def _check_arguments(problem: Any, brute_force: Any, directions: Any, refine: Any, cone: Any, time_limit: Any) -> None:
@@ -393,58 +641,6 @@ def _check_arguments(problem: Any, brute_force: Any, directions: Any, refine: An
 
 def _slides(modes: tuple[Mode, ...], mu: np.ndarray) -> bool:
     return any(m.kind is ContactMode.SLIDING and m_mu > 0 for m, m_mu in zip(modes, mu, strict=True))
-
-
-#: At most this many IPOPT refinements per solve (each a small NLP).
-MAX_REFINEMENTS = 60
-
-
-def _exact_leaves(problem: MotionProblem, feasible: list, mu: np.ndarray) -> tuple[list, str]:
-    """Exact powers for the relaxed 3D leaves, by bound order, until no bound can beat the best."""
-    exact, tried, failed, best = [], {}, 0, math.inf
-    tol = POWER_TIE_TOLERANCE * max(max(abs(leaf[2]) for leaf in feasible), 1.0)
-    for modes, status, bound, c_n, c_t, twist in sorted(feasible, key=lambda leaf: leaf[2]):
-        if bound > best + tol:
-            break
-        if not _slides(modes, mu):
-            exact.append((modes, status, bound, c_n, c_t, None))  # no sliding: the relaxation is exact
-            best = min(best, bound)
-            continue
-        structure = tuple(m.kind for m in modes)  # sectors of one structure refine to the same NLP
-        if structure in tried or len(tried) >= MAX_REFINEMENTS:
-            continue
-        sol, _ = _refine(problem, modes, twist, c_n, c_t, bound)
-        tried[structure] = sol
-        if sol is None:
-            failed += 1
-            continue
-        exact.append((modes, status, sol.power, sol.normal_forces, sol.tangential_forces, sol.twist))
-        best = min(best, sol.power)
-    why = f"; {len(tried)} IPOPT refinements" + (f" ({failed} infeasible or not converged)" if failed else "")
-    if len(tried) >= MAX_REFINEMENTS:
-        why += f" (capped at {MAX_REFINEMENTS}: the result may not be the least exact power)"
-    return exact, why
-
-
-def _refine(problem: MotionProblem, modes: tuple[Mode, ...], twist_ref: np.ndarray, c_n: np.ndarray, c_t: np.ndarray,
-            power: float) -> tuple[Any, str]:
-    """IPOPT with free sliding directions from the polyhedral solution; kept only when it
-    converged to a point that satisfies the Coulomb conditions and does not raise the power."""
-    import importlib.util
-
-    if importlib.util.find_spec("casadi") is None:
-        return None, "casadi is not installed (pip install 'grasp-opt[casadi]')"
-    from .coulomb_nlp import refine_sliding
-
-    sol = refine_sliding(problem, modes, (twist_ref, c_n, np.asarray(c_t, float).reshape(problem.n_contacts, -1)))
-    scale = max(float(np.max(np.abs(c_n), initial=0.0)), 1.0)
-    if not sol.success:
-        return None, f"IPOPT did not converge ({sol.status})"
-    if sol.violation > 1e-6 * scale:
-        return None, f"IPOPT's point violates the Coulomb conditions by {sol.violation:.1e}"
-    if sol.power < power - 1e-6 * max(abs(power), 1.0):  # the relaxation bounds every exact solution
-        return None, "IPOPT's point has less power than the relaxation's lower bound (numerical trouble)"
-    return sol, ""
 
 
 def _static_equilibrium(problem: MotionProblem, form: Any, backend: Backend, preset: str, settings: Mapping[str, Any] | None,
@@ -521,7 +717,9 @@ def observed_modes(problem: MotionProblem, twist_at_reference: np.ndarray, norma
             if problem.dim == 2:
                 out.append(Mode(ContactMode.SLIDING, 1 if v_a[i, 0] > 0 else -1))
             else:
-                out.append(Mode(ContactMode.SLIDING, angle=float(np.arctan2(v_a[i, 1], v_a[i, 0]))))
+                # Rounded to 1e-9 rad, in (-pi, pi]: round-off must not tell one motion's modes apart.
+                angle = round(float(np.arctan2(v_a[i, 1], v_a[i, 0])), 9) + 0.0
+                out.append(Mode(ContactMode.SLIDING, angle=math.pi if angle <= -math.pi else angle))
         else:
             out.append(Mode(ContactMode.STICKING) if mu > 0 else Mode(ContactMode.SLIDING, 0))
     return tuple(out)

@@ -331,9 +331,6 @@ def test_a_frictionless_finger_cannot_pull_the_mixed_integer_program_keeps_49():
     assert brute_force_with_normal_sign(problem, 2).status is MotionStatus.UNSTABLE
 
 
-@pytest.mark.xfail(strict=True, reason="contact_mode_lp bounds c_n below only through the cone, so at a frictionless "
-                   "contact (49) c_n >= 0 is missing and the finger pulls (OPTIMAL, negative power); remove this mark "
-                   "when the per-mode program writes (49)")
 def test_the_enumeration_also_keeps_49():
     assert enumerate_modes(_pulling_finger(), 2).status is MotionStatus.UNSTABLE
 

@@ -1,0 +1,489 @@
+"""The kinematically feasible contact modes of a grasp, as the faces of a hyperplane arrangement
+in twist space (after Huang, Cheng & Mason, "Efficient Contact Mode Enumeration in 3D", WAFR 2020;
+paper §2.7 for the modes).
+
+Every contact contributes affine functions of the twist ``q`` (about the reference point):
+
+* its normal relative velocity ``v_n = W_n^T q - J_n theta_dot`` (eq. 47 keeps ``v_n >= 0``);
+* where it is maintained (``v_n = 0``) and has friction, its tangential relative velocity:
+  2D, ``v_t`` itself (sliding +, sticking, sliding -); 3D, the cross products of ``v_tan`` with
+  the boundary directions of the ``k`` sliding sectors (``grasp_opt.modes``), one per distinct
+  line through the origin of the tangent plane, whose signs place ``v_tan`` in an open sector,
+  on a sector's boundary ray, or at zero (sticking).
+
+A *face* is a nonempty set of twists on which every one of these functions has a fixed sign
+(the tangential ones only where the contact is maintained); the faces partition the admissible
+twists of (47), and each is the relative interior of a polyhedron. Their number grows
+polynomially in the number of contacts (O(m^d) for m functions in d = 3 or 6 twist dimensions),
+unlike the prod_i |modes_i| assignments of brute force.
+
+**Construction** (incremental, exact up to round-off): start from the whole twist space and add
+one function at a time, splitting every current face into its ``-``, ``0`` and ``+`` parts (the
+``-`` part of a normal velocity is dropped: (47)). Each face carries a relative-interior point
+``p`` and an orthonormal basis of the directions of its affine hull. A function constant on the
+hull keeps the face whole (its sign is read at ``p``); one that vanishes at ``p`` splits it into
+all three parts (``p`` moved a safe step either way); otherwise ``p`` fixes one side and a small
+LP in the hull's coordinates (at most 6 unknowns) decides whether the function reaches the other
+side on the face's closure. With ``y`` such a point, the segment from ``p`` to ``y`` stays in the
+relative interior (``p`` is interior, ``y`` in the closure), so its zero crossing and a point
+beyond it are relative-interior points of the ``0`` and far parts. The LPs are solved exactly by
+enumerating the vertices and extreme rays of the (pointed, reduced) feasible set when that is
+small (every 2D grasp of up to about 16 contacts), else by Clarabel natively.
+
+A face maps to the closed mode assignment(s) of :func:`grasp_opt.modes.mode_selectors` whose
+kinematics it satisfies with the most force freedom: its own signs (a 3D face on a sector's
+boundary ray maps to both adjacent sectors). Two facts make the faces enough (used by
+:mod:`grasp_opt.friction`): every solution of any closed assignment's per-mode program is a
+solution of the program of the face containing its twist, with the same power; and a face in the
+closure of another (its signs conform: zeros where the other has any sign) allows every force the
+other allows, so its least power is no larger. Hence the least power is attained on a *minimal*
+face, and the faces attaining it form a down-closed set.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .modes import MAINTAINED_FRICTIONLESS, SEPARATING, SLIDING_NEGATIVE, SLIDING_POSITIVE, STICKING, ContactMode, Mode
+from .problem import MotionProblem
+
+__all__ = ["Arrangement", "ModeFace", "ModeEnumeration", "enumerate_mode_faces"]
+
+#: Relative tolerance (of the velocity scale) within which a function's value counts as zero.
+ZERO_TOL = 1e-9
+#: A function whose gradient on a face's hull is below this (unit gradients) is constant there.
+DIRECTION_TOL = 1e-9
+#: Largest vertex/ray enumeration (subsets of constraint rows) done exactly; larger LPs go to Clarabel.
+MAX_EXACT_SUBSETS = 1500
+#: "Not yet added" / "does not apply" (tangential functions of a separating contact).
+UNSET = 2
+
+
+@dataclass(frozen=True)
+class Arrangement:
+    """The functions of the arrangement: ``rows`` (H x d, unit rows in the scaled coordinates
+    ``z = M q`` of the least-motion metric, so the geometry is frame-invariant), ``offsets``
+    (H, m/s): ``h(z) = rows @ z - offsets``; ``contact`` (H,) the owning contact; ``normal`` (H,)
+    True for normal velocities; ``metric`` M (d x d) with ``q = M^-1 z``; ``scale`` (m/s)."""
+
+    rows: np.ndarray
+    offsets: np.ndarray
+    contact: np.ndarray
+    normal: np.ndarray
+    metric: np.ndarray
+    scale: float
+    line_angles: tuple[float, ...]  # 3D: the sector boundary lines (rad, in [0, pi))
+
+    @property
+    def central(self) -> bool:
+        """Every function vanishes at the zero twist (no hand moves): the faces are cones."""
+        return float(np.max(np.abs(self.offsets), initial=0.0)) <= ZERO_TOL * self.scale
+
+
+@dataclass(frozen=True)
+class ModeFace:
+    """One face: ``signs`` (H,) of every function (UNSET where it does not apply), ``twist`` a
+    relative-interior twist about the reference point, ``dim`` its dimension, ``modes`` the closed
+    mode assignments it maps to (one, or more for 3D faces on sector boundary rays)."""
+
+    signs: np.ndarray
+    twist: np.ndarray
+    dim: int
+    modes: tuple[tuple[Mode, ...], ...]
+
+
+@dataclass(frozen=True)
+class ModeEnumeration:
+    """The faces, the arrangement, and the LPs solved (``exact_lps`` by enumeration, ``native_lps``
+    by Clarabel)."""
+
+    faces: tuple[ModeFace, ...]
+    arrangement: Arrangement
+    exact_lps: int
+    native_lps: int
+
+    @property
+    def lps(self) -> int:
+        return self.exact_lps + self.native_lps
+
+
+def sector_lines(directions: int) -> tuple[float, ...]:
+    """The distinct lines (angles in [0, pi)) through the sector boundaries ``2 pi j / k``."""
+    width = 2 * math.pi / directions
+    angles: list[float] = []
+    for j in range(directions):
+        a = (j * width) % math.pi
+        if not any(abs(a - b) < 1e-12 or abs(abs(a - b) - math.pi) < 1e-12 for b in angles):
+            angles.append(a)
+    return tuple(angles)
+
+
+def arrangement(problem: MotionProblem, directions: int) -> Arrangement:
+    """The arrangement's functions for ``problem`` (3D: ``directions`` sliding sectors)."""
+    from .formulations.least_motion_qp import least_motion_metric
+
+    metric = least_motion_metric(problem)
+    inverse_t = np.linalg.inv(metric).T  # a . q = (M^-T a) . z
+    wn, jn = problem.wrench_normal, problem.hand_normal_velocity
+    tw, tv = problem.tangent_wrenches, problem.hand_tangent_velocities
+    lines = sector_lines(directions) if problem.dim == 3 else ()
+    rows, offsets, owner, normal = [], [], [], []
+    for i in range(problem.n_contacts):
+        rows.append(wn[:, i])
+        offsets.append(jn[i])
+        owner.append(i)
+        normal.append(True)
+    for i in range(problem.n_contacts):
+        if problem.friction[i] <= 0:
+            continue
+        if problem.dim == 2:
+            tangential = [(tw[0][:, i], tv[0][i])]
+        else:  # (cos a, sin a) x v_tan = cos a v_o - sin a v_t
+            tangential = [(math.cos(a) * tw[1][:, i] - math.sin(a) * tw[0][:, i],
+                           math.cos(a) * tv[1][i] - math.sin(a) * tv[0][i]) for a in lines]
+        for row, offset in tangential:
+            rows.append(row)
+            offsets.append(offset)
+            owner.append(i)
+            normal.append(False)
+    A = np.array(rows, float) @ inverse_t.T
+    b = np.array(offsets, float)
+    norms = np.linalg.norm(A, axis=1)
+    norms[norms == 0] = 1.0
+    velocities = np.concatenate([jn, *tv]) if problem.n_contacts else np.zeros(1)
+    scale = max(float(np.max(np.abs(velocities), initial=0.0)), 1e-3)
+    return Arrangement(A / norms[:, None], b / norms, np.array(owner), np.array(normal), metric, scale, lines)
+
+
+class _Face:
+    __slots__ = ("signs", "point", "hull")
+
+    def __init__(self, signs: np.ndarray, point: np.ndarray, hull: np.ndarray) -> None:
+        self.signs, self.point, self.hull = signs, point, hull
+
+
+def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: Any = None) -> ModeEnumeration:
+    """Every kinematically feasible face of ``problem``'s mode arrangement (module docstring),
+    with its closed mode assignments. An empty result means (47) has no solution (JAM).
+    ``on_time``: called before each function is added (a deadline check may raise there)."""
+    arr = arrangement(problem, directions)
+    d = arr.rows.shape[1]
+    tol = ZERO_TOL * arr.scale
+    counter = [0, 0]
+    faces = [_Face(np.full(arr.rows.shape[0], UNSET, np.int8), np.zeros(d), np.eye(d))]
+    order = list(range(arr.rows.shape[0]))  # normals first (they come first), then tangential
+    for h in order:
+        if on_time is not None:
+            on_time()
+        keep_negative = not arr.normal[h]
+        owner = arr.contact[h]
+        out: list[_Face] = []
+        for face in faces:
+            if not arr.normal[h] and face.signs[owner] != 0:
+                out.append(face)  # a tangential function applies only where its contact is maintained
+                continue
+            out.extend(_split(arr, face, h, keep_negative, tol, counter))
+        faces = out
+        if not faces:
+            break
+    result = tuple(ModeFace(f.signs, np.linalg.solve(arr.metric, f.point), f.hull.shape[1],
+                            _face_modes(problem, arr, f, directions)) for f in faces)
+    return ModeEnumeration(result, arr, counter[0], counter[1])
+
+
+def _value(arr: Arrangement, h: int, z: np.ndarray) -> float:
+    return float(arr.rows[h] @ z - arr.offsets[h])
+
+
+def _split(arr: Arrangement, face: _Face, h: int, keep_negative: bool, tol: float, counter: list[int]) -> list[_Face]:
+    """``face``'s nonempty parts on the sides of function ``h`` (the ``-`` part only if kept)."""
+    a = arr.rows[h]
+    on_hull = face.hull.T @ a
+    value = _value(arr, h, face.point)
+    parts: list[_Face] = []
+
+    def part(sign: int, point: np.ndarray, hull: np.ndarray) -> None:
+        if sign < 0 and not keep_negative:
+            return
+        if arr.central:
+            # No hand moves: every face is a cone, so its point may be scaled freely; at the
+            # velocity scale its margins stay well clear of the zero tolerance.
+            size = float(np.linalg.norm(point))
+            if size > 0:
+                point = point * (arr.scale / size)
+        signs = face.signs.copy()
+        signs[h] = sign
+        parts.append(_Face(signs, point, hull))
+
+    if float(np.linalg.norm(on_hull)) <= DIRECTION_TOL:  # constant on the face
+        part(0 if abs(value) <= tol else (1 if value > 0 else -1), face.point, face.hull)
+        return parts
+    section = _section(face.hull, on_hull)
+    if abs(value) <= tol:  # through p: all three parts, p moved a safe step either way
+        u = face.hull @ (on_hull / np.linalg.norm(on_hull))
+        step = _safe_step(arr, face, u, tol)
+        part(0, face.point, section)
+        part(1, face.point + step * u, face.hull)
+        part(-1, face.point - step * u, face.hull)
+        return parts
+    s = 1 if value > 0 else -1
+    part(s, face.point, face.hull)
+    y = _reach(arr, face, s, h, tol, counter)
+    if y is None:
+        if s < 0 and not keep_negative:
+            return []
+        return parts
+    far = face.hull @ y  # displacement to a closure point where s h < 0
+    reach = float(a @ far)  # s * reach < -|value|
+    t0 = -value / reach  # in (0, 1): the zero crossing
+    crossing = face.point + t0 * far
+    u = face.hull @ on_hull  # h's gradient within the hull: a step along it leaves the hull's zeros at zero
+    crossing = crossing - (_value(arr, h, crossing) / float(a @ u)) * u  # exactly on h = 0 (round-off of a long far)
+    part(0, crossing, section)
+    part(-s, face.point + _best_fraction(arr, face, far, h, t0) * far, face.hull)
+    return parts
+
+
+def _best_fraction(arr: Arrangement, face: _Face, far: np.ndarray, h: int, t0: float) -> float:
+    """The fraction ``t`` in (t0, 1) along ``p -> p + far`` whose point keeps the largest least
+    margin over the face's strict functions and ``h`` (all affine in t): a well-centred point, so
+    that later splits do not squeeze it against a boundary."""
+    G, slack = _strict(arr, face)
+    rates = G @ far
+    t = t0 + (1 - t0) * _FRACTIONS
+    margins = slack[None, :] + t[:, None] * rates[None, :] if slack.size else np.full((t.size, 1), np.inf)
+    own = np.abs((t - t0) * float(arr.rows[h] @ far))
+    worst = np.minimum(np.min(margins, axis=1), own)
+    if arr.central:  # the point is rescaled to the velocity scale: compare margins per unit size
+        worst = worst / np.maximum(np.linalg.norm(face.point[None, :] + t[:, None] * far[None, :], axis=1), 1e-300)
+    return float(t[int(np.argmax(worst))])
+
+
+_FRACTIONS = np.concatenate([np.geomspace(1e-9, 0.5, 28), np.linspace(0.55, 0.95, 9)])
+
+
+def _section(hull: np.ndarray, on_hull: np.ndarray) -> np.ndarray:
+    """An orthonormal basis of the hull directions on which the function is constant."""
+    k = hull.shape[1]
+    if k == 1:
+        return np.zeros((hull.shape[0], 0))
+    _, _, vt = np.linalg.svd(on_hull.reshape(1, k))
+    return hull @ vt[1:].T
+
+
+def _strict(arr: Arrangement, face: _Face) -> tuple[np.ndarray, np.ndarray]:
+    """The face's strict functions: rows ``sign * rows`` and their values at p (> 0)."""
+    idx = np.flatnonzero((face.signs == 1) | (face.signs == -1))
+    sg = face.signs[idx].astype(float)
+    return sg[:, None] * arr.rows[idx], sg * (arr.rows[idx] @ face.point - arr.offsets[idx])
+
+
+def _safe_step(arr: Arrangement, face: _Face, u: np.ndarray, tol: float) -> float:
+    """A step along ``+-u`` that keeps every strict function's sign (half the room left)."""
+    G, slack = _strict(arr, face)
+    rate = np.abs(G @ u)
+    room = np.where(rate > 0, slack / np.where(rate > 0, rate, 1.0), np.inf)
+    return float(min(0.5 * float(np.min(room, initial=np.inf)), arr.scale))
+
+
+def _reach(arr: Arrangement, face: _Face, s: int, h: int, tol: float, counter: list[int]) -> np.ndarray | None:
+    """Hull coordinates ``y`` of a point of the face's closure where ``s h < 0`` (beyond the
+    tolerance), or None: the LP ``min s h`` over the closure, in the hull's coordinates."""
+    G, slack = _strict(arr, face)
+    Gy = G @ face.hull  # G (p + N y) - offsets >= 0  <=>  Gy y >= -slack
+    c = s * (face.hull.T @ arr.rows[h])
+    target = -(s * _value(arr, h, face.point)) - tol  # c y <= target < 0
+    reduced = _without_lineality(Gy, c, target)
+    if isinstance(reduced, np.ndarray):  # unbounded along the lineality space: a point found
+        counter[0] += 1
+        return reduced
+    if reduced is None:
+        counter[0] += 1
+        return None
+    basis, Gr, cr = reduced
+    if Gr.shape[1] <= 3 and _subsets(Gr.shape[0], Gr.shape[1]) <= MAX_EXACT_SUBSETS:
+        counter[0] += 1
+        z = _reach_exact(Gr, -slack, cr, target, tol)
+    else:
+        counter[1] += 1
+        z = _reach_clarabel(Gr, -slack, cr, target, arr.scale)
+    return None if z is None else basis @ z
+
+
+def _without_lineality(G: np.ndarray, c: np.ndarray, target: float) -> Any:
+    """The LP ``min c y, G y >= g`` reduced to the row space of ``G``: ``(basis, G basis, basis' c)``;
+    or, when ``c`` is not orthogonal to the lineality space ``null(G)``, a point along it with
+    ``c y = 2 target`` (the LP is unbounded); or None when nothing is left (c = 0 on the row space)."""
+    k = len(c)
+    if G.shape[0] == 0:
+        return c * (2 * target / float(c @ c)) if float(c @ c) > 0 else None
+    _, sv, vt = np.linalg.svd(G)
+    rank = int(np.sum(sv > 1e-10 * max(float(sv[0]), 1e-300)))
+    if rank < k:
+        lineality = vt[rank:].T
+        along = lineality.T @ c
+        if float(np.linalg.norm(along)) > 1e-10 * float(np.linalg.norm(c)):
+            direction = -lineality @ along
+            return direction * (2 * target / float(c @ direction))
+        basis = vt[:rank].T
+    else:
+        basis = np.eye(k)
+    if basis.shape[1] == 0:
+        return None
+    return basis, G @ basis, basis.T @ c
+
+
+def _subsets(m: int, k: int) -> int:
+    return math.comb(m, min(k, m)) + math.comb(m, max(min(k - 1, m), 0))
+
+
+def _reach_exact(G: np.ndarray, g: np.ndarray, c: np.ndarray, target: float, tol: float) -> np.ndarray | None:
+    """``y`` with ``G y >= g`` and ``c y <= target`` by vertex and extreme-ray enumeration (the
+    origin is feasible: ``g < 0``), or None when the minimum of ``c y`` is above ``target``."""
+    basis = np.eye(len(c))  # G has full column rank here (see _without_lineality)
+    Gr, cr = G, c
+    r = basis.shape[1]
+    m = Gr.shape[0]
+    if r == 1:  # an interval: the minimum is at the end the objective points to
+        col = Gr[:, 0]
+        if cr[0] > 0:
+            ends = g[col > 0] / col[col > 0]
+            if ends.size == 0:
+                return basis[:, 0] * (2 * target / float(cr[0]))
+            z = float(np.max(ends))
+        else:
+            ends = g[col < 0] / col[col < 0]
+            if ends.size == 0:
+                return basis[:, 0] * (2 * target / float(cr[0]))
+            z = float(np.min(ends))
+        return basis[:, 0] * z if cr[0] * z <= target else None
+    # Extreme rays of the pointed cone {G d >= 0}: null vectors of r - 1 rows.
+    ray = _improving_ray(Gr, cr, r, m)
+    if ray is not None:
+        return basis @ (ray * (2 * target / float(cr @ ray)))
+    combos = _combinations(m, r)
+    if combos.size == 0:
+        return None
+    blocks = Gr[combos]  # (C, r, r)
+    dets = np.linalg.det(blocks)
+    good = np.abs(dets) > 1e-12
+    if not np.any(good):
+        return None
+    vertices = np.linalg.solve(blocks[good], g[combos[good]][..., None])[..., 0]
+    feasible = np.all(vertices @ Gr.T >= g - tol, axis=1)
+    if not np.any(feasible):
+        return None
+    values = vertices[feasible] @ cr
+    best = int(np.argmin(values))
+    if values[best] > target:
+        return None
+    return basis @ vertices[feasible][best]
+
+
+_COMBINATIONS: dict[tuple[int, int], np.ndarray] = {}
+
+
+def _combinations(m: int, r: int) -> np.ndarray:
+    """The r-subsets of m rows as an index array (C, r), built once per (m, r)."""
+    key = (m, r)
+    if key not in _COMBINATIONS:
+        combos = np.array(list(itertools.combinations(range(m), r)), dtype=np.intp).reshape(-1, r)
+        combos.setflags(write=False)
+        _COMBINATIONS[key] = combos
+    return _COMBINATIONS[key]
+
+
+def _improving_ray(G: np.ndarray, c: np.ndarray, r: int, m: int) -> np.ndarray | None:
+    """An extreme ray ``d`` of ``{G d >= 0}`` (pointed, dimension r) with ``c d < 0``, or None."""
+    if r == 1:
+        candidates = np.array([[1.0], [-1.0]])
+    else:
+        combos = _combinations(m, r - 1)
+        if combos.size == 0:
+            return None
+        rows = G[combos]  # (C, r-1, r)
+        if r == 2:
+            d = np.stack([-rows[:, 0, 1], rows[:, 0, 0]], axis=1)
+        elif r == 3:
+            d = np.cross(rows[:, 0], rows[:, 1])
+        else:
+            _, _, vt = np.linalg.svd(rows)
+            d = vt[:, -1]
+        norms = np.linalg.norm(d, axis=1)
+        d = d[norms > 1e-12] / norms[norms > 1e-12, None]
+        candidates = np.concatenate([d, -d])
+    ok = np.all(candidates @ G.T >= -1e-10, axis=1) & (candidates @ c < -1e-10 * max(float(np.linalg.norm(c)), 1e-300))
+    if not np.any(ok):
+        return None
+    return candidates[int(np.flatnonzero(ok)[0])]
+
+
+def _reach_clarabel(G: np.ndarray, g: np.ndarray, c: np.ndarray, target: float, scale: float) -> np.ndarray | None:
+    """As :func:`_reach_exact`, by Clarabel on the LP with a box of 1e3 velocity scales."""
+    import clarabel
+    import scipy.sparse as sp
+
+    k = len(c)
+    box = 1e3 * scale
+    A = np.vstack([-G, np.eye(k), -np.eye(k)]) if G.size else np.vstack([np.eye(k), -np.eye(k)])
+    b = np.concatenate([-g, np.full(2 * k, box)]) if G.size else np.full(2 * k, box)
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.presolve_enable = False
+    solver = clarabel.DefaultSolver(sp.csc_matrix((k, k)), np.asarray(c, float), sp.csc_matrix(A), b,
+                                    [clarabel.NonnegativeConeT(A.shape[0])], settings)
+    solution = solver.solve()
+    if str(solution.status) not in ("Solved", "AlmostSolved"):
+        return None
+    y = np.asarray(solution.x, float)
+    if float(c @ y) > target:
+        return None
+    return y
+
+
+def _face_modes(problem: MotionProblem, arr: Arrangement, face: _Face, directions: int) -> tuple[tuple[Mode, ...], ...]:
+    """The closed mode assignments of a face (module docstring)."""
+    options: list[tuple[Mode, ...]] = []
+    q = np.linalg.solve(arr.metric, face.point)
+    _, v_tan = problem.relative_velocities(q)
+    width = 2 * math.pi / directions
+    for i in range(problem.n_contacts):
+        if face.signs[i] == 1:
+            options.append((SEPARATING,))
+            continue
+        if problem.friction[i] <= 0:
+            options.append((MAINTAINED_FRICTIONLESS,))
+            continue
+        tangential = face.signs[(arr.contact == i) & ~arr.normal]
+        if problem.dim == 2:
+            options.append(({0: STICKING, 1: SLIDING_POSITIVE, -1: SLIDING_NEGATIVE}[int(tangential[0])],))
+            continue
+        if np.all(tangential == 0):
+            options.append((STICKING,))
+            continue
+        angle = math.atan2(float(v_tan[i, 1]), float(v_tan[i, 0])) % (2 * math.pi)
+        sectors = [int(angle // width) % directions]
+        if np.any(tangential == 0):  # on a boundary ray: the two sectors that share it
+            j = int(round(angle / width)) % directions
+            sectors = [(j - 1) % directions, j]
+        options.append(tuple(Mode(ContactMode.SLIDING, angle=(j + 0.5) * width, sector=width) for j in sectors))
+    return tuple(itertools.product(*options))
+
+
+def below(faces_signs: np.ndarray, signs: np.ndarray, n_contacts: int, arr: Arrangement) -> np.ndarray:
+    """Which of ``faces_signs`` (F x H) lie in the closure of the face with ``signs``: each
+    normal zero stays zero; under a maintained contact, each tangential sign stays or becomes zero;
+    under a separating one anything goes."""
+    normal_ok = np.all((signs[None, :n_contacts] == 1) | (faces_signs[:, :n_contacts] == 0), axis=1)
+    tangential = ~arr.normal
+    free = signs[arr.contact] == 1  # the owner separates in the upper face
+    t_upper = signs[None, :]
+    t_lower = faces_signs
+    t_ok = free[None, :] | (t_lower == 0) | (t_lower == t_upper)
+    t_ok = np.all(t_ok[:, tangential], axis=1) if np.any(tangential) else np.ones(len(faces_signs), bool)
+    return normal_ok & t_ok
