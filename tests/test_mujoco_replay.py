@@ -205,3 +205,17 @@ def test_bad_replay_settings_name_the_field():
         ReplaySettings(contact_timeconst=1e-4)
     with pytest.raises(ValidationError, match="plan.scene"):
         replay_plan({"steps": []})
+
+
+def test_grasp_opt_plan_validate_puts_the_replay_in_the_plans_json_line(capsys):
+    """The wired command: ``grasp-opt plan FILE --json --validate`` prints one JSON line whose
+    ``replay`` says the object followed the plan and the final grasp holds."""
+    from grasp_opt.cli import main
+
+    code = main(["plan", str(Path(__file__).resolve().parents[1] / "examples" / "plan" / "fig18.toml"), "--json", "--validate"])
+    out = capsys.readouterr().out.strip().splitlines()
+    assert code == 0 and len(out) == 1
+    data = json.loads(out[0])
+    replay = data["replay"]
+    assert replay["agrees"] and replay["holds"]
+    assert replay["max_position_deviation_relative"] < 5e-3

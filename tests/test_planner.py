@@ -269,7 +269,11 @@ def test_plan_scenarios_are_parsed_strictly(tmp_path):
     s = load_plan_scenario(FIG18)
     assert s.hand is None and s.mu == 0.0 and s.strategies == PAPER_ORDER and s.mass == 0.2 and s.name == "Fig. 18 pentagon"
     partial = load_plan_scenario(_scenario(tmp_path, 'hand = {palm_length = 0.2}\nstrategy = "roll"'))
-    assert partial.hand == PlanarHand(0.2, 0.09, 0.09) and partial.strategies == ("roll",) and partial.mass == 1.0
+    # a fixed palm; the fingers are searched in their default ranges (1.0-2.6 x max(height, width / 2))
+    assert partial.hand.palm_length == (0.2, 0.2) and partial.hand.finger1_length == pytest.approx((0.06, 0.156))
+    assert partial.strategies == ("roll",) and partial.mass == 1.0
+    fixed = load_plan_scenario(_scenario(tmp_path, "hand = {palm_length = 0.2, finger1_length = 0.1, finger2_length = 0.12}"))
+    assert fixed.hand == PlanarHand(0.2, 0.1, 0.12)
     placed = parse_plan_scenario({"object": {"vertices": [[0, 1], [0, 0.9], [0.06, 0.9], [0.06, 1]]}, "plan": {"rest_on": 1}})
     assert placed.rest_on == 1 and placed.support_edge == 1 and float(np.min(placed.polygon.vertices[:, 1])) == pytest.approx(0.0)
     bad = {
@@ -277,6 +281,10 @@ def test_plan_scenarios_are_parsed_strictly(tmp_path):
         "hand = {palm = 0.2}": ("plan.hand.palm", "palm_length"),
         "hand = {palm_length = -1}": ("plan.hand.palm_length", "> 0"),
         "hand = 0.2": ("plan.hand", "palm_length"),
+        "hand = {palm_length = [0.2, 0.1]}": ("plan.hand.palm_length", "low <= high"),
+        "hand = {finger1_length = [0.1]}": ("plan.hand.finger1_length", "[low, high]"),
+        'hand = {finger2_length = [0.1, "long"]}': ("plan.hand.finger2_length", "0.15"),
+        "hand = {finger2_length = [0, 0.1]}": ("plan.hand.finger2_length", "> 0"),
         "mu = -0.5": ("plan.mu", ">= 0"),
         'strategy = "juggle"': ("plan.strategy", "pusher"),
         "strategy = []": ("plan.strategy", "paper's order"),

@@ -9,6 +9,8 @@ Jacobian and the closure tests.
   the forward object motion problem of an object held in the hand;
 * :mod:`.closure` — form closure (eq. 68), force closure under gravity (eqs. 1–2) and the
   lifting-phase-plane test (eqs. 70, 19, 79);
+* :mod:`.hand_search` — :class:`HandRanges`, the default ranges of the hand's lengths and the
+  candidate hands the planner tries in them;
 * :mod:`.pre_liftoff` — the pre-liftoff planner (§3.1): :func:`plan_initial_grasps` gives the
   :class:`InitialGrasp` s in the translation region, most robust first;
 * :mod:`.lifting` (with :mod:`.simulate` and :mod:`.strategies`) — the lifting phase (§3.2):
@@ -32,6 +34,7 @@ from .contacts import (
     support_contacts,
 )
 from .hand import FINGER1, FINGER2, LINKS, PALM, HandConfiguration, PlanarHand, Segment
+from .hand_search import HandRanges, candidate_hands, default_ranges
 from .jacobian import grasp_problem, hand_velocity, normal_jacobian, point_jacobian, with_hand_velocities
 from .lifting import (
     CombinedStrategy,
@@ -45,14 +48,14 @@ from .lifting import (
     Strategy,
     lift,
 )
-from .planner import PAPER_ORDER, Attempt, Plan, Primitive, default_hand, plan, resting_pose
+from .planner import PAPER_ORDER, Attempt, HandTrial, Plan, Primitive, default_hand, plan, resting_pose
 from .pre_liftoff import InitialGrasp, Robustness, plan_initial_grasps, squeeze
 
 __all__ = [
     "FINGER1", "FINGER2", "LINKS", "PALM", "PAPER_ORDER", "Attempt", "ClosureResult", "CombinedStrategy", "DetectedContact",
-    "HandConfiguration", "InitialGrasp", "Interference", "LPPResult", "LiftingResult", "LiftingStep", "ObjectPose", "Outcome",
+    "HandConfiguration", "HandRanges", "HandTrial", "InitialGrasp", "Interference", "LPPResult", "LiftingResult", "LiftingStep", "ObjectPose", "Outcome",
     "Plan", "PlanarHand", "Primitive", "PusherStrategy", "Robustness", "RollStrategy", "Segment", "SimulationSettings",
-    "Strategy", "Support", "body_contacts", "default_hand", "detect_contacts", "force_closure", "form_closure", "friction_edges",
+    "Strategy", "Support", "body_contacts", "candidate_hands", "default_hand", "default_ranges", "detect_contacts", "force_closure", "form_closure", "friction_edges",
     "grasp_problem", "hand_velocity", "interference", "lift", "lpp_columns", "lpp_test", "normal_jacobian", "penetration_depth",
     "plan", "plan_initial_grasps", "point_jacobian", "resting_pose", "signed_distance", "squeeze", "support_contacts",
     "with_hand_velocities",

@@ -267,6 +267,62 @@ def force_closure(grasp: Grasp, solver: str | None = None, *, com: Sequence[floa
     return ClosureResult(closed=bool(closed), margin=float(margin), forces=forces, residual=residual, **base)
 
 
+#: Force closure by bases (:func:`force_closure_by_bases`) decides only when every basis is this far
+#: (relative) from changing its verdict; else it returns None and the LP decides.
+BASIS_MARGIN = 1e-6
+#: ... and when the margin t* = 1 / (1 + F) of a closed grasp is above this (a nearly singular grasp
+#: is left to the LP's own threshold).
+BASIS_MIN_MARGIN = 1e-5
+
+
+def force_closure_by_bases(problem: MotionProblem) -> bool | None:
+    """Force closure under gravity (eqs. 1-2) of a frictionless planar grasp, decided exactly by
+    enumerating the bases of the force-closure LP (``formulations/force_closure_lp.py``; by
+    Carathéodory at most three loaded contacts): closed iff some set of linearly independent
+    columns of ``W_n`` (moments over the length scale) solves ``W_n c = w`` with ``c >= 0``, and
+    the LP's margin ``t* = 1 / (1 + min 1'c)`` is above :data:`BASIS_MIN_MARGIN`. A closed verdict is
+    checked by its basis (``c >= 0``, the residual); an open one by there being no nonnegative basic
+    solution at all. Returns None (undecided: use :func:`force_closure`) when a basis lies within
+    :data:`BASIS_MARGIN` of changing the verdict, or for anything but a 2D problem with gravity.
+    Microseconds, where the LP costs tens of milliseconds: the simulation asks at every trial state."""
+    from itertools import combinations
+
+    if problem.dim != 2 or problem.n_contacts == 0:
+        return None
+    length = problem.object_size
+    W = scaled_wrench_normal(problem, length)
+    w = unit_load(problem, length)
+    if not np.any(w):
+        return None
+    best = np.inf
+    for size in (1, 2, 3):
+        subsets = np.array(list(combinations(range(problem.n_contacts), size)), dtype=int).reshape(-1, size)
+        if not len(subsets):
+            continue
+        A = np.transpose(W[:, subsets], (1, 0, 2))  # (subsets, 3, size): every basis at once
+        sv = np.linalg.svd(A, compute_uv=False)
+        independent = sv[:, -1] > 1e-9 * np.maximum(sv[:, 0], 1.0)  # dependent columns: a smaller subset's solutions
+        A = A[independent]
+        if not len(A):
+            continue
+        c = np.einsum("bkm,m->bk", np.linalg.pinv(A), w)
+        residual = np.max(np.abs(np.einsum("bmk,bk->bm", A, c) - w), axis=1)
+        in_span = residual <= BASIS_MARGIN  # else w is not in this span
+        if np.any(in_span & (residual > 1e-10)):
+            return None
+        c, low = c[in_span], np.min(c[in_span], axis=1) if np.any(in_span) else np.zeros(0)
+        scale = np.maximum(1.0, np.max(np.abs(c), axis=1)) if len(c) else np.zeros(0)
+        if np.any((low < 0) & (low >= -BASIS_MARGIN * scale)):
+            return None  # a force within round-off of 0: the LP decides
+        feasible = low >= 0
+        if np.any(feasible):
+            best = min(best, float(np.min(np.sum(c[feasible], axis=1))))
+    if not np.isfinite(best):
+        return False
+    margin = 1.0 / (1.0 + best)
+    return True if margin > BASIS_MIN_MARGIN else None
+
+
 # --- the lifting phase plane ------------------------------------------------------------------
 @dataclass(frozen=True)
 class LPPResult:

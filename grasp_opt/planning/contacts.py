@@ -111,17 +111,19 @@ def _vertices(body: ConvexPolygon | np.ndarray) -> np.ndarray:
     return v
 
 
+def _face_arrays(v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(starts, ends, outward unit normals)`` of the faces of the vertices ``v`` (see :func:`faces`), as (m, 2) arrays."""
+    b = v[::-1] if len(v) == 2 else np.concatenate((v[1:], v[:1]))
+    e = b - v
+    n = e[:, ::-1] * np.array([1.0, -1.0]) / np.sqrt(np.einsum("ij,ij->i", e, e))[:, None]
+    return v, b, n
+
+
 def faces(body: ConvexPolygon | np.ndarray) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """``(a, b, outward unit normal)`` of every face: the edges of a CCW polygon, both sides of a
     segment. The outward normal of ``a -> b`` is ``b - a`` turned by -90 degrees."""
-    v = _vertices(body)
-    pairs = [(v[0], v[1]), (v[1], v[0])] if len(v) == 2 else [(v[i], v[(i + 1) % len(v)]) for i in range(len(v))]
-    out = []
-    for a, b in pairs:
-        e = b - a
-        n = np.array([e[1], -e[0]]) / np.linalg.norm(e)
-        out.append((a, b, n))
-    return out
+    a, b, n = _face_arrays(_vertices(body))
+    return list(zip(a, b, n, strict=True))
 
 
 def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -131,15 +133,23 @@ def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float
     return float(np.linalg.norm(p - (a + s * e)))
 
 
+def _points_to_faces(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """The least distance (m) from any of ``points`` (k, 2) to any segment ``[a_j, b_j]`` (vectorized
+    :func:`point_segment_distance`: the planner's inner loop)."""
+    e = b - a  # (m, 2)
+    rel = points[:, None, :] - a[None, :, :]  # (k, m, 2)
+    s = np.clip(np.einsum("kmi,mi->km", rel, e) / np.einsum("mi,mi->m", e, e)[None, :], 0.0, 1.0)
+    gap = rel - s[:, :, None] * e[None, :, :]
+    return float(np.sqrt(np.min(np.einsum("kmi,kmi->km", gap, gap))))
+
+
 def penetration_depth(a: ConvexPolygon | np.ndarray, b: ConvexPolygon | np.ndarray) -> float:
     """The least overlap (m) of the two bodies' projections over all their face normals: > 0
     iff they overlap with interior, and then it is the penetration depth (SAT, exact in 2D)."""
     va, vb = _vertices(a), _vertices(b)
-    best = np.inf
-    for _, _, n in faces(va) + faces(vb):
-        pa, pb = va @ n, vb @ n
-        best = min(best, float(min(pa.max() - pb.min(), pb.max() - pa.min())))
-    return best
+    normals = np.vstack([_face_arrays(va)[2], _face_arrays(vb)[2]])
+    pa, pb = va @ normals.T, vb @ normals.T  # projections: (vertices, normals)
+    return float(np.min(np.minimum(pa.max(axis=0) - pb.min(axis=0), pb.max(axis=0) - pa.min(axis=0))))
 
 
 def signed_distance(a: ConvexPolygon | np.ndarray, b: ConvexPolygon | np.ndarray) -> float:
@@ -149,8 +159,8 @@ def signed_distance(a: ConvexPolygon | np.ndarray, b: ConvexPolygon | np.ndarray
     depth = penetration_depth(va, vb)
     if depth > 0:
         return -depth
-    d = min(point_segment_distance(p, f0, f1) for p in va for f0, f1, _ in faces(vb))
-    return min(d, min(point_segment_distance(q, f0, f1) for q in vb for f0, f1, _ in faces(va)))
+    fa, fb = _face_arrays(va), _face_arrays(vb)
+    return min(_points_to_faces(va, fb[0], fb[1]), _points_to_faces(vb, fa[0], fa[1]))
 
 
 # --- contacts -------------------------------------------------------------------------------
@@ -170,45 +180,44 @@ def body_contacts(polygon: ConvexPolygon, body: ConvexPolygon | np.ndarray, link
     vb = _vertices(body)
     labels = labels or tuple(f"c{j}" for j in range(len(vb)))
     n_a = len(va)
-    inward = [polygon.inward_normal(k) for k in range(n_a)]
+    starts, ends, _ = _face_arrays(va)
+    edges = ends - starts
+    lengths_a = np.sqrt(np.einsum("ij,ij->i", edges, edges))
+    along_a = edges / lengths_a[:, None]
+    inward = np.column_stack([-along_a[:, 1], along_a[:, 0]])  # ConvexPolygon.inward_normal, all edges
+    cos_tol = np.cos(angle_tol)
     found: list[_Candidate] = []
 
     # object vertex on a face of the body
-    for a, b, n in faces(vb):
+    fa, fb, fn = _face_arrays(vb)
+    for a, b, n in zip(fa, fb, fn, strict=True):
         e = b - a
         length = float(np.linalg.norm(e))
-        along = e / length
         gaps = (va - a) @ n
-        for k in range(n_a):
-            gap = float(gaps[k])
-            s = float((va[k] - a) @ along)
-            if abs(gap) > tol or s < -tol or s > length + tol:
-                continue
-            if np.any(gaps - gap < -tol):  # A is not on the face's outer side at v_k
-                continue
-            flush = any(float(inward[j] @ n) > np.cos(angle_tol) for j in ((k - 1) % n_a, k))
+        s_all = (va - a) @ (e / length)
+        near = (np.abs(gaps) <= tol) & (s_all >= -tol) & (s_all <= length + tol) & (gaps - gaps.min() <= tol)
+        for k in np.flatnonzero(near):  # A is on the face's outer side at v_k
+            k = int(k)
+            gap, s = float(gaps[k]), float(s_all[k])
+            flush = bool(inward[(k - 1) % n_a] @ n > cos_tol or inward[k] @ n > cos_tol)
             contact = DetectedContact(f"{link}@v{k}", va[k], n, link=link, kind="flush" if flush else "vertex", feature=k, gap=gap)
             found.append(_Candidate(contact, min(s, length - s), 1))
 
     # body vertex on an edge of the object
-    for k in range(n_a):
-        a, b = polygon.edge(k)
-        e = b - a
-        length = float(np.linalg.norm(e))
-        along = e / length
-        n_in = inward[k]
-        depths = (vb - a) @ n_in  # > 0: inside the edge's half-plane
-        for j, q in enumerate(vb):
-            gap = -float(depths[j])
-            s = float((q - a) @ along)
-            if abs(gap) > tol or s < -tol or s > length + tol:
-                continue
-            if np.any(depths - depths[j] > tol):  # B reaches deeper into A than q
-                continue
-            flush = any(float(n_in @ fn) > np.cos(angle_tol) for fa, fb, fn in faces(vb) if np.array_equal(fa, q) or np.array_equal(fb, q))
-            point = a + s * along
-            contact = DetectedContact(f"{link}:{labels[j]}@edge{k}", point, n_in, link=link, kind="flush" if flush else "edge", feature=k, gap=gap)
-            found.append(_Candidate(contact, min(s, length - s), 0))
+    depths_all = np.einsum("kji,ki->kj", vb[None, :, :] - starts[:, None, :], inward)  # (edges, body vertices): > 0 inside
+    s_mat = np.einsum("kji,ki->kj", vb[None, :, :] - starts[:, None, :], along_a)
+    near = ((np.abs(depths_all) <= tol) & (s_mat >= -tol) & (s_mat <= lengths_a[:, None] + tol)
+            & (depths_all.max(axis=1, keepdims=True) - depths_all <= tol))  # B reaches no deeper into A than q
+    m = len(vb)  # the faces at body vertex j: both sides of a segment, else faces j - 1 and j
+    adjacent = [fn if m == 2 else fn[[(j - 1) % m, j]] for j in range(m)]
+    for k, j in np.argwhere(near):
+        k, j = int(k), int(j)
+        n_in, length = inward[k], float(lengths_a[k])
+        gap, s = -float(depths_all[k, j]), float(s_mat[k, j])
+        flush = any(float(n_in @ f) > cos_tol for f in adjacent[j])
+        point = starts[k] + s * along_a[k]
+        contact = DetectedContact(f"{link}:{labels[j]}@edge{k}", point, n_in, link=link, kind="flush" if flush else "edge", feature=k, gap=gap)
+        found.append(_Candidate(contact, min(s, length - s), 0))
     return _merge(found, 2 * tol)
 
 

@@ -13,12 +13,19 @@
 It stops at the first success and keeps every attempt with its outcome and reason. Everything is
 deterministic: the same input gives the same plan (and the same JSON).
 
-**The hand.** Given, or by default sized to the object (:func:`default_hand`): palm
-``PALM_FACTOR = 1.6`` x the object's width, both fingers ``FINGER_FACTOR = 1.5`` x its height
-(extents in the resting pose), thin links. Long enough fingers to lie along a side edge and reach
-over it, a palm wide enough to straddle the object; on a sample of 40 random convex 4- to 7-gons
-resting on their most stable edge this hand found a plan for 39 (the tests hold it to the shipped
-example and three other polygons).
+**The hand.** Given (a :class:`~grasp_opt.planning.hand.PlanarHand`: used as it is), or searched
+within ranges (a :class:`~grasp_opt.planning.hand_search.HandRanges`; by default
+:func:`~grasp_opt.planning.hand_search.default_ranges`, sized to the object in its resting pose):
+the candidate hands (:func:`~grasp_opt.planning.hand_search.candidate_hands`) are tried in order —
+first the one sizing rule of earlier versions (:func:`default_hand`: palm ``PALM_FACTOR = 1.6`` x
+the object's width, both fingers ``FINGER_FACTOR = 1.5`` x its height), then its neighbours in the
+ranges — each with the pre-liftoff search and at most ``max_grasps`` (default 2 for a searched
+hand) initial grasps under every strategy, until one succeeds. The plan reports the hand it used
+and every hand tried (:attr:`Plan.hand_trials`).
+
+**Reasons.** A plan that cannot be found says what decides it where a fact does: no edge of the
+object has a translation region for either finger (Fig. 14; for the whole edge, the widest window
+any flat finger can make), or no hand in the ranges reaches one; else the last attempt's outcome.
 
 **The object** rests on ``support`` (default the table ``y = 0``) along one edge; with ``rest_on
 = k`` it is first placed on edge ``k`` (:func:`resting_pose`). Its pose in the plan is that of its
@@ -48,8 +55,9 @@ from ..liftability import EdgePoint, place_on_edge
 from ..limits import MAX_FRICTION, MAX_MASS, MIN_MASS, check_range, real_array, real_scalar
 from .contacts import SUPPORT, TABLE, Support, support_contacts
 from .hand import HandConfiguration, PlanarHand
+from .hand_search import HandRanges, candidate_hands, default_ranges, rule_hand
 from .lifting import STRATEGIES, LiftingResult, LiftingStep, SimulationSettings, lift
-from .pre_liftoff import InitialGrasp, _support_edge, plan_initial_grasps
+from .pre_liftoff import InitialGrasp, _support_edge, plan_initial_grasps, translation_edges
 
 #: The default hand's palm length, as a multiple of the object's width (its x extent at rest).
 PALM_FACTOR = 1.6
@@ -62,11 +70,9 @@ COORDINATES = ("x", "y", "theta_p", "theta1", "theta2")
 
 
 def default_hand(polygon: ConvexPolygon) -> PlanarHand:
-    """The hand sized to ``polygon`` in its resting pose: palm ``PALM_FACTOR`` x its width, both
-    fingers ``FINGER_FACTOR`` x its height."""
-    v = polygon.vertices
-    width, height = float(np.ptp(v[:, 0])), float(np.ptp(v[:, 1]))
-    return PlanarHand(PALM_FACTOR * width, FINGER_FACTOR * height, FINGER_FACTOR * height)
+    """The hand sized to ``polygon`` in its resting pose by the one rule of earlier versions (the
+    search's first candidate): palm ``PALM_FACTOR`` x its width, both fingers ``FINGER_FACTOR`` x its height."""
+    return rule_hand(polygon)
 
 
 def resting_pose(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float] | None = None,
@@ -115,7 +121,8 @@ def strategy_order(strategies: str | Sequence[str] | None, field: str = "strateg
 
 def _check_plan_arguments(hand: Any, support: Any, initial: Any, settings: Any, name: Any, solver: Any) -> None:
     """:func:`plan`'s object arguments: each of its type, or a ValidationError naming it."""
-    for arg, value, kind, what in (("hand", hand, PlanarHand, "a grasp_opt.planning.PlanarHand, or None for the default hand"),
+    for arg, value, kind, what in (("hand", hand, (PlanarHand, HandRanges),
+                                    "a grasp_opt.planning.PlanarHand, a HandRanges to search, or None for the default ranges"),
                                    ("support", support, Support, "a grasp_opt.planning.Support (default: the table)"),
                                    ("initial", initial, HandConfiguration, "a grasp_opt.planning.HandConfiguration, or None"),
                                    ("settings", settings, SimulationSettings, "a grasp_opt.planning.SimulationSettings, or None")):
@@ -157,6 +164,23 @@ class Attempt:
     def as_dict(self) -> dict[str, Any]:
         return {"rank": None if self.grasp is None else self.grasp + 1, "strategy": self.strategy, "success": self.success, "outcome": self.outcome,
                 "reason": self.reason, "steps": len(self.result.steps), "lift_off_step": self.result.lift_off_step}
+
+
+@dataclass(frozen=True)
+class HandTrial:
+    """One hand the planner tried: its lengths, how many feasible initial grasps the pre-liftoff
+    search found for it, how many lifting attempts ran and whether one succeeded."""
+
+    hand: PlanarHand
+    grasps: int
+    attempts: int
+    success: bool
+    outcome: str  # "no initial grasp", the last attempt's outcome, or "not tried: time limit"
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"palm_length": self.hand.palm_length, "finger1_length": self.hand.finger1_length,
+                "finger2_length": self.hand.finger2_length, "grasps": self.grasps, "attempts": self.attempts,
+                "success": self.success, "outcome": self.outcome}
 
 
 @dataclass(frozen=True, eq=False)
@@ -234,7 +258,8 @@ class Plan:
     """A manipulation plan (see the module docstring; compare plans by ``to_json()``).
 
     ``success``/``reason``; the scene: ``polygon`` (at rest, world frame), ``com``, ``mass``,
-    ``hand`` and ``hand_rule`` (``"given"`` or the default rule), ``mu``, ``support``,
+    ``hand`` (the hand used) and ``hand_rule`` (``"given"`` or how it was searched), ``hand_trials`` and
+    ``hand_ranges`` (the hands tried, the ranges searched), ``mu``, ``support``,
     ``support_edge``, ``name``; the search: ``strategies`` (the order tried), ``grasps`` (the
     feasible initial grasps, best first; empty when a configuration was given), ``rejected`` (the
     (finger, edge) pairs with no grasp, with reasons), ``initial_config`` (a given configuration, or
@@ -258,6 +283,10 @@ class Plan:
     attempts: tuple[Attempt, ...]
     chosen: int | None
     name: str = ""
+    #: The hands tried in order (one for a given hand); the plan's ``hand`` is the last with attempts.
+    hand_trials: tuple[HandTrial, ...] = ()
+    #: The ranges searched (None for a given hand).
+    hand_ranges: HandRanges | None = None
 
     # --- what was chosen ------------------------------------------------------------------
     @property
@@ -368,7 +397,9 @@ class Plan:
                  "object": {"vertices": self.polygon.vertices.tolist(), "com": self.com.tolist(), "mass": self.mass,
                             "support_edge": self.support_edge, "body_vertices": (self.polygon.vertices - self.com).tolist()},
                  "hand": {"palm_length": self.hand.palm_length, "finger1_length": self.hand.finger1_length,
-                          "finger2_length": self.hand.finger2_length, "thickness": self.hand.thickness, "rule": self.hand_rule},
+                          "finger2_length": self.hand.finger2_length, "thickness": self.hand.thickness, "rule": self.hand_rule,
+                          "ranges": None if self.hand_ranges is None else self.hand_ranges.as_dict(),
+                          "searched": [t.as_dict() for t in self.hand_trials]},
                  "mu": self.mu, "support": {"height": self.support.height, "x_min": self.support.x_min, "x_max": self.support.x_max},
                  "strategies": list(self.strategies), "grasps_found": len(self.grasps), "tolerances": tolerances,
                  "rejected": [{"flat_finger": g.flat_finger, "edge": g.edge, "reason": g.reason} for g in self.rejected]}
@@ -385,6 +416,9 @@ class Plan:
         lines = [f"{'plan found' if self.success else 'NO PLAN'}: {self.reason}"]
         h = self.hand
         lines.append(f"  hand: palm {h.palm_length:.4g} m, finger1 {h.finger1_length:.4g} m, finger2 {h.finger2_length:.4g} m ({self.hand_rule}); mu = {self.mu:g}")
+        if len(self.hand_trials) > 1:
+            lines.append(f"  hands tried ({len(self.hand_trials)}): " + "; ".join(
+                f"{t.hand.palm_length:.3g}/{t.hand.finger1_length:.3g}/{t.hand.finger2_length:.3g} m: {t.outcome}" for t in self.hand_trials))
         if self.steps:
             labels = [p.label for p in self.primitives]
             lines.append(f"  {len(self.steps)} steps, t = {self.duration:.4g} s: {' -> '.join(labels) or '(none)'}")
@@ -410,19 +444,27 @@ def _grasp_text(g: InitialGrasp) -> str:
 DEFAULT_TIME_LIMIT = 120.0
 
 
-def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float] | None = None, hand: PlanarHand | None = None,
-         mu: float = 0.0, support: Support = TABLE, *, mass: float = 1.0, rest_on: int | None = None,
-         strategies: str | Sequence[str] | None = None, initial: HandConfiguration | None = None, max_grasps: int | None = None,
-         settings: SimulationSettings | None = None, solver: str | None = None, name: str = "",
-         time_limit: float | None = DEFAULT_TIME_LIMIT) -> Plan:
+#: Default number of hands tried when the hand is searched, and of initial grasps tried per searched hand.
+MAX_HANDS = 12
+MAX_GRASPS_SEARCHED = 2
+
+
+def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float] | None = None,
+         hand: PlanarHand | HandRanges | None = None, mu: float = 0.0, support: Support = TABLE, *, mass: float = 1.0,
+         rest_on: int | None = None, strategies: str | Sequence[str] | None = None, initial: HandConfiguration | None = None,
+         max_grasps: int | None = None, max_hands: int = MAX_HANDS, settings: SimulationSettings | None = None,
+         solver: str | None = None, name: str = "", time_limit: float | None = DEFAULT_TIME_LIMIT) -> Plan:
     """Plan the manipulation of ``polygon`` (centre of mass ``com``, default its centroid; ``mass``
     kg) from rest on ``support`` to an enveloping grasp (see the module docstring).
 
-    ``hand``: default :func:`default_hand`. ``mu``: friction at every contact (the pre-liftoff
+    ``hand``: a :class:`PlanarHand` (used as given), a :class:`HandRanges` to search, or None to
+    search :func:`~grasp_opt.planning.hand_search.default_ranges` (at most ``max_hands`` candidates).
+    ``mu``: friction at every contact (the pre-liftoff
     planner then uses the conservative friction translation region). ``rest_on``: first place the
     polygon on this edge. ``strategies``: a name or the names to try, in order (default
     :data:`PAPER_ORDER`). ``initial``: start the lifting phase from this hand configuration instead
-    of the pre-liftoff planner's grasps. ``max_grasps``: try at most this many initial grasps.
+    of the pre-liftoff planner's grasps (for a given hand, or the sizing rule's; not with ranges). ``max_grasps``: try at most this many
+    initial grasps per hand (default: all for a given hand, :data:`MAX_GRASPS_SEARCHED` for a searched one).
     ``settings``: the simulation's tolerances and limits (its ``mu`` and ``solver`` are replaced by
     these arguments'). ``time_limit`` (s, default :data:`DEFAULT_TIME_LIMIT`; None: none): the
     lifting simulations stop once it has passed (outcome ``time_limit``) and no further attempt
@@ -443,45 +485,87 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
                      "a friction coefficient (0: frictionless)")
     if max_grasps is not None and (isinstance(max_grasps, bool) or not isinstance(max_grasps, (int, np.integer)) or max_grasps < 1):
         raise ValidationError("max_grasps", f"is {max_grasps!r}", "give a whole number >= 1, or None for every grasp")
+    if isinstance(max_hands, bool) or not isinstance(max_hands, (int, np.integer)) or max_hands < 1:
+        raise ValidationError("max_hands", f"is {max_hands!r}", "give a whole number >= 1")
     order = strategy_order(strategies)  # errors name "strategy", as the scenario key
-    hand_rule = "given" if hand is not None else f"default: palm {PALM_FACTOR:g} x width, fingers {FINGER_FACTOR:g} x height"
-    hand = default_hand(poly) if hand is None else hand
+    if initial is not None and hand is None:  # a given configuration is for one hand: the sizing rule's, as before
+        hand = default_hand(poly)
+        given_rule = "default: palm 1.6 x width, fingers 1.5 x height (a given configuration: no search)"
+    else:
+        given_rule = "given"
+    if isinstance(hand, PlanarHand):
+        ranges, hands, per_hand = None, (hand,), max_grasps
+    else:
+        if initial is not None:
+            raise ValidationError("initial", "was given with hand ranges", "give the hand (a PlanarHand) the configuration is for")
+        ranges = default_ranges(poly) if hand is None else hand
+        hands = candidate_hands(poly, ranges, int(max_hands))
+        per_hand = MAX_GRASPS_SEARCHED if max_grasps is None else max_grasps
     base = settings or SimulationSettings()
     sim = replace(base, mu=float(mu), solver=solver if solver is not None else base.solver,
                   deadline=None if time_limit is None else start_time + float(time_limit))
 
-    rejected: tuple[InitialGrasp, ...] = ()
-    if initial is None:
-        found = plan_initial_grasps(poly, hand, com=c, mu=float(mu), support=support, include_rejected=True, solver=solver,
-                                    deadline=sim.deadline)
-        grasps = tuple(g for g in found if g.feasible)
-        rejected = tuple(g for g in found if not g.feasible)
-        starts = [(i, g.config) for i, g in enumerate(grasps[:max_grasps])]
-    else:
-        grasps, starts = (), [(None, initial)]
+    def late() -> bool:
+        return sim.deadline is not None and time.perf_counter() > sim.deadline
 
-    attempts: list[Attempt] = []
-    for index, config in starts:
-        if sim.deadline is not None and attempts and time.perf_counter() > sim.deadline:
-            break  # the last attempt's outcome says time_limit
-        for strategy in order:
-            if sim.deadline is not None and attempts and time.perf_counter() > sim.deadline:
+    trials: list[HandTrial] = []
+    best: tuple | None = None  # (hand, grasps, rejected, starts, attempts) reported
+    if initial is None and not any(translation_edges(poly, c, float(mu), support).values()):
+        # A fact about the object decides it before any hand is tried (Fig. 14): no search.
+        common = dict(polygon=poly, com=c, mass=float(mass), hand=hands[0], hand_rule=given_rule if ranges is None else
+                      f"{'default' if hand is None else 'given'} ranges ({ranges.describe()}): none tried", mu=float(mu), support=support,
+                      support_edge=support_edge, strategies=order, grasps=(), rejected=(), initial_config=None, name=name,
+                      hand_trials=(), hand_ranges=ranges)
+        return Plan(False, _no_grasp_reason(poly, c, float(mu), support, (), (), ranges), attempts=(), chosen=None, **common)
+    for h_index, hand_k in enumerate(hands):
+        if late() and trials:
+            trials.extend(HandTrial(h, 0, 0, False, "not tried: time limit") for h in hands[h_index:])
+            break
+        rejected: tuple[InitialGrasp, ...] = ()
+        if initial is None:
+            found = plan_initial_grasps(poly, hand_k, com=c, mu=float(mu), support=support, include_rejected=True, solver=solver,
+                                        deadline=sim.deadline, best=per_hand)
+            grasps = tuple(g for g in found if g.feasible)
+            rejected = tuple(g for g in found if not g.feasible)
+            starts = [(i, g.config) for i, g in enumerate(grasps[:per_hand])]
+        else:
+            grasps, starts = (), [(None, initial)]
+        attempts: list[Attempt] = []
+        for index, config in starts:
+            if late() and attempts:
+                break  # the last attempt's outcome says time_limit
+            for strategy in order:
+                if late() and attempts:
+                    break
+                result = lift(poly, hand_k, config, strategy, com=c, mass=mass, support=support, settings=sim)
+                attempts.append(Attempt(index, strategy, result))
+                if result.success:
+                    break
+            if attempts[-1].success:
                 break
-            result = lift(poly, hand, config, strategy, com=c, mass=mass, support=support, settings=sim)
-            attempts.append(Attempt(index, strategy, result))
-            if result.success:
-                break
-        if attempts[-1].success:
+        success = bool(attempts) and attempts[-1].success
+        trials.append(HandTrial(hand_k, len(grasps), len(attempts), success,
+                                attempts[-1].outcome if attempts else "no initial grasp"))
+        if best is None or attempts:
+            best = (h_index, hand_k, grasps, rejected, starts, attempts)
+        if success:
             break
 
-    common = dict(polygon=poly, com=c, mass=float(mass), hand=hand, hand_rule=hand_rule, mu=float(mu), support=support,
-                  support_edge=support_edge, strategies=order, grasps=grasps, rejected=rejected, initial_config=initial, name=name)
-    if not attempts and sim.deadline is not None and time.perf_counter() > sim.deadline:
+    h_index, hand_used, grasps, rejected, starts, attempts = best
+    if ranges is None:
+        hand_rule = given_rule
+    else:
+        first = " (the sizing rule: palm 1.6 x width, fingers 1.5 x height)" if h_index == 0 else ""
+        hand_rule = (f"{'default' if hand is None else 'given'} ranges ({ranges.describe()}): hand {h_index + 1} of "
+                     f"{len(trials)} tried{first}")
+    common = dict(polygon=poly, com=c, mass=float(mass), hand=hand_used, hand_rule=hand_rule, mu=float(mu), support=support,
+                  support_edge=support_edge, strategies=order, grasps=grasps, rejected=rejected, initial_config=initial, name=name,
+                  hand_trials=tuple(trials), hand_ranges=ranges)
+    if not attempts and late():
         return Plan(False, f"time limit of {float(time_limit):g} s reached during the pre-liftoff search (§3.1)",
                     attempts=(), chosen=None, **common)
     if not attempts:
-        why = "; ".join(f"finger {g.flat_finger} on edge {g.edge}: {g.reason}" for g in rejected) or "no edge to lay a finger on"
-        return Plan(False, f"no feasible initial grasp (pre-liftoff, §3.1): {why}", attempts=(), chosen=None, **common)
+        return Plan(False, _no_grasp_reason(poly, c, float(mu), support, rejected, trials, ranges), attempts=(), chosen=None, **common)
     last = attempts[-1]
     start = "the given configuration" if last.grasp is None else f"initial grasp {last.grasp + 1} of {len(grasps)} ({_grasp_text(grasps[last.grasp])})"
     if last.success:
@@ -490,12 +574,40 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
         reason = f"{last.strategy} strategy from {start}{before}: {last.reason}"
     else:
         tried = f"{len(starts)} initial grasp{'s' * (len(starts) != 1)}" if initial is None else "the given configuration"
-        reason = (f"no strategy ({', '.join(order)}) reached form closure from {tried} ({len(attempts)} attempts); "
-                  f"the last, {last.strategy} from {start}: {last.reason}")
-    if not last.success and sim.deadline is not None and time.perf_counter() > sim.deadline:
+        with_hands = "" if len(trials) == 1 else f" of each of {sum(t.grasps > 0 for t in trials)} hands with grasps ({len(trials)} tried)"
+        reason = (f"no strategy ({', '.join(order)}) reached form closure from {tried}{with_hands} ({len(attempts)} attempts"
+                  f"{'' if len(trials) == 1 else ' with the last hand'}); the last, {last.strategy} from {start}: {last.reason}")
+    if not last.success and late():
         reason = f"time limit of {float(time_limit):g} s reached (plan(..., time_limit=...), --time-limit): " + reason
     return Plan(last.success, reason, attempts=tuple(attempts), chosen=len(attempts) - 1, **common)
 
 
-__all__ = ["Attempt", "COORDINATES", "DEFAULT_TIME_LIMIT", "FINGER_FACTOR", "PALM_FACTOR", "PAPER_ORDER", "Plan", "Primitive", "default_hand",
+def _no_grasp_reason(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support, rejected: Sequence[InitialGrasp],
+                     trials: Sequence[HandTrial], ranges: HandRanges | None) -> str:
+    """Why no hand had an initial grasp, as a fact where one decides it: no (finger, edge) has a
+    translation region even with the finger along the whole edge (the widest window, Fig. 14), or
+    the hands tried do not reach the ones that exist."""
+    edges = translation_edges(poly, com, mu, support)
+    if not any(edges.values()):
+        why = "; ".join(f"finger {f} on edge {k}: {text}" for (f, k), text in sorted(_side_facts(poly, com, mu, support).items()))
+        return (f"no feasible initial grasp (pre-liftoff, §3.1): no edge of the object has a translation region for either finger "
+                f"(Fig. 14), whatever the hand: {why}")
+    where = ", ".join(f"finger {f} on edge {k}" for (f, k), ok in sorted(edges.items()) if ok)
+    detail = "; ".join(f"finger {g.flat_finger} on edge {g.edge}: {g.reason}" for g in rejected) or "no edge to lay a finger on"
+    if ranges is None:
+        return f"no feasible initial grasp (pre-liftoff, §3.1) for the given hand: {detail}"
+    return (f"no feasible initial grasp (pre-liftoff, §3.1): the translation region exists ({where}) but none of the "
+            f"{len(trials)} hands tried in the ranges ({ranges.describe()}) reaches it without interference or a joint limit; "
+            f"the last: {detail}")
+
+
+def _side_facts(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support) -> dict[tuple[int, int], str]:
+    from .pre_liftoff import side_fact
+
+    facts = {(f, k): side_fact(poly, com, mu, support, f, k) for f in (1, 2) for k in range(poly.n_vertices)}
+    return {key: text for key, text in facts.items() if text is not None}
+
+
+__all__ = ["Attempt", "COORDINATES", "DEFAULT_TIME_LIMIT", "FINGER_FACTOR", "HandRanges", "HandTrial", "MAX_GRASPS_SEARCHED", "MAX_HANDS",
+           "PALM_FACTOR", "PAPER_ORDER", "Plan", "Primitive", "default_hand",
            "lpp_trajectory", "plan", "primitives", "resting_pose", "strategy_order"]

@@ -496,7 +496,7 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
                         max_palm_tilt: float = np.pi / 2, clearance: float | None = None, min_span: float = 0.25,
                         samples: int = 7, targets: int = 5, dpsi1_cap: float = np.pi / 4, keep: str = "best",
                         include_rejected: bool = False, verify: bool = False, solver: str | None = None,
-                        deadline: float | None = None,
+                        deadline: float | None = None, best: int | None = None,
                         tol: float = TOLERANCE) -> list[InitialGrasp]:
     """The feasible initial grasps of ``polygon`` (resting on ``support`` along its lowest edge; with
     ``rest_on = k`` it is first placed on edge ``k``) for ``hand``, best first (see the module
@@ -509,7 +509,9 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
     points tried per T interval. ``keep``: ``"best"`` per (flat finger, edge, kind, feature) or
     ``"all"``. ``include_rejected``: also return one record per rejected (flat finger, edge) with the
     reason. ``verify``: also solve the squeezing motion problem (:func:`squeeze`) and reject grasps
-    that do not lift off.
+    that do not lift off. ``best``: return only the ``best`` highest-ranked feasible grasps (the same
+    as the first ``best`` of the full list), computing Fig. 19's tilts only for the candidates that
+    can still rank among them (the planner's path: the tilts are most of the search's cost).
     """
     if keep not in ("best", "all"):
         raise ValidationError("keep", f"is {keep!r}", 'give "best" or "all"')
@@ -530,8 +532,11 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
         raise ValidationError("com", f"{np.asarray(c).tolist()} is not strictly inside the object above its support edge",
                               "give a centre of mass inside the polygon, strictly between the support vertices (else it tips on its own)")
     n = poly.n_vertices
+    if best is not None and (isinstance(best, bool) or not isinstance(best, (int, np.integer)) or best < 1 or verify):
+        raise ValidationError("best", f"is {best!r}" + (" with verify=True" if verify else ""), "give a whole number >= 1 (without verify), or None for all")
     out: list[InitialGrasp] = []
     rejected: list[InitialGrasp] = []
+    shortlists: list[list[InitialGrasp]] = []
     for f in fingers:
         if f not in (1, 2):
             raise ValidationError("fingers", f"contains {f!r}", "give 1 and/or 2")
@@ -542,8 +547,10 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
                 if include_rejected:
                     rejected.append(InitialGrasp(f, k, feasible=False, reason="not searched: the time limit was reached"))
                 continue
-            found, reason, region = _plan_edge(ctx, f, k, keep)
-            if verify:
+            found, reason, region = _plan_edge(ctx, f, k, keep, lazy=best is not None)
+            if best is not None:
+                shortlists.extend(found)
+            elif verify:
                 kept = []
                 for g in found:
                     check = squeeze(poly, hand, g.config, g.other_finger, com=c, support=support, mu=ctx.mu, solver=solver, tol=tol)
@@ -555,13 +562,49 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
             out.extend(found)
             if not found and include_rejected:
                 rejected.append(InitialGrasp(f, k, feasible=False, reason=reason, region=region))
+    if best is not None:
+        out = _best_lazily(ctx, shortlists, best, keep)
     out.sort(key=lambda g: (g.score, g.robustness.link_margin / size, g.robustness.joint_margin), reverse=True)
     return out + rejected
 
 
-def _plan_edge(ctx: _Context, f: int, k: int, keep: str) -> tuple[list[InitialGrasp], str, LiftabilityRegions | None]:
+def side_fact(polygon: ConvexPolygon, com: np.ndarray, mu: float, support: Support, finger: int, edge: int) -> str | None:
+    """Why ``finger`` laid flat on ``edge`` has no translation region *whatever the hand* — the edge
+    faces straight up or down (eqs. 7-8), faces away from the finger's side, is the support edge, or
+    T is empty even for the widest window, the finger along the whole edge (Fig. 14: a shorter span's
+    window lies inside it) — or None when it has one."""
+    poly = polygon
+    size = float(np.max(np.linalg.norm(poly.vertices - poly.centroid, axis=1)))
+    if edge == _support_edge(poly, support, size):
+        return "the support edge"
+    nk = poly.inward_normal(edge)
+    if abs(nk[0]) <= 1e-9:
+        return f"faces straight {'down' if nk[1] < 0 else 'up'} (eqs. 7-8)"
+    if (finger == 1) != (nk[0] < 0):
+        return "faces the other finger's side"
+    lower, upper = (0.0, 1.0) if finger == 1 else (1.0, 0.0)  # the lower contact: the end farther from the hinge
+    n = poly.n_vertices
+    support_edge = _support_edge(poly, support, size)
+    lower_vertex = edge if finger == 1 else (edge + 1) % n
+    if lower_vertex in (support_edge, (support_edge + 1) % n):  # the support holds that vertex: just above it (the limit)
+        lower = 1e-6 if finger == 1 else 1.0 - 1e-6
+    grasp = LiftabilityGrasp(poly, support_edge, EdgePoint(edge, lower), EdgePoint(edge, upper), com=com, mu=mu)
+    region = friction_translation_region(grasp) if mu > 0 else translation_region(grasp)
+    if any(not iv.is_point and not (iv.kind == "edge" and iv.index == edge) for iv in region.of(Label.T)):
+        return None
+    return "T is empty even with the finger along the whole edge (no line of action through the window points upward)"
+
+
+def translation_edges(polygon: ConvexPolygon, com: np.ndarray, mu: float, support: Support = TABLE) -> dict[tuple[int, int], bool]:
+    """``(finger, edge) -> True`` where a flat finger on the edge has a non-empty translation region
+    for some hand (:func:`side_fact` is None), for every edge a finger can lie on."""
+    return {(f, k): side_fact(polygon, com, mu, support, f, k) is None for f in (1, 2) for k in range(polygon.n_vertices)}
+
+
+def _plan_edge(ctx: _Context, f: int, k: int, keep: str, lazy: bool = False) -> tuple[list, str, LiftabilityRegions | None]:
     """The feasible grasps with finger ``f`` along edge ``k`` (reduced per ``keep``), or the reason
-    there are none, and the T region of the widest span."""
+    there are none, and the T region of the widest span; with ``lazy``, per group its shortlist
+    of grasps without Fig. 19's tilts (see :func:`_best_lazily`)."""
     poly, hand = ctx.polygon, ctx.hand
     nk = poly.inward_normal(k)
     if abs(nk[0]) <= 1e-9:
@@ -611,10 +654,44 @@ def _plan_edge(ctx: _Context, f: int, k: int, keep: str) -> tuple[list[InitialGr
     out = []
     for group in found.values():
         group.sort(key=lambda item: item[0], reverse=True)
-        finals = [_with_self_correction(ctx, g) for _, g in group[: (3 if keep == "best" else len(group))]]
+        shortlist = [g for _, g in group[: (3 if keep == "best" else len(group))]]
+        if lazy:  # Fig. 19's tilts later, only for what can still rank (plan_initial_grasps' ``best``)
+            out.append(shortlist)
+            continue
+        finals = [_with_self_correction(ctx, g) for g in shortlist]
         finals.sort(key=lambda g: (g.score, g.robustness.link_margin, g.robustness.joint_margin), reverse=True)
         out.extend(finals[:1] if keep == "best" else finals)
     return out, "", widest
+
+
+def _best_lazily(ctx: _Context, groups: list[list[InitialGrasp]], best: int, keep: str) -> list[InitialGrasp]:
+    """The ``best`` highest-ranked grasps of the shortlists ``groups`` (one per group with ``keep =
+    "best"``), computing Fig. 19's tilts only for candidates that can still rank among them: a
+    grasp's score before the tilts is an upper bound of its score after them (``score = min(...,
+    dpsi1)``), so best-first on (bound, link margin, joint margin) gives exactly the ranking of the
+    full computation's first ``best``."""
+    import heapq
+
+    size = ctx.size
+    heap: list[tuple] = []
+    for gi, group in enumerate(groups):
+        for ci, g in enumerate(group):
+            r = g.robustness
+            heapq.heappush(heap, (-g.score, -r.link_margin / size, -r.joint_margin, gi, ci, False, g))
+    out: list[InitialGrasp] = []
+    done: set[int] = set()
+    while heap and len(out) < best:
+        _, _, _, gi, ci, evaluated, g = heapq.heappop(heap)
+        if keep == "best" and gi in done:
+            continue
+        if not evaluated:
+            g = _with_self_correction(ctx, g)
+            r = g.robustness
+            heapq.heappush(heap, (-g.score, -r.link_margin / size, -r.joint_margin, gi, ci, True, g))
+            continue
+        out.append(g)
+        done.add(gi)
+    return out
 
 
 def _other_hinges(poly: ConvexPolygon, hand: PlanarHand, o: int, kind: str, feature: int, param: float | None,
@@ -842,7 +919,8 @@ def _with_self_correction(ctx: _Context, g: InitialGrasp) -> InitialGrasp:
     return replace(g, robustness=replace(rob, dpsi1=dpsi1, score=score))
 
 
-def self_correcting_tilts(grasp: LiftabilityGrasp, points: Sequence[PerimeterPoint], cap: float = 0.25, scan: int = 12) -> tuple[float, float]:
+def self_correcting_tilts(grasp: LiftabilityGrasp, points: Sequence[PerimeterPoint], cap: float = 0.25, scan: int = 12,
+                          bisections: int = 24) -> tuple[float, float]:
     """Fig. 19: the largest tilts (rad) of the flat finger, ``(closing, opening)``, for which squeezing
     with the other finger at ``points`` first turns the object into alignment with the finger.
 
@@ -850,7 +928,8 @@ def self_correcting_tilts(grasp: LiftabilityGrasp, points: Sequence[PerimeterPoi
     B3; opening (only the upper contact 5): B4. The pivot's normal turns with the finger when the
     pivot is a vertex of the object, and stays the edge's when it is the fingertip on the edge. Each
     bound is capped by ``cap`` and by the pivot vertex's exterior angle (beyond it the finger would lie
-    along the neighbouring edge). Found by a scan of ``scan`` steps and bisection of the first change."""
+    along the neighbouring edge). Found by a scan of ``scan`` steps and ``bisections`` halvings of the
+    first change (24: to 2^-24 of a scan step, far below any position error that matters)."""
     canon = grasp.canonical
     per = Perimeter(canon.polygon)
     kinds, index, param = per.locate([grasp.to_canonical(p) for p in points])
@@ -884,7 +963,7 @@ def self_correcting_tilts(grasp: LiftabilityGrasp, points: Sequence[PerimeterPoi
         for t in np.linspace(0.0, limit, scan + 1)[1:]:
             if not good(float(t)):
                 a, b = prev, float(t)
-                for _ in range(40):
+                for _ in range(bisections):
                     mid = 0.5 * (a + b)
                     a, b = (mid, b) if good(mid) else (a, mid)
                 bound = a
@@ -896,5 +975,5 @@ def self_correcting_tilts(grasp: LiftabilityGrasp, points: Sequence[PerimeterPoi
 
 __all__ = [
     "InitialGrasp", "JOINT_LIMITS", "KINDS", "Robustness", "SqueezeCheck", "close_finger", "plan_initial_grasps",
-    "self_correcting_tilts", "squeeze", "squeeze_rates", "tilted_flat_finger",
+    "self_correcting_tilts", "side_fact", "squeeze", "squeeze_rates", "tilted_flat_finger", "translation_edges",
 ]

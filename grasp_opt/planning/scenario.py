@@ -7,8 +7,9 @@ Used by ``grasp-opt plan`` (:mod:`.cli_plan`); everything in ``[plan]`` is optio
     com = [0.5, 0.5]                  # optional (area centroid)
     mass = 0.2                        # optional (1 kg): scales the predicted forces only
     [plan]
-    hand = {palm_length = 0.16, finger1_length = 0.15, finger2_length = 0.15}   # optional (m): by
-                                      # default sized to the object; missing lengths take the default's
+    hand = {palm_length = 0.16, finger1_length = [0.1, 0.2]}   # optional (m): each length fixed, or a
+                                      # range [low, high] to search; a missing one is searched in its
+                                      # default range (hand_search.default_ranges); all three fixed: that hand
     mu = 0.0                          # optional: friction at every contact
     rest_on = 0                       # optional: first place the polygon on this edge
     strategy = ["pusher", "roll", "combined"]   # optional: one name or the order (default: this one)
@@ -42,7 +43,8 @@ from ..scenario_readers import (
     scenario_path,
 )
 from .hand import PlanarHand
-from .planner import Plan, default_hand, resting_pose, strategy_order
+from .hand_search import HandRanges, default_ranges
+from .planner import Plan, resting_pose, strategy_order
 from .planner import plan as run_planner
 
 _PLAN = {"hand", "mu", "rest_on", "strategy"}
@@ -55,13 +57,14 @@ class PlanScenario:
     """An object to manipulate, read from a plan scenario (see the module docstring).
 
     ``polygon`` and ``com`` are in the resting pose (on the support ``y = 0``; after ``rest_on``
-    when the file asked for it), ``support_edge`` the edge it rests on; ``hand``: the hand, or None
-    for the default sized to the object; ``strategies``: the order to try them in."""
+    when the file asked for it), ``support_edge`` the edge it rests on; ``hand``: the hand (all three
+    lengths fixed), the :class:`HandRanges` to search, or None for the default ranges;
+    ``strategies``: the order to try them in."""
 
     polygon: ConvexPolygon
     com: np.ndarray
     mass: float
-    hand: PlanarHand | None
+    hand: PlanarHand | HandRanges | None
     mu: float
     strategies: tuple[str, ...]
     support_edge: int
@@ -99,7 +102,8 @@ def parse_plan_scenario(data: Any, default_name: str = "") -> PlanScenario:
     rest_on = read_index(raw["rest_on"], "plan.rest_on", "edge") if "rest_on" in raw else None
     hand_raw = raw.get("hand")
     if "hand" in raw and not isinstance(hand_raw, dict):
-        raise ScenarioError("plan.hand", f"is {show(hand_raw)}, not a table", "write hand = {palm_length = ..., finger1_length = ..., finger2_length = ...} (m)")
+        raise ScenarioError("plan.hand", f"is {show(hand_raw)}, not a table",
+                            "write hand = {palm_length = ..., finger1_length = ..., finger2_length = ...} (m; each a length or a range [low, high])")
     if hand_raw is not None:
         reject_unknown(hand_raw, _HAND, "plan.hand")
         for key in sorted(hand_raw):
@@ -116,21 +120,30 @@ def parse_plan_scenario(data: Any, default_name: str = "") -> PlanScenario:
     except ValidationError as exc:
         fix = "give rest_on = k in [plan] to place it on edge k first, or move its lowest edge onto y = 0" if exc.field == "polygon" else exc.fix
         raise ScenarioError(_RESTING_FIELDS.get(exc.field, exc.field), exc.problem, fix) from exc
-    hand = None
+    hand: PlanarHand | HandRanges | None = None
     if hand_raw is not None:
-        default = default_hand(polygon)
-        lengths = {k: hand_raw.get(k, getattr(default, k)) for k in _HAND}
         try:
-            hand = PlanarHand(**lengths)
+            ranges = default_ranges(polygon, hand_raw)
+            fixed = all(isinstance(hand_raw.get(k), (int, float)) and not isinstance(hand_raw.get(k), bool)
+                        for k in ("palm_length", "finger1_length", "finger2_length"))
+            hand = PlanarHand(ranges.palm_length[0], ranges.finger1_length[0], ranges.finger2_length[0], ranges.thickness) if fixed else ranges
         except ValidationError as exc:
             raise ScenarioError(f"plan.{exc.field}", exc.problem, exc.fix) from exc
     return PlanScenario(polygon, com, float(mass), hand, mu, strategies, support_edge, name, rest_on)
 
 
 def _check_hand_length(value: Any, key: str) -> None:
-    """``plan.hand.KEY``: a number (not a string or a boolean) within the documented length range;
-    the thickness may be 0."""
+    """``plan.hand.KEY``: a number (not a string or a boolean) within the documented length range, or
+    for a length a range ``[low, high]`` of them; the thickness may be 0."""
     field = f"plan.hand.{key}"
+    if isinstance(value, list) and key != "thickness":
+        if len(value) != 2:
+            raise ScenarioError(field, f"is {show(value)}: a range has two entries", "give [low, high] in metres, or one length")
+        for v in value:
+            _check_hand_length(v, key)
+        if is_number(value[0]) and is_number(value[1]) and value[0] > value[1]:
+            raise ScenarioError(field, f"is the range {show(value)} with low > high", "give [low, high] with low <= high")
+        return
     low = 0.0 if key == "thickness" else MIN_OBJECT_SIZE
     what = "a thickness in metres (0: segments)" if key == "thickness" else "a length in metres"
     if not is_number(value):

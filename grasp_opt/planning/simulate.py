@@ -83,15 +83,16 @@ from typing import Any
 
 import numpy as np
 
+from ..batched import solve_problems
 from ..conventions import cross2, default_gravity
 from ..errors import ValidationError
 from ..friction import solve_with_friction
 from ..geometry import ConvexPolygon
 from ..modes import ContactMode
-from ..motion import solve
+from ..motion import _interactions, solve
 from ..problem import MotionProblem
 from ..status import Interaction, MotionStatus
-from .closure import LPPResult, force_closure, form_closure, lpp_columns, lpp_test
+from .closure import LPPResult, force_closure, force_closure_by_bases, form_closure, lpp_columns, lpp_test
 from .contacts import SUPPORT, TABLE, DetectedContact, Support, detect_contacts, faces, interference
 from .hand import FINGER1, FINGER2, HandConfiguration, PlanarHand
 from .jacobian import hand_velocity, with_hand_velocities
@@ -516,6 +517,16 @@ def _solve(problem: MotionProblem, mu: float, solver: str | None) -> _Motion:
         inter = tuple(Interaction.SEPARATING if m.kind is ContactMode.SEPARATING else Interaction.MAINTAINED for m in r.modes)
         sliding = tuple(int(m.direction) if m.kind is ContactMode.SLIDING else 0 for m in r.modes)
         return _Motion(r.status, np.asarray(r.twist, float), np.asarray(r.normal_forces, float), inter, sliding, r.message)
+    if solver is None and problem.n_contacts >= 3:
+        # The exact basis enumeration of grasp_opt.batched (microseconds, each verdict certified by
+        # its basis, Farkas vector or ray); what it leaves undecided goes to grasp_opt.solve below.
+        # A solver asked for by name (--solver) solves every step itself.
+        item = solve_problems([problem], workers=1, fallback=False)[0]
+        if not item.fallback and item.status is not MotionStatus.SOLVER_FAILED:
+            if item.status is not MotionStatus.OPTIMAL:
+                return _Motion(item.status, None, None, None, None, item.message)
+            twist = np.asarray(item.twist, float)
+            return _Motion(item.status, twist, np.asarray(item.normal_forces, float), _interactions(problem, twist), None, item.message)
     r = solve(problem, solver)  # certified: a claim that does not verify comes back SOLVER_FAILED
     if r.status is not MotionStatus.OPTIMAL:
         return _Motion(r.status, None, None, None, None, r.message)
@@ -534,7 +545,12 @@ def _force_closed(contacts: Sequence[DetectedContact], obj: LiftingObject, poly:
         return False
     friction = mu > 0
     cs = tuple(c.with_velocity(np.zeros(2), mu) for c in contacts) if friction else tuple(contacts)
-    return bool(force_closure(_problem(cs, obj, poly, com, tol.gravity), solver, friction=friction).closed)
+    problem = _problem(cs, obj, poly, com, tol.gravity)
+    if not friction and solver is None:  # a solver asked for by name decides every closure itself
+        by_bases = force_closure_by_bases(problem)  # exact and checked; None: near a boundary, the LP decides
+        if by_bases is not None:
+            return by_bases
+    return bool(force_closure(problem, solver, friction=friction).closed)
 
 
 def _flat_link(contacts: Sequence[DetectedContact], interactions: Sequence[Interaction] | None) -> str | None:
