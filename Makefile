@@ -63,12 +63,15 @@ test: $(VENV)/.installed-dev
 # parallel reading: two notebooks execute at once (a clean build took 4 min 32 s with -j 2 against
 # 6 min 11 s serially on 2026-12-17, 2 cores at load 7-8)
 DOCS_JOBS ?= auto
+# myst-nb's execution mode: cache (execute each changed notebook once), force, or off (show the
+# notebooks without outputs: CI, where `make test` has just executed them with nbmake)
+NB_EXECUTION ?= cache
 $(VENV)/.installed-docs: pyproject.toml $(CONSTRAINTS) $(VENV)/.installed-dev
 	$(BIN)/python -m pip install --quiet -c $(CONSTRAINTS) -e '.[all,dev,docs]'
 	touch $@
 
 docs: $(VENV)/.installed-docs
-	$(BIN)/sphinx-build -W --keep-going -j $(DOCS_JOBS) -b html docs docs/_build/html
+	GRASP_OPT_NB_EXECUTION=$(NB_EXECUTION) $(BIN)/sphinx-build -W --keep-going -j $(DOCS_JOBS) -b html docs docs/_build/html
 	@echo "docs: docs/_build/html/index.html"
 
 ## test-numerics: NUMERICS_TESTS again with numpy's baseline SIMD kernels and an older OpenBLAS
