@@ -551,3 +551,181 @@ def test_bench_command_resumes_and_reports(tmp_path, capsys):
     md = (out / "report.md").read_text()
     assert "Set `closure_lp`" in md and "partial" not in md
     assert main(["bench", "--out", str(out), "--report-only"]) == 0
+
+
+# --- the report's settings, commit, failures, contents, embedded figures and best presets -----
+@pytest.fixture(scope="module")
+def preset_records(tiny_tasks, tmp_path_factory) -> list[dict]:
+    """The tiny sweep's records plus a made-up "low" preset of each solver: CLARABEL's as correct
+    and twice as fast (its best preset), HIGHS's failing every run (its best stays default)."""
+    sweep = run_sweep(tiny_tasks, tmp_path_factory.mktemp("sweep") / "results.jsonl", InlineExecutor(), progress=False)
+    assert {r["solver"] for r in sweep.records} == set(LP_SOLVERS) and all(r["correct"] for r in sweep.records)
+    made = []
+    for r in sweep.records:
+        low = {**r, "preset": "low"}
+        if r["solver"] == LP_SOLVERS[0]:
+            low.update(wall_time=r["wall_time"] / 2, solve_time=None if r["solve_time"] is None else r["solve_time"] / 2)
+        else:
+            low.update(outcome="failed", success=False, correct=False, accurate=False, solver_status="numerical_error",
+                       message=f"made-up failure of {r['instance']}\nsecond line")
+        made.append(low)
+    return sweep.records + made
+
+
+def _report(records, out: Path, **info) -> tuple[str, str, dict[str, Path]]:
+    paths = write_report(records, out, ReportInfo(suite="test", timeout=30.0, **info))
+    return paths["markdown"].read_text(), paths["html"].read_text(), paths
+
+
+def _flat_options(options: dict, prefix: str = "") -> list[str]:
+    return [k for key, v in options.items() for k in (_flat_options(v, f"{prefix}{key}.") if isinstance(v, dict) else [prefix + key])]
+
+
+@pytest.mark.skipif(len(LP_SOLVERS) < 2, reason="needs CLARABEL and HIGHS")
+def test_the_report_lists_each_configurations_settings_the_commit_and_the_failed_runs(tmp_path, preset_records):
+    from grasp_opt.bench.environment import git_commit
+    from grasp_opt.bench.evaluate import solver_options
+
+    md, _, _ = _report(preset_records, tmp_path)
+    settings = md.split("**solver options per configuration**", 1)[1].split("\n\n", 2)[1].splitlines()[2:]
+    rows = {tuple(c.strip() for c in line.strip("|").split("|")[:2]): line for line in settings}
+    assert set(rows) == {(s, p) for s in LP_SOLVERS for p in ("default", "low")}
+    for (solver, preset), line in rows.items():
+        options = solver_options(solver, preset, 30.0)
+        assert options, (solver, preset)
+        for key in _flat_options(options):  # every option passed, the time limit's too, is listed
+            assert f"`{key}=" in line, (solver, preset, key)
+    assert get_backend("HIGHS").time_limit_settings(30.0).popitem()[0] in rows[("HIGHS", "default")]
+    commit = git_commit()
+    assert f"Code: git commit `{commit}`" in md
+    failed = md.split("## Failed runs", 1)[1]
+    highs_low = [r for r in preset_records if r["solver"] == LP_SOLVERS[1] and r["preset"] == "low"]
+    assert f"**failed: {LP_SOLVERS[1]}/low ({len(highs_low)} of {len(highs_low)} runs)**" in failed
+    for r in highs_low:
+        assert f"| `{r['instance']}` | {r['formulation']} |" in failed
+        assert f"made-up failure of {r['instance']} |" in failed  # the reason's first line
+    assert "failed (solver: numerical_error)" in failed
+    assert f"failed: {LP_SOLVERS[0]}/" not in failed  # configurations without failures get no table
+
+
+def test_the_failed_runs_are_capped_with_a_count_of_the_rest(preset_records):
+    from grasp_opt.bench.report import failure_rows
+
+    runs = [r for r in preset_records if not r["correct"]]
+    rows, more = failure_rows(runs, shown=2)
+    assert len(rows) == 2 and more == len(runs) - 2 > 0
+    assert failure_rows([r for r in preset_records if r["correct"]]) == ([], 0)
+
+
+def test_the_report_commit_is_unknown_outside_a_git_checkout(tmp_path, monkeypatch):
+    import subprocess
+
+    from grasp_opt.bench import environment
+
+    assert environment.git_commit(tmp_path) == "unknown"  # no repository at all
+    repo = tmp_path / "repo"
+    (repo / "grasp_opt").mkdir(parents=True)
+    subprocess.run(["git", "init", "-q", str(repo)], check=True)
+    (repo / "grasp_opt" / "__init__.py").write_text("")
+    assert environment.git_commit(repo / "grasp_opt") == "unknown"  # a repository with no commit, or not tracking the package
+
+    def no_git(*args, **kwargs):
+        raise FileNotFoundError("git")
+
+    monkeypatch.setattr(environment.subprocess, "run", no_git)
+    assert environment.git_commit() == "unknown"
+
+
+def test_the_report_commit_is_the_checkouts_short_hash():
+    import subprocess
+
+    import grasp_opt
+    from grasp_opt.bench.environment import git_commit
+
+    root = Path(grasp_opt.__file__).resolve().parents[1]
+    head = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False)
+    if head.returncode != 0 or not (root / ".git").exists():
+        pytest.skip("not a git checkout")
+    assert git_commit().split(" ")[0] == head.stdout.strip()
+
+
+@pytest.mark.skipif(len(LP_SOLVERS) < 2, reason="needs CLARABEL and HIGHS")
+def test_the_report_contents_links_resolve_to_headings(tmp_path, preset_records):
+    import re
+
+    from grasp_opt.bench.document import slug
+
+    assert slug("Set `lp2d`: 2D motion LPs") == "set-lp2d-2d-motion-lps"  # GitHub's anchor rule, by hand
+    assert slug("grasp-opt bugs") == "grasp-opt-bugs"
+    md, page, _ = _report(preset_records, tmp_path)
+    assert md.index("**Contents**") < md.index("Generated ")  # at the top
+    links = re.findall(r"^\* \[(.+)\]\(#([^)]+)\)$", md, flags=re.M)
+    headings = re.findall(r"^## (.+)$", md, flags=re.M)
+    assert [text for text, _ in links] == headings and len(headings) >= 5
+    assert [a for _, a in links] == [slug(h) for h in headings]  # no repeated heading here, so no -1 suffixes
+    for expected in ("Solver settings", "Failed runs", "All sets", "Set `lp2d`: "):
+        assert any(h.startswith(expected) for h in headings), expected
+    ids = set(re.findall(r"<h[1-6] id='([^']+)'", page))
+    hrefs = re.findall(r"href='#([^']+)'", page)
+    assert hrefs == [a for _, a in links] and set(hrefs) <= ids
+
+
+def test_repeated_headings_get_distinct_anchors():
+    from grasp_opt.bench.document import Contents, Document, Heading, to_html, to_markdown
+
+    doc = Document("T")
+    doc.add(Contents(), Heading("Set `a`"), Heading("Set a"), Heading("Set a"))
+    md = to_markdown(doc)
+    assert "(#set-a)" in md and "(#set-a-1)" in md and "(#set-a-2)" in md
+    assert "id='set-a-2'" in to_html(doc)
+
+
+@pytest.mark.skipif(len(LP_SOLVERS) < 2, reason="needs CLARABEL and HIGHS")
+def test_the_html_report_stands_alone_with_its_figures_embedded(tmp_path, preset_records):
+    import base64
+    import re
+
+    pytest.importorskip("matplotlib")
+    _, page, paths = _report(preset_records, tmp_path)
+    pngs = sorted(p for p in tmp_path.glob("*.png"))
+    assert pngs
+    assert not re.search(r"src=['\"][^'\"]*\.png['\"]", page)  # no link to a sibling file
+    embedded = re.findall(r"src='data:image/png;base64,([A-Za-z0-9+/=]+)'", page)
+    assert len(embedded) == len(pngs)
+    assert {base64.b64decode(e) for e in embedded} == {p.read_bytes() for p in pngs}  # the figures themselves
+
+
+@pytest.mark.skipif(len(LP_SOLVERS) < 2, reason="needs CLARABEL and HIGHS")
+def test_the_report_profiles_show_each_solvers_best_preset_unless_all_presets(tmp_path, preset_records, monkeypatch):
+    pytest.importorskip("matplotlib")
+    from grasp_opt.bench import plots
+    from grasp_opt.bench.report import best_presets
+
+    first, second = LP_SOLVERS[:2]
+    assert best_presets(preset_records) == {first: "low", second: "default"}  # faster at equal correctness; correct
+    drawn: list[set] = []
+    draw = plots.profile_figure
+
+    def recording(path, title, panels, solvers):
+        drawn.extend(set(ratios) for _, ratios in panels)
+        return draw(path, title, panels, solvers)
+
+    monkeypatch.setattr(plots, "profile_figure", recording)
+    md, _, _ = _report(preset_records, tmp_path / "best")
+    assert drawn and all(curves == {(first, "low"), (second, "default")} for curves in drawn)  # one curve per solver
+    assert f"best preset on this set (highest correct-outcome rate, ties by wall-time SGM): {first}/low, {second}/default" in md
+    drawn.clear()
+    md, _, _ = _report(preset_records, tmp_path / "all", all_presets=True)
+    assert drawn and all(curves == {(s, p) for s in (first, second) for p in ("default", "low")} for curves in drawn)
+    assert "best preset on this set" not in md
+
+
+@pytest.mark.skipif(len(LP_SOLVERS) < 2, reason="needs CLARABEL and HIGHS")
+def test_bench_all_presets_flag_reaches_the_report(tmp_path, preset_records):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "b"
+    out.mkdir()
+    for r in preset_records:
+        append_record(out / "results.jsonl", r)
+    assert main(["bench", "--out", str(out), "--report-only", "--all-presets"]) == 0  # without it: the test above
+    assert "best preset on this set" not in (out / "report.md").read_text()

@@ -3,6 +3,7 @@
     grasp-opt bench --suite quick|full --out DIR [--solvers NAME ...] [--presets ...] [--sets ...]
                     [--executor local|dask] [--scheduler ADDRESS] [--jobs N] [--workers N]
                     [--resume | --fresh] [--timeout S] [--limit K] [--no-progress] [--report-only]
+                    [--all-presets]
 
 ``DIR/results.jsonl`` receives one record per run as it finishes (a rerun resumes);
 ``DIR/instances.json`` caches the instances and their references; ``DIR/report.md``,
@@ -49,6 +50,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--limit", type=int, default=None, metavar="K", help="run at most K new runs, then report (for trials)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.add_argument("--report-only", action="store_true", help="rewrite the report from DIR/results.jsonl without solving")
+    p.add_argument("--all-presets", action="store_true",
+                   help="figures draw every preset of each solver (default: each solver's best preset per set)")
 
 
 def _check(args: argparse.Namespace) -> None:
@@ -85,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     suite = restricted(SUITES[args.suite], args.sets)
     timeout = args.timeout or suite.timeout
     command = "grasp-opt bench " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 1 and sys.argv[1] == "bench" else ""
-    info = ReportInfo(suite=suite.name, timeout=timeout, sets=suite.sets, command=command)
+    info = ReportInfo(suite=suite.name, timeout=timeout, sets=suite.sets, command=command, all_presets=args.all_presets)
     if args.report_only:
         if not results.exists():
             raise GraspOptError(f"{results}: no results to report — run without --report-only first")

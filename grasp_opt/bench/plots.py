@@ -1,6 +1,7 @@
 """The report's figures (PNG, matplotlib's Agg backend): Dolan–Moré performance profiles and
 accuracy against time. Solvers keep one colour and presets one line style (or marker) across
-every figure."""
+every figure. Legends stand below the axes (matplotlib's constrained layout makes room), so they
+never cover a curve."""
 
 from __future__ import annotations
 
@@ -37,7 +38,8 @@ def profile_figure(path: Path, title: str, panels: Sequence[tuple[str, Mapping[t
     """One panel per (label, ratios by (solver, preset)): rho(tau) against tau, log x axis."""
     plt = _pyplot()
     colours = _colours(solvers)
-    fig, axes = plt.subplots(1, len(panels), figsize=(6.2 * len(panels), 4.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.2 * len(panels), 4.4 + 0.18 * _legend_rows(panels[0][1], len(panels))),
+                             squeeze=False, layout="constrained")
     for ax, (label, ratios) in zip(axes[0], panels, strict=True):
         finite = [r for rs in ratios.values() for r in rs if math.isfinite(r)]
         top = max(max(finite, default=1.0), 1.0) * 1.5
@@ -51,9 +53,10 @@ def profile_figure(path: Path, title: str, panels: Sequence[tuple[str, Mapping[t
         ax.set_ylabel("fraction of problems within tau")
         ax.set_title(label, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
-    axes[0][-1].legend(fontsize=7, loc="lower right", ncol=2)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncol=_legend_columns(len(handles), len(panels)), fontsize=8)
     fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -64,7 +67,7 @@ def accuracy_figure(path: Path, title: str, points: Mapping[tuple[str, str], Seq
     """Each run with an optimum: its wall time against its objective error (floored at ``floor``)."""
     plt = _pyplot()
     colours = _colours(solvers)
-    fig, ax = plt.subplots(figsize=(7.2, 4.6))
+    fig, ax = plt.subplots(figsize=(7.2, 4.6 + 0.18 * _legend_rows(points, 1)), layout="constrained")
     for (solver, preset), pts in points.items():
         if not pts:
             continue
@@ -77,8 +80,18 @@ def accuracy_figure(path: Path, title: str, points: Mapping[tuple[str, str], Seq
     ax.set_ylabel(f"objective error vs reference (floored at {floor:g})")
     ax.set_title(title, fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, ncol=2, loc="best")
-    fig.tight_layout()
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncol=_legend_columns(len(handles), 1), fontsize=8)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _legend_columns(entries: int, panels: int) -> int:
+    """Legend columns below the figure: about three per panel's width."""
+    return max(1, min(entries, 3 * panels))
+
+
+def _legend_rows(curves: Mapping[object, object], panels: int) -> int:
+    return math.ceil(len(curves) / _legend_columns(max(len(curves), 1), panels))

@@ -13,6 +13,12 @@ Every outcome is a certified verdict (:mod:`.evaluate`); a solver's claim that d
 failure, and the outcome tables count such claims apart. Runs that hit a bug of grasp-opt
 (``outcome="error"``) are no solver's failure: they get their own section, **grasp-opt bugs**,
 and are left out of every table and figure of the solvers.
+
+The report also states the code's git commit, each configuration's solver options as passed
+(:func:`settings_rows`: the backend's preset with the time-limit option merged in), and every
+configuration's failed runs (:func:`failure_rows`, capped at :data:`FAILURES_SHOWN` each); a
+table of contents heads it, and the HTML page embeds its figures (it stands alone). The figures
+show each solver's best preset (:func:`best_presets`) unless ``ReportInfo.all_presets``.
 """
 
 from __future__ import annotations
@@ -25,11 +31,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..errors import GraspOptError
 from ..solvers.base import PRESETS
 from ..solvers.registry import backends
-from .document import Bullets, Code, Document, Heading, Image, Paragraph, Table, to_html, to_markdown
-from .environment import machine, versions
-from .evaluate import CLAIMS
+from ..solvers.registry import get as get_backend
+from .document import Bullets, Code, Contents, Document, Heading, Image, Paragraph, Table, to_html, to_markdown
+from .environment import git_commit, machine, versions
+from .evaluate import CLAIMS, solver_options
 from .problems import SETS
 from .stats import SHIFTS, percentile, performance_ratios, shifted_geometric_mean
 from .tasks import ACCURACY, is_bug
@@ -49,6 +57,8 @@ class ReportInfo:
     notes: list[str] = field(default_factory=list)
     command: str = ""
     elapsed: float | None = None
+    #: Figures draw every (solver, preset); else each solver's best preset (:func:`best_presets`).
+    all_presets: bool = False
 
 
 # --- formatting -------------------------------------------------------------------------------
@@ -202,6 +212,94 @@ ACCURACY_HEADER = ("solver", "preset", "runs", "objective error median", "object
                    "certificate residual max")
 
 
+SETTINGS_HEADER = ("solver", "preset", "solver options passed", "why these")
+SETTINGS_ALIGN = "llll"
+FAILURE_HEADER = ("set", "instance", "formulation", "expected", "status", "reason")
+FAILURE_ALIGN = "llllll"
+#: Failed runs listed per configuration; the rest are counted (results.jsonl holds them all).
+FAILURES_SHOWN = 10
+
+
+def _option_value(value: Any) -> str:
+    return f"{value:g}" if isinstance(value, float) else repr(value) if isinstance(value, str) else str(value)
+
+
+def _options_text(options: dict[str, Any], prefix: str = "") -> list[str]:
+    out = []
+    for key, value in options.items():
+        if isinstance(value, dict):
+            out += _options_text(value, f"{prefix}{key}.")
+        else:
+            out.append(f"`{prefix}{key}={_option_value(value)}`")
+    return out
+
+
+def settings_rows(records: list[dict[str, Any]]) -> list[tuple[str, ...]]:
+    """Per configuration: the solver options its runs passed (the backend's preset with its
+    time-limit option for the runs' time limit merged in, as :func:`.evaluate.solver_options`
+    builds them) and the backend's reason for the preset. A backend this installation does not
+    know, or whose options it cannot rebuild, says so in the row instead."""
+    limits: dict[Config, float | None] = {}
+    for r in records:
+        limits.setdefault((r["solver"], r["preset"]), r.get("timeout"))
+    rows = []
+    for solver, preset in _configs(records):
+        try:
+            backend = get_backend(solver)
+        except GraspOptError:
+            rows.append((solver, preset, "— (solver not known to this grasp-opt)", "—"))
+            continue
+        timeout = limits[(solver, preset)]
+        try:
+            options = solver_options(solver, preset, None if timeout is None else float(timeout))
+        except GraspOptError as e:
+            rows.append((solver, preset, f"— ({_first_line(str(e))})", backend.preset_reasons.get(preset, "—")))
+            continue
+        rows.append((solver, preset, ", ".join(_options_text(options)) or "(the solver's own defaults)",
+                     backend.preset_reasons.get(preset, "—")))
+    return rows
+
+
+def _failure_status(r: dict[str, Any]) -> str:
+    if r.get("timed_out"):
+        return f"timed out ({r['outcome']})" if r.get("outcome") not in (None, "failed") else "timed out"
+    status = str(r.get("outcome"))
+    if r.get("solver_status"):
+        status += f" (solver: {r['solver_status']})"
+    if (claim := uncertified_claim(r)) is not None:
+        status += f", claimed {claim}, not certified"
+    return status
+
+
+def failure_rows(runs: list[dict[str, Any]], shown: int = FAILURES_SHOWN) -> tuple[list[tuple[str, ...]], int]:
+    """One configuration's failed runs (outcome not correct: failed, wrong or over the time
+    limit), the first ``shown`` by set and instance, and how many more there are."""
+    failed = sorted((r for r in runs if not r["correct"]), key=lambda r: (r["set"], r["instance"], r["formulation"]))
+    rows = [(r["set"], f"`{r['instance']}`", r["formulation"], str(r.get("expected") or "—"), _failure_status(r),
+             _first_line(r.get("message")) if r.get("message") else "—") for r in failed[:shown]]
+    return rows, max(0, len(failed) - shown)
+
+
+def best_presets(records: list[dict[str, Any]]) -> dict[str, str]:
+    """Each solver's best preset over ``records``: the highest correct-outcome rate (success
+    also counts wrong verdicts), ties broken by the lower shifted geometric mean of the wall time
+    (failures at their time limit), then by the order of :data:`PRESETS`."""
+    scores: dict[str, list[tuple[tuple[float, float, int], str]]] = defaultdict(list)
+    for (solver, preset), runs in _by_config(records).items():
+        sgm = shifted_geometric_mean(_values(runs, "wall_time"), SHIFTS["wall_time"])
+        rank = PRESETS.index(preset) if preset in PRESETS else len(PRESETS)
+        scores[solver].append(((-sum(r["correct"] for r in runs) / len(runs), sgm if math.isfinite(sgm) else math.inf, rank), preset))
+    return {solver: min(options)[1] for solver, options in scores.items()}
+
+
+def shown_configs(records: list[dict[str, Any]], all_presets: bool) -> list[Config]:
+    """The configurations the figures draw: all of them, or each solver's best preset."""
+    if all_presets:
+        return _configs(records)
+    best = best_presets(records)
+    return [c for c in _configs(records) if best.get(c[0]) == c[1]]
+
+
 # --- profiles ---------------------------------------------------------------------------------
 def profile_times(records: list[dict[str, Any]], key: str) -> tuple[dict[Config, dict[str, float | None]], int, int]:
     """Per configuration, its time (``key``) on each problem (instance x formulation) it got right
@@ -220,6 +318,7 @@ def profile_times(records: list[dict[str, Any]], key: str) -> tuple[dict[Config,
 def _header(doc: Document, records: list[dict[str, Any]], info: ReportInfo, bugs: int = 0) -> None:
     m, v = machine(), versions()
     hosts = sorted({r.get("host", "?") for r in records})
+    commit = git_commit()
     instances = {r["instance"] for r in records}
     partial = info.planned is not None and len(records) < info.planned
     doc.add(Paragraph(f"Generated {time.strftime('%Y-%m-%d %H:%M:%S')} from {len(records)} runs of {len(instances)} instances"
@@ -233,6 +332,8 @@ def _header(doc: Document, records: list[dict[str, Any]], info: ReportInfo, bugs
         f"Machine: {m['platform']}, {m['cpu']}, {m['cpus']} CPUs ({m['usable_cpus']} usable), Python {m['python']}; "
         f"records from host(s) {', '.join(hosts)}.",
         "Packages: " + ", ".join(f"{k} {val}" for k, val in v.items()) + ".",
+        f"Code: git commit `{commit}`" + (" (not a git checkout: installed from a package)" if commit == "unknown" else "")
+        + " when the report was written.",
         (f"Time limit per run: {info.timeout:g} s" if info.timeout else "Time limit per run: as recorded")
         + ": the solver's own time-limit option where it has one; the local executor's worker processes also kill a run "
         "still going at twice its limit plus 10 s; any run over its limit counts as failed.",
@@ -277,7 +378,33 @@ def _definitions(doc: Document) -> None:
     )))
 
 
-def _set_section(doc: Document, name: str, records: list[dict[str, Any]], out_dir: Path, figures: bool, bugs: int = 0) -> None:
+def _settings_section(doc: Document, records: list[dict[str, Any]]) -> None:
+    doc.add(Heading("Solver settings"))
+    doc.add(Paragraph("The options each configuration's runs passed to the solver: the backend's preset "
+                      "(grasp_opt/solvers/), with its time-limit option for the run's limit merged in where it has one."))
+    doc.add(Table("solver options per configuration", SETTINGS_HEADER, tuple(settings_rows(records)), SETTINGS_ALIGN))
+
+
+def _failure_section(doc: Document, records: list[dict[str, Any]]) -> None:
+    doc.add(Heading("Failed runs"))
+    groups = _by_config(records)
+    failing = [c for c in _configs(records) if any(not r["correct"] for r in groups[c])]
+    if not failing:
+        doc.add(Paragraph("Every run of every configuration has the correct outcome within its time limit."))
+        return
+    doc.add(Paragraph("Per configuration, its runs whose outcome is not correct (failed, wrong, or over the time limit); "
+                      f"at most {FAILURES_SHOWN} each, the rest counted — `results.jsonl` holds them all."))
+    for solver, preset in failing:
+        runs = groups[(solver, preset)]
+        rows, more = failure_rows(runs)
+        failed = len(rows) + more
+        doc.add(Table(f"failed: {solver}/{preset} ({failed} of {len(runs)} runs)", FAILURE_HEADER, tuple(rows), FAILURE_ALIGN))
+        if more:
+            doc.add(Paragraph(f"… and {more} more failed run(s) of {solver}/{preset}."))
+
+
+def _set_section(doc: Document, name: str, records: list[dict[str, Any]], out_dir: Path, figures: bool, bugs: int = 0,
+                 all_presets: bool = False) -> None:
     problem_set = SETS.get(name)
     doc.add(Heading(f"Set `{name}`: {problem_set.title if problem_set else name}"))
     if problem_set is not None and problem_set.pending:
@@ -317,6 +444,11 @@ def _set_section(doc: Document, name: str, records: list[dict[str, Any]], out_di
     if not figures:
         return
     solvers = list(backends())
+    shown = shown_configs(records, all_presets)
+    if not all_presets:
+        doc.add(Paragraph("Figures: each solver's best preset on this set (highest correct-outcome rate, ties by wall-time "
+                          "SGM): " + ", ".join(f"{s}/{p}" for s, p in shown) + "; `grasp-opt bench --all-presets` draws every preset."))
+    records = [r for r in records if (r["solver"], r["preset"]) in set(shown)]
     panels, counts = [], []
     for key, label in (("wall_time", "wall time"), ("solve_time", "solver-reported time")):
         times, used, total = profile_times(records, key)
@@ -356,6 +488,7 @@ def _bug_section(doc: Document, bugs: list[dict[str, Any]]) -> None:
 def build_document(records: list[dict[str, Any]], out_dir: Path, info: ReportInfo, figures: bool = True) -> Document:
     doc = Document(f"grasp-opt solver benchmark{f' — suite {info.suite}' if info.suite else ''}")
     bugs = [r for r in records if is_bug(r)]
+    doc.add(Contents())
     _header(doc, records, info, len(bugs))
     _definitions(doc)
     if bugs:
@@ -371,7 +504,10 @@ def build_document(records: list[dict[str, Any]], out_dir: Path, info: ReportInf
     names = [s for s in SETS if s in by_set or s in bug_sets or s in info.sets or SETS[s].pending]
     names += sorted((set(by_set) | set(bug_sets)) - set(SETS))
     for name in names:
-        _set_section(doc, name, by_set.get(name, []), out_dir, figures, bug_sets.get(name, 0))
+        _set_section(doc, name, by_set.get(name, []), out_dir, figures, bug_sets.get(name, 0), info.all_presets)
+    if records:
+        _failure_section(doc, records)
+        _settings_section(doc, records)
     return doc
 
 
@@ -391,5 +527,5 @@ def write_report(records: Sequence[dict[str, Any]], out_dir: Path, info: ReportI
     doc = build_document(list(records), out_dir, info, figures)
     md, page = out_dir / "report.md", out_dir / "report.html"
     md.write_text(to_markdown(doc))
-    page.write_text(to_html(doc))
+    page.write_text(to_html(doc, out_dir))  # figures embedded: the page stands alone
     return {"markdown": md, "html": page, **{p.stem: p for p in sorted(out_dir.glob("*.png"))}}
