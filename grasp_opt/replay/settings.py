@@ -1,7 +1,7 @@
 """The replay's modelling and driving choices, in one frozen record (:class:`ReplaySettings`).
 
 Every default below was chosen by checking the MuJoCo set-up against closed forms
-(``tests/test_mujoco_replay.py``; the reasons are in the README's replay section):
+(``tests/test_mujoco_replay.py``; the reasons are in docs/guide/planning.md, "Replaying a plan in MuJoCo"):
 
 * ``speed`` 5 mm/s: the fastest point of the hand (or of the object) moves at most this fast, so
   the replay is quasi-static like the plan (inertial forces ``m v^2 / L`` are under 1e-4 of the weight);
@@ -18,7 +18,7 @@ Every default below was chosen by checking the MuJoCo set-up against closed form
   which issue 13's check found less faithful), so the contact forces move a fingertip by about
   1e-6 m. On the
   shipped example the deviation from the plan falls with each of these (a softer servo, a softer
-  contact, larger spheres each add to it; README).
+  contact, larger spheres each add to it; docs/guide/planning.md).
 """
 
 from __future__ import annotations
