@@ -55,7 +55,7 @@ _COLORS = {
     "icr": "#8e44ad", "support": "#555555", "weight": "#2c3e50",
 }
 
-_KEY_ORDER = ("support", "contact", "maintained", "separating", "centre of mass", "weight", "contact force",
+_KEY_ORDER = ("support", "contact", "maintained", "separating", "inward normal", "centre of mass", "weight", "contact force",
               "hand velocity", "object point", "instantaneous", "centre of rotation")
 
 _OUTCOME_TEXT = {
@@ -153,10 +153,10 @@ def _supports(problem: MotionProblem, size: float) -> list[tuple[np.ndarray, np.
 
 
 def _arrow(ax: Axes, tail: np.ndarray, head: np.ndarray, color: str, lw: float = 1.8, zorder: int = 5,
-           style: str = "-|>", linestyle: str = "-", mutation: float = 11) -> None:
-    ax.annotate("", xy=tuple(head), xytext=tuple(tail), zorder=zorder,
-                arrowprops=dict(arrowstyle=style, color=color, lw=lw, linestyle=linestyle,
-                                shrinkA=0, shrinkB=0, mutation_scale=mutation))
+           style: str = "-|>", linestyle: str = "-", mutation: float = 11) -> Any:
+    return ax.annotate("", xy=tuple(head), xytext=tuple(tail), zorder=zorder,
+                       arrowprops=dict(arrowstyle=style, color=color, lw=lw, linestyle=linestyle,
+                                       shrinkA=0, shrinkB=0, mutation_scale=mutation))
 
 
 def _label(ax: Axes, at: np.ndarray, away: np.ndarray, text: str, color: str, offset: float) -> np.ndarray:
@@ -250,6 +250,10 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: Result | None = None,
     seen: list[np.ndarray] = list(_scene_points(problem))
     key: dict[str, object] = {}
 
+    def keyed(artist: Any, label: str) -> None:
+        """Mark a drawn artist as the one legend entry ``label`` stands for (gid ``"key:<label>"``)."""
+        artist.set_gid(f"key:{label}")
+
     # --- object, support ----------------------------------------------------------------------
     if problem.shape is not None:
         ax.add_patch(Polygon(problem.shape.vertices, closed=True, fc=_COLORS["object"], ec=_COLORS["edge"], lw=1.5, zorder=1))
@@ -257,7 +261,7 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: Result | None = None,
         t = np.array([n[1], -n[0]])
         pad, depth = 0.15 * size, 0.05 * size
         a, b = p0 + (s0 - pad) * t, p0 + (s1 + pad) * t
-        ax.plot([a[0], b[0]], [a[1], b[1]], color=_COLORS["support"], lw=1.5, zorder=2)
+        keyed(ax.plot([a[0], b[0]], [a[1], b[1]], color=_COLORS["support"], lw=1.5, zorder=2)[0], "support")
         ax.add_patch(Polygon([a, b, b - depth * n, a - depth * n], closed=True, fc="none", ec=_COLORS["support"],
                              hatch="////", lw=0, zorder=0, alpha=0.6))
         seen += [a, b, a - depth * n, b - depth * n]
@@ -284,12 +288,12 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: Result | None = None,
         force_scale = FORCE_FRACTION * size / fmax if fmax > 0 else 0.0
 
     # --- centre of mass and weight ------------------------------------------------------------
-    ax.plot(*com, marker="o", ms=7, mfc="white", mec=_COLORS["com"], mew=1.5, zorder=7, ls="none")
+    keyed(ax.plot(*com, marker="o", ms=7, mfc="white", mec=_COLORS["com"], mew=1.5, zorder=7, ls="none")[0], "centre of mass")
     ax.plot(*com, marker="+", ms=7, color=_COLORS["com"], mew=1.2, zorder=7, ls="none")
-    key["centre of mass"] = Line2D([], [], marker="o", mfc="white", mec=_COLORS["com"], ls="none")
+    key["centre of mass"] = Line2D([], [], marker="$\\oplus$", ms=8, color=_COLORS["com"], ls="none")
     if optimal and force_scale > 0 and np.linalg.norm(weight) > 0:
         tip = com + force_scale * weight
-        _arrow(ax, com, tip, _COLORS["weight"], lw=1.4, linestyle="--")
+        keyed(_arrow(ax, com, tip, _COLORS["weight"], lw=1.4, linestyle="--"), "weight m g")
         gdir = weight / np.linalg.norm(weight)
         seen.append(_label(ax, tip, gdir, f"mg {np.linalg.norm(weight):.3g} N", _COLORS["weight"], 0.015 * size))
         seen.append(tip)
@@ -301,17 +305,19 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: Result | None = None,
     for i, c in enumerate(problem.contacts):
         p, n = np.asarray(c.point, float), np.asarray(c.normal, float)
         separating = _separating(result, optimal, i)
-        _arrow(ax, p, p + NORMAL_FRACTION * size * n, _COLORS["normal"], lw=0.9, style="->", mutation=7, zorder=3)
+        keyed(_arrow(ax, p, p + NORMAL_FRACTION * size * n, _COLORS["normal"], lw=0.9, style="->", mutation=7, zorder=3),
+              "inward normal n")
+        key["inward normal n"] = Line2D([], [], color=_COLORS["normal"], lw=0.9, marker=">", ms=4)
         if np.linalg.norm(c.hand_velocity) > 0 and v_scale > 0:
             tip = p + v_scale * np.asarray(c.hand_velocity, float)
-            _arrow(ax, p, tip, _COLORS["hand"], lw=2.2, zorder=9)
+            keyed(_arrow(ax, p, tip, _COLORS["hand"], lw=2.2, zorder=9), "hand velocity")
             seen.append(tip)
             key["hand velocity"] = Line2D([], [], color=_COLORS["hand"], lw=2)
         if separating:
-            ax.plot(*p, marker="o", ms=7, mfc="white", mec=_COLORS["separating"], mew=1.5, zorder=7, ls="none")
+            keyed(ax.plot(*p, marker="o", ms=7, mfc="white", mec=_COLORS["separating"], mew=1.5, zorder=7, ls="none")[0], "separating contact")
             key["separating contact"] = Line2D([], [], marker="o", mfc="white", mec=_COLORS["separating"], ls="none")
         else:
-            ax.plot(*p, marker="o", ms=6, color="black", zorder=7, ls="none")
+            keyed(ax.plot(*p, marker="o", ms=6, color="black", zorder=7, ls="none")[0], "contact" if not optimal else "maintained contact")
             key["contact" if not optimal else "maintained contact"] = Line2D([], [], marker="o", color="black", ls="none")
         away = _free_direction(-n, np.asarray(c.hand_velocity, float))
         if not optimal:
@@ -320,7 +326,8 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: Result | None = None,
         f, magnitude = float(forces[i]), float(magnitudes[i])
         if magnitude > tiny and force_scale > 0 and not separating:
             tail = p - force_scale * vectors[i]
-            _arrow(ax, tail, p, _COLORS["force"], lw=2.2, zorder=6)
+            keyed(_arrow(ax, tail, p, _COLORS["force"], lw=2.2, zorder=6),
+                  "contact force c_n n + c_t t" if friction else "contact force c_n n")
             if friction:
                 ft = float(np.dot(vectors[i] - f * n, tangent_basis(n)[0]))
                 text = f"{c.name} {f:.3g} N, t {ft:.3g} N{_mode_text(result, i)}"
@@ -340,19 +347,21 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: Result | None = None,
             v = point_velocity(twist, com, p)
             if np.linalg.norm(v) * v_scale > 1e-3 * size:
                 tip = np.asarray(p, float) + v_scale * v
-                _arrow(ax, p, tip, _COLORS["motion"], lw=1.6, zorder=6, mutation=9)
+                keyed(_arrow(ax, p, tip, _COLORS["motion"], lw=1.6, zorder=6, mutation=9), "object point velocity")
                 seen.append(tip)
                 key["object point velocity"] = Line2D([], [], color=_COLORS["motion"], lw=1.6)
         v, w = twist[:2], float(twist[2])
         if w != 0 and abs(w) * size > 1e-6 * float(np.linalg.norm(v)):
             icr = com + np.array([-v[1], v[0]]) / w
             if np.linalg.norm(icr - com) <= 3 * size:
-                ax.plot(*icr, marker="X", ms=9, color=_COLORS["icr"], mec="white", mew=0.8, zorder=8, ls="none")
-                seen.append(icr)
                 turn = "CCW" if w > 0 else "CW"
+                keyed(ax.plot(*icr, marker="X", ms=9, color=_COLORS["icr"], mec="white", mew=0.8, zorder=8, ls="none")[0],
+                      f"instantaneous centre of rotation ({turn})")
+                seen.append(icr)
                 key[f"instantaneous centre of rotation ({turn})"] = Line2D([], [], marker="X", color=_COLORS["icr"], ls="none")
             else:
-                key["centre of rotation off-scene (near translation)"] = Line2D([], [], color="none")
+                # a note, not a symbol: nothing is drawn for it, so its handle is blank (gid "note:")
+                key["centre of rotation off-scene (near translation)"] = Line2D([], [], color="none", gid="note:icr")
 
     # --- frame --------------------------------------------------------------------------------
     pts = np.array(seen, dtype=float)
@@ -372,8 +381,13 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: Result | None = None,
             return max(hits)[1] if hits else len(_KEY_ORDER)
 
         order = sorted(key, key=rank)
-        ax.legend([key[k] for k in order], order, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
-                  frameon=False, borderaxespad=0.0)
+        for k in order:
+            if key[k].get_gid() is None:
+                key[k].set_gid(f"key:{k}")
+        legend = ax.legend([key[k] for k in order], order, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                           frameon=False, borderaxespad=0.0)
+        for drawn_handle, k in zip(legend.legend_handles, order, strict=True):  # the key's gid, for checks of what is drawn
+            drawn_handle.set_gid(key[k].get_gid())
     return ax
 
 

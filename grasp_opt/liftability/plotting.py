@@ -11,7 +11,11 @@ the curve. ``style="colour"`` keeps the line codes and gives each label its own 
 Also drawn: the support line, finger 1 (and 5) as solid black triangles pointing along the
 inward normal, the centre of mass, the construction points of §2.4 (q13, q14, q1g; q53, q54,
 q5g) with the lines of action of f1 (and f5) through them, and the translation window on the
-gravity line (q1g to q5g, or the friction window of §2.5).
+gravity line (q1g to q5g, or the friction window of §2.5). Vertices are labelled ``v0, v1, …``
+(as the text report's "breaks v0,v1"), so they do not read as the fingers' 1 and 5.
+
+The legend lists only what is drawn: :func:`draw_regions` returns the keys it drew (each keyed
+artist carries the gid ``"key:<name>"``), and a multi-panel figure keys the union of its panels.
 
 matplotlib is imported only when a function here is called; figures use the Agg canvas and
 never pyplot's global state.
@@ -85,21 +89,48 @@ def _has_window(regions: LiftabilityRegions) -> bool:
     return ("q1g" in w and "q5g" in w) or ("window_bottom" in w and "window_top" in w)
 
 
-def legend_handles(style: str = "paper", windows: bool = True, fingers: bool = True, translation_window: bool = True) -> list[Any]:
-    """Legend entries for the five codes (and the drawn markers), as matplotlib artists."""
+#: Keys of the non-code legend entries, in legend order. Each drawn artist of an entry carries
+#: the gid ``"key:<name>"``, so a legend can be built from (and checked against) what was drawn.
+KEYS = ("finger", "com", "line_of_action", "window", "vertex")
+_KEY_TEXT = {"finger": "finger contact (1, 5)", "com": "centre of mass", "line_of_action": "finger line of action, points q",
+             "window": "translation window", "vertex": "v0, v1, …: vertex numbers"}
+
+
+def _tag(artist: Any, key: str, drawn: set[str]) -> Any:
+    """Mark ``artist`` as drawn for legend entry ``key`` (a code label's name or one of KEYS)."""
+    artist.set_gid(f"key:{key}")
+    drawn.add(key)
+    return artist
+
+
+def legend_handles(style: str = "paper", windows: bool = True, fingers: bool = True, translation_window: bool = True,
+                   drawn: set[str] | frozenset[str] | None = None) -> list[Any]:
+    """Legend entries, as matplotlib proxy artists (gid ``"key:<name>"``): the five codes, then the
+    markers. ``drawn`` (the set :func:`draw_regions` returns, or a union over panels) keeps only
+    what was drawn; J (no curve) is kept when a J region is listed, its handle empty on purpose.
+    Without ``drawn`` the flags choose, as before."""
     from matplotlib.lines import Line2D
 
+    if drawn is None:
+        drawn = {lab.name for lab in LABELS} | {"com", "vertex"} | ({"finger", "finger5"} if fingers else set()) \
+            | ({"line_of_action"} if windows else set()) | ({"window"} if windows and translation_window else set())
     handles = []
     for lab in LABELS:
+        if lab.name not in drawn:
+            continue
         kw = _line_kwargs(lab, style)
-        handles.append(Line2D([], [], label=_DESCRIPTION[lab], **(kw or dict(color="none"))))
-    if fingers:
-        handles.append(Line2D([], [], ls="none", marker="v", color=_INK, ms=8, label="finger contact (1, 5)"))
-    handles.append(Line2D([], [], ls="none", marker="o", mfc="white", mec=_INK, mew=1.4, ms=7, label="centre of mass"))
-    if windows:
-        handles.append(Line2D([], [], color=_LIGHT, lw=0.9, ls="-", label="finger line of action, windows q"))
-    if windows and translation_window:
-        handles.append(Line2D([], [], color=_WINDOW, lw=5, alpha=0.55, label="translation window"))
+        handles.append(Line2D([], [], label=_DESCRIPTION[lab], gid=f"key:{lab.name}", **(kw or dict(color="none"))))
+    proxies = {
+        "finger": dict(ls="none", marker="v", color=_INK, ms=8),
+        "com": dict(ls="none", marker="$\\oplus$", color=_INK, ms=9),
+        "line_of_action": dict(color=_LIGHT, lw=0.9, ls="-", marker="o", ms=3.2, mfc="#555555", mec="#555555"),
+        "window": dict(color=_WINDOW, lw=5, alpha=0.55),
+        "vertex": dict(ls="none", marker="$v_0$", color="#6a7580", ms=9),
+    }
+    text = dict(_KEY_TEXT, finger="finger contact (1, 5)" if "finger5" in drawn else "finger contact (1)")
+    for key in KEYS:
+        if key in drawn:
+            handles.append(Line2D([], [], label=text[key], gid=f"key:{key}", **proxies[key]))
     return handles
 
 
@@ -124,22 +155,24 @@ def _point_and_normal(grasp: LiftabilityGrasp, iv: RegionInterval) -> tuple[np.n
     return poly.vertices[iv.index].copy(), np.array([np.cos(iv.lo), np.sin(iv.lo)])
 
 
-def _draw_interval(ax: Axes, grasp: LiftabilityGrasp, iv: RegionInterval, offset: float, style: str) -> None:
+def _draw_interval(ax: Axes, grasp: LiftabilityGrasp, iv: RegionInterval, offset: float, style: str, drawn: set[str]) -> None:
     kw = _line_kwargs(iv.label, style)
     if kw is None:
+        if not iv.is_point:
+            drawn.add(iv.label.name)  # J: keyed as "no curve", nothing to tag
         return
     if iv.is_point:
         if iv.label is not Label.T:  # a zero-length stretch of another label has nothing to show
             return
         p, n = _point_and_normal(grasp, iv)
         tick = np.array([p - 0.45 * offset * n, p - 1.6 * offset * n])
-        ax.plot(tick[:, 0], tick[:, 1], zorder=6, **kw)
+        _tag(ax.plot(tick[:, 0], tick[:, 1], zorder=6, **kw)[0], iv.label.name, drawn)
         return
     pts = _curve_points(grasp, iv, offset)
-    ax.plot(pts[:, 0], pts[:, 1], zorder=5, **kw)
+    _tag(ax.plot(pts[:, 0], pts[:, 1], zorder=5, **kw)[0], iv.label.name, drawn)
 
 
-def _finger(ax: Axes, grasp: LiftabilityGrasp, point: Any, size: float, label: str) -> np.ndarray:
+def _finger(ax: Axes, grasp: LiftabilityGrasp, point: Any, size: float, label: str, drawn: set[str]) -> np.ndarray:
     """A solid black triangle with its apex on the contact, pointing along the inward normal."""
     from matplotlib.patches import Polygon as PolygonPatch
 
@@ -147,7 +180,7 @@ def _finger(ax: Axes, grasp: LiftabilityGrasp, point: Any, size: float, label: s
     t = np.array([-n[1], n[0]])
     base = p - size * n
     tri = np.array([p, base + 0.55 * size * t, base - 0.55 * size * t])
-    ax.add_patch(PolygonPatch(tri, closed=True, facecolor=_INK, edgecolor=_INK, lw=0.8, zorder=8))
+    _tag(ax.add_patch(PolygonPatch(tri, closed=True, facecolor=_INK, edgecolor=_INK, lw=0.8, zorder=8)), "finger", drawn)
     at = p - 1.55 * size * n
     ax.annotate(label, at, ha="center", va="center", fontsize=9, color=_INK, zorder=9)
     return tri
@@ -168,7 +201,7 @@ def _support(ax: Axes, grasp: LiftabilityGrasp, size: float, offset: float) -> N
                            hatch="////", lw=0.0, zorder=1))
 
 
-def _windows(ax: Axes, regions: LiftabilityRegions, size: float, offset: float, bounds: list[np.ndarray]) -> None:
+def _windows(ax: Axes, regions: LiftabilityRegions, size: float, offset: float, bounds: list[np.ndarray], drawn: set[str]) -> None:
     """Lines of action of the fingers through the construction points, and the translation window."""
     g = regions.grasp
     w = {k: np.asarray(v, dtype=float) for k, v in regions.windows.items()}
@@ -191,7 +224,7 @@ def _windows(ax: Axes, regions: LiftabilityRegions, size: float, offset: float, 
         else:
             length = float(np.linalg.norm(targets[0] - p)) if targets else size
         seg = np.array([p - 1.2 * offset * direction, p + (length + 0.06 * size) * direction])
-        ax.plot(seg[:, 0], seg[:, 1], **light)
+        _tag(ax.plot(seg[:, 0], seg[:, 1], **light)[0], "line_of_action", drawn)
 
     xg = float(g.com[0])
     if "window_bottom" in near and "window_top" in near:  # §2.5 conservative window: the cones' edges
@@ -226,10 +259,10 @@ def _windows(ax: Axes, regions: LiftabilityRegions, size: float, offset: float, 
             ax.plot([x, x], [y_support, top], color=_LIGHT, lw=0.7, ls=":", zorder=3)
     if window is not None:
         seg = np.array(window)
-        ax.plot(seg[:, 0], seg[:, 1], color=_WINDOW, lw=5, alpha=0.55, solid_capstyle="butt", zorder=4)
+        _tag(ax.plot(seg[:, 0], seg[:, 1], color=_WINDOW, lw=5, alpha=0.55, solid_capstyle="butt", zorder=4)[0], "window", drawn)
     names = {"window_bottom": "", "window_top": ""}
     for k, v in near.items():
-        ax.plot(*v, ls="none", marker="o", ms=3.2, color="#555555", zorder=7)
+        _tag(ax.plot(*v, ls="none", marker="o", ms=3.2, color="#555555", zorder=7)[0], "line_of_action", drawn)
         shown = ({"1": "5", "5": "1"}.get(k[1], k[1]) + k[2:]) if swapped and k.startswith("q") else k[1:]
         text = names.get(k, f"$q_{{{shown}}}$")  # labelled in the user's finger numbering
         if text:
@@ -237,15 +270,16 @@ def _windows(ax: Axes, regions: LiftabilityRegions, size: float, offset: float, 
         bounds.append(v)
 
 
-def _vertex_labels(ax: Axes, grasp: LiftabilityGrasp, offset: float) -> None:
+def _vertex_labels(ax: Axes, grasp: LiftabilityGrasp, offset: float, drawn: set[str]) -> None:
+    """``v0, v1, …`` beside each vertex (a ``v``, so they do not read as the fingers' 1 and 5)."""
     poly = grasp.polygon
     n = poly.n_vertices
     for i in range(n):
         m = poly.inward_normal((i - 1) % n) + poly.inward_normal(i)
         m = m / max(float(np.linalg.norm(m)), 1e-300)
         at = poly.vertices[i] - 2.7 * offset * m
-        ax.annotate(str(i), at, ha="center", va="center", fontsize=7, color="#6a7580", zorder=9,
-                    bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85))
+        _tag(ax.annotate(f"v{i}", at, ha="center", va="center", fontsize=7, color="#6a7580", zorder=9,
+                         bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85)), "vertex", drawn)
 
 
 def _panel_title(regions: LiftabilityRegions) -> str:
@@ -257,11 +291,13 @@ def _panel_title(regions: LiftabilityRegions) -> str:
 
 
 def draw_regions(ax: Axes, regions: LiftabilityRegions, style: str = "paper", offset: float | None = None, show_windows: bool = True,
-                 show_fingers: bool = True, legend: bool = True) -> None:
+                 show_fingers: bool = True, legend: bool = True) -> frozenset[str]:
     """Draw ``regions`` on ``ax``: the object, the coded region curves offset outside its
     perimeter (see the module docstring), the support, the fingers, the centre of mass and the
     windows. ``offset`` is the curve's distance from the perimeter (m; default 4 % of the object's
-    size). An incomplete region set (``complete=False``, only T) draws only what it lists."""
+    size). An incomplete region set (``complete=False``, only T) draws only what it lists.
+    Returns the legend keys drawn (code names ``"S"``, ``"B3"``, … and :data:`KEYS`), for
+    :func:`legend_handles`."""
     from matplotlib.patches import Polygon as PolygonPatch
 
     if style not in STYLES:
@@ -275,27 +311,29 @@ def draw_regions(ax: Axes, regions: LiftabilityRegions, style: str = "paper", of
     if not np.isfinite(offset) or offset <= 0:
         raise ValidationError("offset", f"is {offset!r}", "give a positive distance (m), or None for the default")
     bounds: list[np.ndarray] = [poly.vertices.min(axis=0) - 3.2 * offset, poly.vertices.max(axis=0) + 3.2 * offset]
+    drawn: set[str] = set()
 
     _support(ax, g, size, offset)
     ax.add_patch(PolygonPatch(poly.vertices, closed=True, facecolor="#e8edf2", edgecolor="#34495e", lw=1.2, zorder=2))
     for iv in regions.intervals:
-        _draw_interval(ax, g, iv, offset, style)
+        _draw_interval(ax, g, iv, offset, style, drawn)
     if show_windows:
-        _windows(ax, regions, size, offset, bounds)
+        _windows(ax, regions, size, offset, bounds, drawn)
     com = np.asarray(g.com, dtype=float)
-    ax.plot(*com, ls="none", marker="o", mfc="white", mec=_INK, mew=1.4, ms=7, zorder=9)
+    _tag(ax.plot(*com, ls="none", marker="o", mfc="white", mec=_INK, mew=1.4, ms=7, zorder=9)[0], "com", drawn)
     ax.plot(*com, ls="none", marker="+", color=_INK, ms=7, mew=1.0, zorder=10)
     if show_fingers:
         fsize = 1.9 * offset
-        bounds.extend(_finger(ax, g, g.finger1, fsize, "1"))
+        bounds.extend(_finger(ax, g, g.finger1, fsize, "1", drawn))
         if g.finger5 is not None:
-            bounds.extend(_finger(ax, g, g.finger5, fsize, "5"))
+            bounds.extend(_finger(ax, g, g.finger5, fsize, "5", drawn))
+            drawn.add("finger5")  # the key then names both fingers
         p1, n1 = g.position_normal(g.finger1)
         bounds.append(p1 - 2.3 * fsize * n1)
         if g.finger5 is not None:
             p5, _ = g.position_normal(g.finger5)
             bounds.append(p5 - 2.3 * fsize * n1)
-    _vertex_labels(ax, g, offset)
+    _vertex_labels(ax, g, offset, drawn)
     pts = np.array(bounds)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     pad = 0.03 * size
@@ -308,8 +346,12 @@ def draw_regions(ax: Axes, regions: LiftabilityRegions, style: str = "paper", of
     for spine in ax.spines.values():
         spine.set_visible(False)
     if legend:
-        ax.legend(handles=legend_handles(style, windows=show_windows, fingers=show_fingers, translation_window=_has_window(regions)), loc="upper center",
-                  bbox_to_anchor=(0.5, -0.02), ncol=2, fontsize=8, frameon=False, handlelength=3.2)
+        handles = legend_handles(style, drawn=drawn)
+        legend = ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=2, fontsize=8, frameon=False,
+                           handlelength=3.2)
+        for drawn_handle, proxy in zip(legend.legend_handles, handles, strict=True):  # the key's gid, for checks of what is drawn
+            drawn_handle.set_gid(proxy.get_gid())
+    return frozenset(drawn)
 
 
 def save_regions_figure(regions: LiftabilityRegions, path: str | Path, style: str = "paper", title: str | None = None,
@@ -338,19 +380,22 @@ def save_regions_figure(regions: LiftabilityRegions, path: str | Path, style: st
     try:
         axes = [fig.add_subplot(nrows, ncols, i + 1) for i in range(n)]
         aspect = 0.3
+        drawn: set[str] = set()
         for ax, (text, reg) in zip(axes, panels, strict=True):
-            draw_regions(ax, reg, style=style, legend=False)
+            drawn |= draw_regions(ax, reg, style=style, legend=False)
             ax.set_title(text, fontsize=9)
             (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
             aspect = max(aspect, (y1 - y0) / (x1 - x0))
-        handles = legend_handles(style, translation_window=any(_has_window(reg) for _, reg in panels))
+        handles = legend_handles(style, drawn=drawn)  # only what some panel draws
         legend_rows = int(np.ceil(len(handles) / min(5, 3 * ncols)))
         height = nrows * (min(0.9 * panel_w * aspect, 7.0) + 0.35) + 0.25 * legend_rows + 0.3 + (0.35 if title else 0.0)
         fig.set_size_inches(panel_w * ncols, height)
         if title:
             fig.suptitle(title, fontsize=11)
-        fig.legend(handles=handles, loc="outside lower center", ncol=min(5, 3 * ncols), fontsize=8, frameon=False,
-                   handlelength=3.2)
+        legend = fig.legend(handles=handles, loc="outside lower center", ncol=min(5, 3 * ncols), fontsize=8, frameon=False,
+                            handlelength=3.2)
+        for drawn_handle, proxy in zip(legend.legend_handles, handles, strict=True):  # the key's gid, for checks of what is drawn
+            drawn_handle.set_gid(proxy.get_gid())
         fig.savefig(path, format="png", bbox_inches="tight", pad_inches=0.1)
     finally:
         fig.clear()
@@ -362,4 +407,4 @@ def two_point_of(grasp: LiftabilityGrasp) -> LiftabilityGrasp:
     return LiftabilityGrasp(grasp.polygon, grasp.support_edge, grasp.finger1, None, com=grasp.com, name=grasp.name)
 
 
-__all__ = ["OFFSET_FRACTION", "draw_regions", "legend_handles", "object_size", "save_regions_figure", "two_point_of"]
+__all__ = ["KEYS", "OFFSET_FRACTION", "draw_regions", "legend_handles", "object_size", "save_regions_figure", "two_point_of"]

@@ -3,20 +3,21 @@ manipulation, the lifting-phase-plane trajectory (as the paper's Figs. 21 and 23
 and the JSON (matplotlib, optional; ``pip install 'grasp-opt[plot]'``).
 
 * :func:`save_keyframes` — a few states in a row: the support, the object and its centre of mass
-  with its weight ``m g``, the hand's links (palm grey, finger 1 blue, finger 2 red; hinges as
-  rings), and every contact with its normal force ``c_n n`` as an arrow pushing on the object
-  (a hollow dot: the contact separates). One force scale for all frames (and the GIF):
-  :func:`force_scale`.
+  with its weight ``m g``, the hand's links (palm grey, finger 1 blue, finger 2 red; joints as
+  amber diamonds), and every contact with its normal force ``c_n n`` as an arrow pushing on the
+  object (a filled dot: a contact that stays; a hollow dot: one that separates; a dashed arrow: a
+  force capped to fit). One force scale for all frames (and the GIF): :func:`force_scale`. The
+  legend lists only what the frames draw (:func:`scene_keys`).
 * :func:`save_lpp` — the LPP ``(cos psi_i, d_i)`` (eq. 70, about the centre of mass): each
   finger and palm contact's vertex ``y_i`` over the steps (a line per contact, coloured by its link;
   open circle where it appears, filled where it ends), the LPP triangle at a few steps of the
-  lifting phase (labelled with the step), the
+  lifting phase (its centre marked, the step index written beside it on a leader line), the
   origin (gravity's image), the *valid region* of the pusher's vertex at the start of the lifting
   phase (the cone ``-a y_1 - b y_5``, ``a, b >= 0``, of the flat finger's two vertices: the
   triangle contains the origin iff the third vertex lies in it), and the jumps (a new contact on a
   link, dashed arrow from the vertex it replaces).
 * :func:`save_gif` — the same scene as the key frames, one frame per step (subsampled to at most
-  ``max_frames``), written with matplotlib's ``PillowWriter``.
+  ``max_frames``), with the key frames' legend below, written with matplotlib's ``PillowWriter``.
 * :func:`write_json` — ``Plan.as_dict()``; :func:`write_outputs` — all four into a folder.
 
 matplotlib is imported only when a drawing function is called; figures use the Agg canvas and
@@ -46,6 +47,7 @@ _LINK = {PALM: "#5d6d7e", FINGER1: "#1f77b4", FINGER2: "#d62728", SUPPORT: "#7f7
 _OBJECT_FACE, _OBJECT_EDGE = "#e8edf2", "#34495e"
 _FORCE = "#c0392b"
 _VALID = "#2ca02c"
+_JOINT = "#f39c12"
 #: Longest force arrow, as a fraction of the object's size.
 FORCE_FRACTION = 0.35
 #: Names of the files :func:`write_outputs` writes.
@@ -131,22 +133,29 @@ def _caption(plan: Plan, step: LiftingStep) -> str:
 
 
 # --- the scene -------------------------------------------------------------------------------------
-def _arrow(ax: Axes, start: np.ndarray, end: np.ndarray, colour: str, width: float, zorder: int, dashed: bool = False) -> None:
+def _arrow(ax: Axes, start: np.ndarray, end: np.ndarray, colour: str, width: float, zorder: int, dashed: bool = False) -> Any:
     """An arrow from ``start`` to ``end`` (data units), clipped to the axes."""
     from matplotlib.patches import FancyArrowPatch
 
-    ax.add_patch(FancyArrowPatch(tuple(start), tuple(end), arrowstyle="-|>", mutation_scale=10, color=colour, lw=width,
-                                 ls="--" if dashed else "-", shrinkA=0, shrinkB=0, zorder=zorder))
+    return ax.add_patch(FancyArrowPatch(tuple(start), tuple(end), arrowstyle="-|>", mutation_scale=10, color=colour, lw=width,
+                                        ls="--" if dashed else "-", shrinkA=0, shrinkB=0, zorder=zorder))
 
 
 def draw_state(ax: Axes, plan: Plan, step: LiftingStep | int, *, scale: float | None = None,
-               bounds: tuple[np.ndarray, np.ndarray] | None = None, title: str | None = None) -> None:
+               bounds: tuple[np.ndarray, np.ndarray] | None = None, title: str | None = None) -> frozenset[str]:
     """Draw the state of ``step`` on ``ax`` (module docstring); ``scale``: m of arrow per N (default
-    :func:`force_scale`); ``bounds``: the view (default: this step's scene)."""
+    :func:`force_scale`); ``bounds``: the view (default: this step's scene). Returns the legend keys
+    drawn (:data:`SCENE_KEYS`); each keyed artist carries the gid ``"key:<name>"``."""
     from matplotlib.patches import Polygon as PolygonPatch
     from matplotlib.patches import Rectangle
 
     s = plan.steps[step] if isinstance(step, int) else step
+    drawn: set[str] = set()
+
+    def tag(artist: Any, key: str) -> None:
+        artist.set_gid(f"key:{key}")
+        drawn.add(key)
+
     size = _size(plan)
     scale = force_scale(plan) if scale is None else scale
     lo, hi = bounds if bounds is not None else scene_bounds(plan, [s])
@@ -158,26 +167,29 @@ def draw_state(ax: Axes, plan: Plan, step: LiftingStep | int, *, scale: float | 
     ax.add_patch(PolygonPatch(poly.vertices, closed=True, facecolor=_OBJECT_FACE, edgecolor=_OBJECT_EDGE, lw=1.3, zorder=3))
     com = s.pose.com
     weight = _weight(plan) * scale
-    _arrow(ax, com, com - np.array([0.0, weight]), _OBJECT_EDGE, 1.2, zorder=6)
+    tag(_arrow(ax, com, com - np.array([0.0, weight]), _OBJECT_EDGE, 1.2, zorder=6), "weight")
     ax.plot(*com, ls="none", marker="o", mfc="white", mec=_INK, mew=1.2, ms=6, zorder=7)
     ax.plot(*com, ls="none", marker="+", color=_INK, ms=6, mew=0.9, zorder=8)
     # the hand
     width = 3.2 if plan.hand.thickness == 0 else 0.8
     for name, (vertices, _) in plan.hand.bodies(s.hand).items():
         if len(vertices) == 2:
-            ax.plot(vertices[:, 0], vertices[:, 1], color=_LINK[name], lw=width + (1.5 if name == PALM else 0), solid_capstyle="round", zorder=4)
+            tag(ax.plot(vertices[:, 0], vertices[:, 1], color=_LINK[name], lw=width + (1.5 if name == PALM else 0), solid_capstyle="round",
+                        zorder=4)[0], name)
         else:
-            ax.add_patch(PolygonPatch(vertices, closed=True, facecolor=_LINK[name], edgecolor=_INK, lw=width, alpha=0.85, zorder=4))
-    for hinge in plan.hand.hinges(s.hand):
-        ax.plot(*hinge, ls="none", marker="o", mfc="white", mec=_INK, mew=1.0, ms=5, zorder=5)
+            tag(ax.add_patch(PolygonPatch(vertices, closed=True, facecolor=_LINK[name], edgecolor=_INK, lw=width, alpha=0.85, zorder=4)), name)
+    for hinge in plan.hand.hinges(s.hand):  # a diamond of its own colour: a ring would read as a separating contact
+        tag(ax.plot(*hinge, ls="none", **_JOINT_MARKER, zorder=5)[0], "joint")
     # contacts and forces
     for c in s.contacts:
         p, n = np.asarray(c.point), np.asarray(c.normal)
         separating = c.interaction == "separating"
-        ax.plot(*p, ls="none", marker="o", ms=4.2, mec=_INK, mew=0.8, mfc="white" if separating else _INK, zorder=9)
-        if c.force is not None and c.force * scale > 0.01 * size:
+        tag(ax.plot(*p, ls="none", **(_SEPARATING_MARKER if separating else _CONTACT_MARKER), zorder=9)[0],
+            "separating" if separating else "contact")
+        if _force_drawn(c, scale, size):
             length = _force_length(plan, c.force, scale)
-            _arrow(ax, p - length * n, p, _FORCE, 1.4, zorder=8, dashed=c.force * scale > length)
+            capped = c.force * scale > length
+            tag(_arrow(ax, p - length * n, p, _FORCE, 1.4, zorder=8, dashed=capped), "capped" if capped else "force")
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
@@ -186,16 +198,61 @@ def draw_state(ax: Axes, plan: Plan, step: LiftingStep | int, *, scale: float | 
     for spine in ax.spines.values():
         spine.set_visible(False)
     ax.set_title(_caption(plan, s) if title is None else title, fontsize=8.5)
+    return frozenset(drawn)
 
 
-def _legend_scene() -> list[Any]:
+_JOINT_MARKER = dict(marker="D", mfc=_JOINT, mec=_INK, mew=0.8, ms=5)
+_CONTACT_MARKER = dict(marker="o", ms=4.2, mec=_INK, mew=0.8, mfc=_INK)
+_SEPARATING_MARKER = dict(marker="o", ms=4.2, mec=_INK, mew=0.8, mfc="white")
+#: Legend keys of the scene (:func:`draw_state`), in legend order.
+SCENE_KEYS = (PALM, FINGER1, FINGER2, "joint", "contact", "separating", "force", "capped", "weight")
+
+
+def _force_drawn(contact: Any, scale: float, size: float) -> bool:
+    return contact.force is not None and contact.force * scale > 0.01 * size
+
+
+def scene_keys(plan: Plan, steps: Sequence[int]) -> frozenset[str]:
+    """The legend keys :func:`draw_state` draws over ``steps``, read from the plan's data (not
+    from a drawing), so an animation can carry one legend from its first frame."""
+    scale, size = force_scale(plan), _size(plan)
+    keys: set[str] = {"weight"}
+    for i in steps:
+        s = plan.steps[i]
+        keys.update(plan.hand.bodies(s.hand))
+        if len(plan.hand.hinges(s.hand)):
+            keys.add("joint")
+        for c in s.contacts:
+            keys.add("separating" if c.interaction == "separating" else "contact")
+            if _force_drawn(c, scale, size):
+                keys.add("capped" if c.force * scale > _force_length(plan, c.force, scale) else "force")
+    return frozenset(keys & set(SCENE_KEYS))
+
+
+def _legend_scene(keys: frozenset[str] | set[str] | None = None) -> list[Any]:
+    """Proxy artists (gid ``"key:<name>"``) for ``keys`` (default: all of :data:`SCENE_KEYS`)."""
     from matplotlib.lines import Line2D
 
-    return [Line2D([], [], color=_LINK[PALM], lw=4.7, label="palm"), Line2D([], [], color=_LINK[FINGER1], lw=3.2, label="finger 1"),
-            Line2D([], [], color=_LINK[FINGER2], lw=3.2, label="finger 2"),
-            Line2D([], [], color=_FORCE, lw=1.4, marker=">", ms=5, label="normal force $c_n n$"),
-            Line2D([], [], ls="none", marker="o", mfc="white", mec=_INK, ms=5, label="separating contact"),
-            Line2D([], [], color=_OBJECT_EDGE, lw=1.2, marker="v", ms=5, label="weight $mg$ at the centre of mass")]
+    proxies = {
+        PALM: dict(color=_LINK[PALM], lw=4.7, label="palm"),
+        FINGER1: dict(color=_LINK[FINGER1], lw=3.2, label="finger 1"),
+        FINGER2: dict(color=_LINK[FINGER2], lw=3.2, label="finger 2"),
+        "joint": dict(ls="none", **_JOINT_MARKER, label="joint"),
+        "contact": dict(ls="none", **_CONTACT_MARKER, label="contact"),
+        "separating": dict(ls="none", **_SEPARATING_MARKER, label="separating contact"),
+        "force": dict(color=_FORCE, lw=1.4, marker=">", ms=5, label="normal force $c_n n$"),
+        "capped": dict(color=_FORCE, lw=1.4, ls="--", marker=">", ms=5, label="force capped to fit"),
+        "weight": dict(color=_OBJECT_EDGE, lw=1.2, marker="v", ms=5, label="weight $mg$ at the centre of mass"),
+    }
+    keys = SCENE_KEYS if keys is None else keys
+    return [Line2D([], [], gid=f"key:{k}", **proxies[k]) for k in SCENE_KEYS if k in keys]
+
+
+def _keep_gids(legend: Any, handles: Sequence[Any]) -> None:
+    """Copy each proxy's gid to the legend's own handle (matplotlib copies the style, not the gid),
+    so a test can match every legend entry to the drawn artists it stands for."""
+    for drawn_handle, proxy in zip(legend.legend_handles, handles, strict=True):
+        drawn_handle.set_gid(proxy.get_gid())
 
 
 def _figure(width: float, height: float, dpi: int = 130, layout: str | None = "constrained"):
@@ -237,9 +294,12 @@ def save_keyframes(plan: Plan, path: str | Path, count: int = 6) -> Path:
         ax.set_axis_off()
     else:
         scale = force_scale(plan)
+        drawn: set[str] = set()
         for j, i in enumerate(picks):
-            draw_state(fig.add_subplot(1, n, j + 1), plan, i, scale=scale, bounds=bounds)
-        fig.legend(handles=_legend_scene(), loc="lower center", ncol=6, fontsize=7.5, frameon=False)
+            drawn |= draw_state(fig.add_subplot(1, n, j + 1), plan, i, scale=scale, bounds=bounds)
+        handles = _legend_scene(drawn)
+        legend = fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), max(5, 2 * n)), fontsize=7.5, frameon=False)
+        _keep_gids(legend, handles)
     fig.suptitle(_headline(plan), fontsize=10, y=1 - 0.08 / height, va="top")
     fig.savefig(path)
     return path
@@ -256,9 +316,20 @@ def _valid_region(plan: Plan) -> tuple[int, np.ndarray, np.ndarray] | None:
     return None
 
 
-def draw_lpp(ax: Axes, plan: Plan, count: int = 4) -> None:
-    """Draw the LPP trajectory of ``plan`` on ``ax`` (module docstring), with ``count`` triangles."""
+def draw_lpp(ax: Axes, plan: Plan, count: int = 4) -> frozenset[str]:
+    """Draw the LPP trajectory of ``plan`` on ``ax`` (module docstring), with ``count`` triangles.
+    Returns the legend keys drawn; each keyed artist and its legend proxy carry the gid ``"key:<name>"``."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
     from matplotlib.patches import Polygon as PolygonPatch
+
+    handles: dict[str, Any] = {}  # legend key -> proxy artist, in drawing order
+
+    def tag(artist: Any, key: str, proxy: Any) -> None:
+        artist.set_gid(f"key:{key}")
+        if key not in handles:
+            proxy.set_gid(f"key:{key}")
+            handles[key] = proxy
 
     traj = plan.lpp_trajectory()
     d_all = [p[1] for e in traj.values() for p in e["points"]] or [0.0]
@@ -269,29 +340,35 @@ def draw_lpp(ax: Axes, plan: Plan, count: int = 4) -> None:
         k, ya, yb = region
         far = 50.0 * max(1.0, dmax)
         cone = [np.zeros(2)] + [-far * y / np.hypot(y[0], y[1] / dmax) for y in (ya, yb)]
-        ax.add_patch(PolygonPatch(np.array(cone), closed=True, facecolor=_VALID, alpha=0.12, edgecolor="none", zorder=1,
-                                  label=f"valid region of the pusher's vertex (step {k})"))
+        tag(ax.add_patch(PolygonPatch(np.array(cone), closed=True, facecolor=_VALID, alpha=0.12, edgecolor="none", zorder=1)), "valid",
+            Patch(facecolor=_VALID, alpha=0.12, label=f"valid region of the pusher's vertex (step {k})"))
     ax.axhline(0.0, color="#bbbbbb", lw=0.8, zorder=2)
     ax.axvline(0.0, color="#bbbbbb", lw=0.8, zorder=2)
     triangles = [s for s in plan.steps if s.lifted and s.lpp is not None]
     picks = sorted(set(np.linspace(0, len(triangles) - 1, min(count, len(triangles))).round().astype(int))) if triangles else []
+    # Centres often crowd together: each number sits on its own leader line, fanned out by turn.
+    fan = [(16, 12), (-16, 12), (16, -12), (-16, -12), (24, 0), (-24, 0)]
     for j, i in enumerate(picks):  # light to dark with time
         s = triangles[i]
         tri = np.asarray(s.lpp.vertices)
         grey = str(0.72 - 0.5 * j / max(len(picks) - 1, 1))
-        ax.add_patch(PolygonPatch(tri, closed=True, facecolor="none", edgecolor=grey, lw=0.9, ls=(0, (3, 2)), zorder=3,
-                                  label="LPP triangle at a few lifting steps (step: its centre)" if j == 0 else None))
-        ax.annotate(str(s.index), tri.mean(axis=0), fontsize=7, color=grey, ha="center", va="center", zorder=3)
-    seen: set[str] = set()
+        tag(ax.add_patch(PolygonPatch(tri, closed=True, facecolor="none", edgecolor=grey, lw=0.9, ls=(0, (3, 2)), zorder=3)), "triangle",
+            Line2D([], [], color="0.45", lw=0.9, ls=(0, (3, 2)), label="LPP triangle at a few lifting steps"))
+        centre = tri.mean(axis=0)
+        tag(ax.plot(*centre, ls="none", marker="x", color=grey, ms=4, mew=1.0, zorder=4)[0], "centre",
+            Line2D([], [], ls="none", marker="x", color="0.45", ms=4, mew=1.0, label="its centre; numbers: step index"))
+        tag(ax.annotate(str(s.index), centre, xytext=fan[j % len(fan)], textcoords="offset points", fontsize=7, color=grey, ha="center",
+                        va="center", zorder=4, arrowprops=dict(arrowstyle="-", color=grey, lw=0.6, shrinkA=1, shrinkB=2)), "centre", Line2D([], []))
     labels: list[tuple[np.ndarray, list[str], str]] = []  # names ending at one point share a label
     for name, entry in traj.items():
         pts, link = entry["points"], entry["link"]
         colour = _LINK.get(link, _INK)
-        label = None if link in seen else {PALM: "palm contacts", FINGER1: "finger 1 contacts", FINGER2: "finger 2 contacts"}.get(link)
-        seen.add(link)
-        ax.plot(pts[:, 0], pts[:, 1], color=colour, lw=1.6, zorder=5, label=label)
-        ax.plot(*pts[0], ls="none", marker="o", mfc="white", mec=colour, mew=1.3, ms=6, zorder=6)
-        ax.plot(*pts[-1], ls="none", marker="o", color=colour, ms=5, zorder=6)
+        label = {PALM: "palm contacts", FINGER1: "finger 1 contacts", FINGER2: "finger 2 contacts"}.get(link, f"{link} contacts")
+        tag(ax.plot(pts[:, 0], pts[:, 1], color=colour, lw=1.6, zorder=5)[0], f"link:{link}", Line2D([], [], color=colour, lw=1.6, label=label))
+        tag(ax.plot(*pts[0], ls="none", marker="o", mfc="white", mec=colour, mew=1.3, ms=6, zorder=6)[0], "first",
+            Line2D([], [], ls="none", marker="o", mfc="white", mec=_INK, mew=1.3, ms=6, label="a contact's vertex where it appears"))
+        tag(ax.plot(*pts[-1], ls="none", marker="o", color=colour, ms=5, zorder=6)[0], "last",
+            Line2D([], [], ls="none", marker="o", color=_INK, ms=5, label="... and where it ends"))
         near = next((lab for lab in labels if lab[2] == colour and abs(lab[0][0] - pts[-1][0]) < 0.02 and abs(lab[0][1] - pts[-1][1]) < 0.02 * dmax), None)
         if near is None:
             labels.append((pts[-1], [name], colour))
@@ -300,7 +377,6 @@ def draw_lpp(ax: Axes, plan: Plan, count: int = 4) -> None:
     for at, names, colour in labels:
         ax.annotate(" / ".join(names), at, xytext=(4, 3), textcoords="offset points", fontsize=6.5, color=colour, zorder=7)
     # jumps: a new contact on a link, from the vertex of the contact it replaces at that step
-    jumped = False
     for e in plan.events:
         if e.kind != "contact_gained" or e.link not in (FINGER1, FINGER2) or e.step >= len(plan.steps):
             continue
@@ -312,29 +388,31 @@ def draw_lpp(ax: Axes, plan: Plan, count: int = 4) -> None:
         if new is None or not olds:
             continue
         old = min(olds, key=lambda c: abs(c.lpp[0] - new.lpp[0]))
-        ax.annotate("", xy=new.lpp, xytext=old.lpp, zorder=8,
-                    arrowprops=dict(arrowstyle="-|>", color=_INK, lw=1.0, ls=(0, (2, 2)), shrinkA=3, shrinkB=3, mutation_scale=10))
+        jump = ax.annotate("", xy=new.lpp, xytext=old.lpp, zorder=8,
+                           arrowprops=dict(arrowstyle="-|>", color=_INK, lw=1.0, ls=(0, (2, 2)), shrinkA=3, shrinkB=3, mutation_scale=10))
+        tag(jump, "jump", Line2D([], [], color=_INK, lw=1.0, ls=(0, (2, 2)), label="jump: a new contact on the finger"))
         ax.annotate(f"jump (step {e.step})", (0.5 * (old.lpp[0] + new.lpp[0]), 0.5 * (old.lpp[1] + new.lpp[1])), xytext=(5, 0),
                     textcoords="offset points", fontsize=7, zorder=8)
-        jumped = True
     switches = [f"step {e.step}: the object now translates on {e.link}" for e in plan.events if e.kind == "pusher_switch"]
     if switches:
         ax.annotate("pusher switch (jump E -> F), " + "; ".join(switches), (0.02, 0.02), xycoords="axes fraction", fontsize=7)
     ax.plot(0.0, 0.0, ls="none", marker="o", mfc="white", mec=_INK, mew=1.3, ms=7, zorder=9)
-    ax.plot(0.0, 0.0, ls="none", marker="+", color=_INK, ms=7, zorder=10, label="origin (gravity)")
-    if jumped:
-        ax.plot([], [], color=_INK, lw=1.0, ls=(0, (2, 2)), label="jump: a new contact on the finger")
+    tag(ax.plot(0.0, 0.0, ls="none", marker="+", color=_INK, ms=7, zorder=10)[0], "origin",
+        Line2D([], [], ls="none", marker="$\\oplus$", color=_INK, ms=8, label="origin (gravity)"))
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
     ax.set_xlabel(r"$\cos\psi_i$")
     ax.set_ylabel(r"$d_i$ (m), moment arm about the centre of mass")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=7.5, frameon=False)
+    order = ["valid", "triangle", "centre"] + sorted(k for k in handles if k.startswith("link:")) + ["first", "last", "origin", "jump"]
+    shown = [handles[k] for k in order if k in handles]
+    _keep_gids(ax.legend(handles=shown, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=7.5, frameon=False), shown)
+    return frozenset(handles)
 
 
 def save_lpp(plan: Plan, path: str | Path) -> Path:
     """The LPP trajectory (:func:`draw_lpp`) as a PNG."""
     path = _path(path)
-    fig = _figure(6.4, 5.6)
+    fig = _figure(6.4, 6.0)
     ax = fig.add_subplot(1, 1, 1)
     draw_lpp(ax, plan)
     ax.set_title("lifting phase plane: " + _headline(plan), fontsize=9)
@@ -359,10 +437,13 @@ def save_gif(plan: Plan, path: str | Path, fps: int = 12, max_frames: int = 90, 
     from matplotlib.animation import PillowWriter
 
     path = _path(path)
-    fig = _figure(4.6, 4.6, dpi)
+    frames = gif_steps(plan, max_frames)
+    fig = _figure(4.6, 5.3 if frames else 4.6, dpi)
     ax = fig.add_subplot(1, 1, 1)
     fig.suptitle(_headline(plan, short=True), fontsize=8.5)
-    frames = gif_steps(plan, max_frames)
+    if frames:  # one legend for the whole animation, on the figure (ax.clear() keeps it)
+        handles = _legend_scene(scene_keys(plan, frames))
+        _keep_gids(fig.legend(handles=handles, loc="outside lower center", ncol=3, fontsize=6.5, frameon=False), handles)
     writer = PillowWriter(fps=fps)
     with writer.saving(fig, str(path), dpi):
         if not frames:
@@ -395,5 +476,5 @@ def write_outputs(plan: Plan, folder: str | Path) -> dict[str, Path]:
             "lpp": save_lpp(plan, folder / OUTPUTS["lpp"]), "gif": save_gif(plan, folder / OUTPUTS["gif"])}
 
 
-__all__ = ["FORCE_FRACTION", "OUTPUTS", "draw_lpp", "draw_state", "force_scale", "gif_steps", "keyframe_steps", "save_gif",
-           "save_keyframes", "save_lpp", "scene_bounds", "write_json", "write_outputs"]
+__all__ = ["FORCE_FRACTION", "OUTPUTS", "SCENE_KEYS", "draw_lpp", "draw_state", "force_scale", "gif_steps", "keyframe_steps", "save_gif",
+           "save_keyframes", "save_lpp", "scene_bounds", "scene_keys", "write_json", "write_outputs"]
