@@ -66,8 +66,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
 from _jsonl import append_record, load_records  # noqa: E402
 
-from grasp_opt.limits import MAX_SPEED  # noqa: E402
 from grasp_opt.bench.truth import Truth, conic_lp_truth, linprog_highs, velocity_lp_truth  # noqa: E402
+from grasp_opt.limits import MAX_SPEED  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "results" / "certified_fuzz.jsonl"

@@ -68,7 +68,7 @@ def run_one(dim: int, n: int, method: str, args: argparse.Namespace) -> dict[str
     from grasp_opt.friction import solve_with_friction
 
     problem = scene(dim, n)
-    # The time limit also lifts MAX_MODE_ASSIGNMENTS (a count of brute-force assignments) for the arrangement.
+    # The time limit lifts MAX_MODE_ASSIGNMENTS (dfs, brute force) and MAX_ARRANGEMENT_FACES (the arrangement).
     kwargs: dict[str, Any] = {"directions": args.directions}
     if method == "frictionless":
         flat = scene(dim, n, frictionless=True)

@@ -27,7 +27,6 @@ from .errors import (
 )
 from .status import Interaction, MotionStatus, SolverStatus
 
-
 #: Public name -> (module, attribute), imported when first asked for.
 _LAZY = {
     "BatchResult": ("batched", "BatchResult"), "solve_batch": ("batched", "solve_batch"),

@@ -39,23 +39,27 @@ def _trimmed(text: str) -> str:
     return "0" if text in ("-0", "0", "") else text
 
 
-def number(value: float, step: float) -> str:
+def number(value: float, step: float, digits: int | None = None) -> str:
     """``value`` to the decimal digit that ``step`` (an absolute uncertainty, :func:`resolution`)
-    still resolves, trailing zeros dropped; ``0`` when ``|value| <= step``; never ``-0``."""
+    still resolves, trailing zeros dropped; ``0`` when ``|value| <= step``; never ``-0``.
+    ``digits``: at most that many significant digits too (a summary or a figure label, where the
+    digits the certificate supports would crowd the line)."""
     value = float(value)
     if not math.isfinite(value):
         return str(value)
     if not (math.isfinite(step) and step > 0):
-        return significant(value)
+        return significant(value, digits or 6)
     if abs(value) <= step:
         return "0"
-    decimals = max(0, math.floor(-math.log10(step)))
-    return _trimmed(f"{value:.{decimals}f}")
+    decimals = math.floor(-math.log10(step))
+    if digits is not None:
+        decimals = min(decimals, digits - 1 - math.floor(math.log10(abs(value))))
+    return _trimmed(f"{value:.{max(0, decimals)}f}")
 
 
-def numbers(values: Iterable[float], step: float) -> str:
+def numbers(values: Iterable[float], step: float, digits: int | None = None) -> str:
     """A vector, ``[a, b, c]``, each component by :func:`number` with the same ``step``."""
-    return "[" + ", ".join(number(v, step) for v in np.asarray(values, dtype=float).ravel()) + "]"
+    return "[" + ", ".join(number(v, step, digits) for v in np.asarray(values, dtype=float).ravel()) + "]"
 
 
 def significant(value: float, digits: int = 6, scale: float = 1.0) -> str:

@@ -41,7 +41,9 @@ from .coulomb_nlp import exact_leaves as _exact_leaves  # bound-ordered IPOPT re
 from .duality import EnergyReport, energy_check
 from .errors import SolverCapabilityError, ValidationError
 from .formulation import get_formulation
-from .limits import MAX_DIRECTIONS, is_finite, is_real, show
+from .limits import MAX_ARRANGEMENT_FACES, MAX_MODE_ASSIGNMENTS, check_directions, check_time_limit
+from .limits import MAX_DIRECTIONS as MAX_DIRECTIONS  # re-exported: friction.MAX_DIRECTIONS
+from .mode_enumeration import FaceLimitReached
 from .modes import DEFAULT_DIRECTIONS, MAINTAINED_FRICTIONLESS, STICKING, ContactMode, Mode, candidate_modes, mode_selectors
 from .problem import MotionProblem
 from .program import ProgramOutcome, ProgramStatus, attempts_summary, run_program
@@ -57,13 +59,8 @@ POWER_TIE_TOLERANCE = 1e-7
 #: tangential relative velocity counts as zero when modes are read back from a motion.
 VELOCITY_TOLERANCE = 1e-6
 _VELOCITY_FLOOR = 1e-3
-#: Most contact-mode assignments (prod_i |modes_i|: 2 per frictionless contact, 4 per 2D
-#: frictional contact, 2 + ``directions`` per 3D one) a scene may have for the enumeration to run
-#: without a ``time_limit``: 4**8 = 65,536, eight frictional contacts in 2D, four in 3D at the
-#: default 8 directions. The pruned enumeration usually solves far fewer programs, but its worst
-#: case is the brute-force count, and 14 frictional contacts (4**14, 2.7e8) would run for days.
-#: Past it the scene is refused unless ``time_limit`` bounds the work.
-MAX_MODE_ASSIGNMENTS = 4**8
+# MAX_MODE_ASSIGNMENTS (4**8, the "dfs" and brute-force enumerations) and MAX_ARRANGEMENT_FACES
+# (200,000, the arrangement) bound the work without a time_limit (grasp_opt.limits), re-exported here.
 # MAX_DIRECTIONS (grasp_opt.limits, 64): most sliding sectors per 3D contact, re-exported here.
 
 
@@ -189,11 +186,14 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     sticking in the exact cone: SOCPs) or ``"polyhedral"`` (the pyramid over the inscribed
     ``directions``-gon: every program an LP).
 
-    Bounded work: ``directions`` is 3 to :data:`MAX_DIRECTIONS` (64); a scene of more than
-    :data:`MAX_MODE_ASSIGNMENTS` brute-force assignments is refused unless ``time_limit`` (seconds)
-    is given. With ``time_limit`` the enumeration stops at the first check after the deadline
-    (checked between its programs) and the result is SOLVER_FAILED, "time limit reached after N
-    programs": never a partial enumeration presented as the answer.
+    Bounded work: ``directions`` is 3 to :data:`MAX_DIRECTIONS` (64). Without ``time_limit``
+    (seconds), ``enumeration="dfs"`` and ``brute_force`` refuse a scene of more than
+    :data:`MAX_MODE_ASSIGNMENTS` (65,536) brute-force assignments (a ValidationError), and the
+    arrangement stops once it has created :data:`MAX_ARRANGEMENT_FACES` (200,000) faces (SOLVER_FAILED,
+    "the mode arrangement has more than ... faces"). With ``time_limit`` neither applies: the
+    enumeration stops at the first check after the deadline (checked between its programs) and the
+    result is SOLVER_FAILED, "time limit reached after N programs". Never a partial enumeration
+    presented as the answer.
 
     ``enumeration``: ``"arrangement"`` (default) solves the per-mode programs of the faces of the
     mode arrangement only (:mod:`grasp_opt.mode_enumeration`, :mod:`grasp_opt.mode_search`:
@@ -213,11 +213,16 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     axes = dim - 1
     candidates = [candidate_modes(float(m), dim, directions) for m in mu]
     brute_count = math.prod(len(c) for c in candidates)
-    if brute_count > MAX_MODE_ASSIGNMENTS and time_limit is None:
+    exponential = brute_force or enumeration == "dfs"  # the arrangement is polynomial: bounded by its faces instead
+    if exponential and brute_count > MAX_MODE_ASSIGNMENTS and time_limit is None:
+        method = "brute_force=True" if brute_force else "enumeration='dfs'"
         raise ValidationError("contacts", f"have {brute_count:,} contact-mode assignments to enumerate ({n} contacts, "
-                              f"{int(np.sum(mu > 0))} with friction), more than the limit of {MAX_MODE_ASSIGNMENTS:,}",
-                              "give a time limit (time_limit=SECONDS; grasp-opt motion --time-limit S) to enumerate "
-                              "anyway, or fewer frictional contacts or directions (see 'Limits and outputs' in the README)")
+                              f"{int(np.sum(mu > 0))} with friction), more than the limit of {MAX_MODE_ASSIGNMENTS:,} "
+                              f"for {method}",
+                              "use the default enumeration='arrangement' (polynomially many modes), give a time limit "
+                              "(time_limit=SECONDS; grasp-opt motion --time-limit S) to enumerate anyway, or fewer "
+                              "frictional contacts or directions (see Limits in docs/guide/scenarios.md)")
+    max_faces = None if time_limit is not None else MAX_ARRANGEMENT_FACES
     if dim == 2:
         per_mode_form = get_formulation("contact_mode")
     elif cone == "soc":
@@ -297,9 +302,17 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         elif root.status is not ProgramStatus.INFEASIBLE:
             solved += _search_faces(problem, directions, dim == 3 and refine and cone == "soc", solve_leaf, leaves, known_twists,
                                     lambda: _representative_twist(problem, chooser, preset, (None,) * n) if chooser else None,
-                                    on_time, run, per_mode_form, mu, refinements)
+                                    on_time, run, per_mode_form, mu, refinements, max_faces)
             if not any(leaf[0] == (None,) * n for leaf in leaves):
                 proofs.pop((None,) * n, None)  # the relaxation decided nothing: its certificate is no mode's
+    except FaceLimitReached as reached:
+        return FrictionResult(MotionStatus.SOLVER_FAILED, backend.name, problem.contact_names, subproblems=solved,
+                              mode_programs=len(leaves), brute_force_subproblems=brute_count,
+                              wall_time=time.perf_counter() - start,
+                              message=f"the mode arrangement has more than {reached.limit:,} faces (MAX_ARRANGEMENT_FACES; "
+                              f"{reached.created:,} created): the enumeration is incomplete, so no motion is predicted; "
+                              "give a time limit (time_limit=SECONDS; grasp-opt motion --time-limit S) to enumerate "
+                              "anyway, or fewer frictional contacts or directions")
     except _TimeLimitReached:
         return FrictionResult(MotionStatus.SOLVER_FAILED, backend.name, problem.contact_names, subproblems=solved,
                               mode_programs=len(leaves), brute_force_subproblems=brute_count,
@@ -470,9 +483,10 @@ _FAST_TO_SOLVER = {MotionStatus.OPTIMAL: SolverStatus.OPTIMAL, MotionStatus.JAM:
 
 def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_leaf: Any, leaves: list,
                   known_twists: dict, least_motion: Any, on_time: Any, run: Any, per_mode_form: Any, mu: np.ndarray,
-                  refinements: dict) -> int:
+                  refinements: dict, max_faces: int | None = None) -> int:
     """Solve the per-mode programs the face search needs (:mod:`grasp_opt.mode_search`); the
-    enumeration's LPs solved (their count is returned; the programs count themselves)."""
+    enumeration's LPs solved (their count is returned; the programs count themselves).
+    ``max_faces``: the enumeration's face budget (:class:`~grasp_opt.mode_enumeration.FaceLimitReached` past it)."""
     import sys
 
     from .mode_enumeration import enumerate_mode_faces
@@ -500,7 +514,7 @@ def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_
         known_twists[rest] = np.zeros(problem.twist_size)
         return 0
     start = time.perf_counter()
-    enum = enumerate_mode_faces(problem, directions, on_time)
+    enum = enumerate_mode_faces(problem, directions, on_time, max_faces)
     by_modes: dict[tuple[Mode, ...], tuple] = {}
     r0: list[Any] = []
     progress = _progress(len(enum.faces), start) if sys.stderr.isatty() else None
@@ -627,16 +641,10 @@ def _check_arguments(problem: Any, brute_force: Any, directions: Any, refine: An
     for name, value in (("brute_force", brute_force), ("refine", refine)):
         if not isinstance(value, (bool, np.bool_)):
             raise ValidationError(name, f"is {value!r} ({type(value).__name__})", "give True or False")
-    if isinstance(directions, (bool, np.bool_)) or not isinstance(directions, (int, np.integer)):
-        raise ValidationError("directions", f"is {directions!r} ({type(directions).__name__}), not a whole number",
-                              f"give 3 to {MAX_DIRECTIONS} sliding directions per 3D contact")
-    if not 3 <= directions <= MAX_DIRECTIONS:
-        raise ValidationError("directions", f"is {show(directions)}, outside 3 to {MAX_DIRECTIONS}",
-                              f"give 3 to {MAX_DIRECTIONS} sliding directions per 3D contact (MAX_DIRECTIONS)")
+    check_directions(directions)
     if not isinstance(cone, str) or cone not in ("soc", "polyhedral"):
         raise ValidationError("cone", f"is {cone!r}", "choose 'soc' (exact cone) or 'polyhedral' (an LP)")
-    if time_limit is not None and not (is_real(time_limit) and is_finite(time_limit) and 0 < time_limit < 1e300):
-        raise ValidationError("time_limit", f"is {show(time_limit)}", "give a positive number of seconds, or None for no limit")
+    check_time_limit(time_limit)
 
 
 def _slides(modes: tuple[Mode, ...], mu: np.ndarray) -> bool:

@@ -54,6 +54,24 @@ MAX_DIRECTIONS = 64
 friction circle is within 0.12% of it (cos(pi/64) = 0.9988); more sectors change no verdict measurably
 while the candidate modes per contact, and the enumeration, grow with them."""
 
+MAX_MODE_ASSIGNMENTS = 4**8
+"""Most contact-mode assignments (prod_i |modes_i|: 2 per frictionless contact, 4 per 2D frictional
+contact, 2 + ``directions`` per 3D one) a friction scene may have for the exponential enumerations
+(``solve_with_friction(enumeration="dfs")`` and ``brute_force=True``) to run without a ``time_limit``:
+4**8 = 65,536, eight frictional contacts in 2D (about 10 s), four in 3D at the default 8 directions.
+Their worst case is the brute-force count, and 14 frictional contacts (4**14, 2.7e8) would run for
+days. Past it such a call is refused unless ``time_limit`` bounds the work. The default enumeration
+(the faces of the mode arrangement, polynomially many) is bounded by ``MAX_ARRANGEMENT_FACES`` instead."""
+
+MAX_ARRANGEMENT_FACES = 200_000
+"""Most faces the mode-arrangement enumeration (``solve_with_friction``'s default) may create, summed
+over its incremental steps, without a ``time_limit``; each costs at most one small LP, and the search
+solves per-mode programs for some of the faces only, so this bounds the work (about a minute on a
+shared 2-core machine). The count grows polynomially (O(m^d), m functions, d = 3 or 6 twist
+dimensions): a 2D box on 31 frictional supports creates 382 faces, a 3D tripod of 8 contacts at
+8 directions 46,682 (2026-12-17). Checked as the enumeration goes; past it the result is
+SOLVER_FAILED ("... no motion is predicted; give a time limit"), never a partial enumeration."""
+
 # ------------------------------------------------------------------------------------ magnitudes
 MAX_COORDINATE = 1e3
 """Largest ``|x|`` of a position component (m): contact points, vertices, the centre of mass, the
@@ -253,8 +271,24 @@ def count_limit(n: int, limit: int, field: str, what: str, fix: str) -> None:
 
 
 __all__: Sequence[str] = [
-    "MAX_ANGLE", "MAX_CONTACTS", "MAX_COORDINATE", "MAX_DIRECTIONS", "MAX_FRICTION", "MAX_GRAVITY", "MAX_MASS",
-    "MAX_NESTING_DEPTH", "MAX_SCENARIO_BYTES", "MAX_SPEED", "MAX_VERTICES", "MIN_MASS", "MIN_OBJECT_SIZE", "ROUNDING",
+    "MAX_ANGLE", "MAX_ARRANGEMENT_FACES", "MAX_CONTACTS", "MAX_COORDINATE", "MAX_DIRECTIONS", "MAX_FRICTION",
+    "MAX_GRAVITY", "MAX_MASS", "MAX_MODE_ASSIGNMENTS", "MAX_NESTING_DEPTH", "MAX_SCENARIO_BYTES", "MAX_SPEED", "MAX_VERTICES", "MIN_MASS", "MIN_OBJECT_SIZE", "ROUNDING",
     "all_finite", "largest", "check_components", "check_coordinates", "check_range", "count_limit", "is_real", "not_a_number", "real_array",
-    "real_scalar", "show", "is_finite",
+    "real_scalar", "show", "is_finite", "check_directions", "check_time_limit",
 ]
+
+
+def check_directions(directions: Any) -> None:
+    """``directions`` (sliding sectors per 3D contact) is a whole number from 3 to MAX_DIRECTIONS."""
+    if isinstance(directions, (bool, np.bool_)) or not isinstance(directions, (int, np.integer)):
+        raise ValidationError("directions", f"is {directions!r} ({type(directions).__name__}), not a whole number",
+                              f"give 3 to {MAX_DIRECTIONS} sliding directions per 3D contact")
+    if not 3 <= directions <= MAX_DIRECTIONS:
+        raise ValidationError("directions", f"is {show(directions)}, outside 3 to {MAX_DIRECTIONS}",
+                              f"give 3 to {MAX_DIRECTIONS} sliding directions per 3D contact (MAX_DIRECTIONS)")
+
+
+def check_time_limit(time_limit: Any) -> None:
+    """``time_limit`` is None (no limit) or a positive, finite number of seconds."""
+    if time_limit is not None and not (is_real(time_limit) and is_finite(time_limit) and 0 < time_limit < 1e300):
+        raise ValidationError("time_limit", f"is {show(time_limit)}", "give a positive number of seconds, or None for no limit")

@@ -56,7 +56,7 @@ from .certificate import Certificate
 from .conventions import shift_twist, tangent_basis
 from .errors import SolverCapabilityError, ValidationError
 from .formulation import Declaration, get_formulation
-from .limits import MAX_DIRECTIONS, is_finite, is_real, show
+from .limits import check_directions, check_time_limit, is_finite, is_real, show
 from .modes import DEFAULT_DIRECTIONS, MAINTAINED_FRICTIONLESS, STICKING, Mode, mode_selectors
 from .problem import MotionProblem
 from .program import ProgramOutcome, ProgramStatus, run_program
@@ -430,14 +430,8 @@ def _check_arguments(problem: Any, directions: Any, time_limit: Any, twist_bound
                      cone: Any) -> None:
     if not isinstance(problem, MotionProblem):
         raise ValidationError("problem", f"is {type(problem).__name__}", "give a grasp_opt.MotionProblem")
-    if isinstance(directions, (bool, np.bool_)) or not isinstance(directions, (int, np.integer)):
-        raise ValidationError("directions", f"is {directions!r} ({type(directions).__name__}), not a whole number",
-                              f"give 3 to {MAX_DIRECTIONS} sliding directions per 3D contact")
-    if not 3 <= directions <= MAX_DIRECTIONS:
-        raise ValidationError("directions", f"is {show(directions)}, outside 3 to {MAX_DIRECTIONS}",
-                              f"give 3 to {MAX_DIRECTIONS} sliding directions per 3D contact (MAX_DIRECTIONS)")
-    if time_limit is not None and not (is_real(time_limit) and is_finite(time_limit) and 0 < time_limit < 1e300):
-        raise ValidationError("time_limit", f"is {show(time_limit)}", "give a positive number of seconds, or None for no limit")
+    check_directions(directions)
+    check_time_limit(time_limit)
     for name, value in (("twist_bound", twist_bound), ("force_bound", force_bound)):
         if isinstance(value, (bool, np.bool_)) or not (is_real(value) and is_finite(value) and 1.0 <= value <= 1e8):
             raise ValidationError(name, f"is {show(value)}", "give a bound from 1 to 1e8 (hand speeds or weights; default 100)")

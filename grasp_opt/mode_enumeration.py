@@ -52,7 +52,7 @@ import numpy as np
 from .modes import MAINTAINED_FRICTIONLESS, SEPARATING, SLIDING_NEGATIVE, SLIDING_POSITIVE, STICKING, ContactMode, Mode
 from .problem import MotionProblem
 
-__all__ = ["Arrangement", "ModeFace", "ModeEnumeration", "enumerate_mode_faces"]
+__all__ = ["Arrangement", "FaceLimitReached", "ModeFace", "ModeEnumeration", "enumerate_mode_faces"]
 
 #: Relative tolerance (of the velocity scale) within which a function's value counts as zero.
 ZERO_TOL = 1e-9
@@ -62,6 +62,15 @@ DIRECTION_TOL = 1e-9
 MAX_EXACT_SUBSETS = 1500
 #: "Not yet added" / "does not apply" (tangential functions of a separating contact).
 UNSET = 2
+
+
+class FaceLimitReached(Exception):
+    """The enumeration created more faces than its ``max_faces`` (raised as it goes; the caller
+    reports it, never the faces found so far as the arrangement). ``created``: faces created."""
+
+    def __init__(self, created: int, limit: int) -> None:
+        super().__init__(f"{created:,} faces created, more than {limit:,}")
+        self.created, self.limit = created, limit
 
 
 @dataclass(frozen=True)
@@ -99,13 +108,14 @@ class ModeFace:
 
 @dataclass(frozen=True)
 class ModeEnumeration:
-    """The faces, the arrangement, and the LPs solved (``exact_lps`` by enumeration, ``native_lps``
-    by Clarabel)."""
+    """The faces, the arrangement, the LPs solved (``exact_lps`` by enumeration, ``native_lps``
+    by Clarabel) and the faces ``created`` on the way (summed over the construction's steps)."""
 
     faces: tuple[ModeFace, ...]
     arrangement: Arrangement
     exact_lps: int
     native_lps: int
+    created: int = 0  # faces created over the construction's steps (the work ``max_faces`` bounds)
 
     @property
     def lps(self) -> int:
@@ -167,14 +177,18 @@ class _Face:
         self.signs, self.point, self.hull = signs, point, hull
 
 
-def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: Any = None) -> ModeEnumeration:
+def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: Any = None,
+                         max_faces: int | None = None) -> ModeEnumeration:
     """Every kinematically feasible face of ``problem``'s mode arrangement (module docstring),
     with its closed mode assignments. An empty result means (47) has no solution (JAM).
-    ``on_time``: called before each function is added (a deadline check may raise there)."""
+    ``on_time``: called before each function is added (a deadline check may raise there).
+    ``max_faces``: most faces the construction may create, summed over its steps (each costs at
+    most one small LP, so this bounds the work); past it :class:`FaceLimitReached` is raised."""
     arr = arrangement(problem, directions)
     d = arr.rows.shape[1]
     tol = ZERO_TOL * arr.scale
     counter = [0, 0]
+    created = 0  # faces created over all steps (the kept ones, re-created at every step)
     faces = [_Face(np.full(arr.rows.shape[0], UNSET, np.int8), np.zeros(d), np.eye(d))]
     order = list(range(arr.rows.shape[0]))  # normals first (they come first), then tangential
     for h in order:
@@ -188,12 +202,15 @@ def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: A
                 out.append(face)  # a tangential function applies only where its contact is maintained
                 continue
             out.extend(_split(arr, face, h, keep_negative, tol, counter))
+        created += len(out)
+        if max_faces is not None and created > max_faces:
+            raise FaceLimitReached(created, max_faces)
         faces = out
         if not faces:
             break
     result = tuple(ModeFace(f.signs, np.linalg.solve(arr.metric, f.point), f.hull.shape[1],
                             _face_modes(problem, arr, f, directions)) for f in faces)
-    return ModeEnumeration(result, arr, counter[0], counter[1])
+    return ModeEnumeration(result, arr, counter[0], counter[1], created)
 
 
 def _value(arr: Arrangement, h: int, z: np.ndarray) -> float:

@@ -32,8 +32,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .certificate import DEFAULT_TOLERANCE
 from .conventions import point_velocity, tangent_basis
 from .errors import ValidationError
+from .formatting import number, resolution
 from .motion import MAINTAINED_TOLERANCE, VELOCITY_FLOOR
 from .problem import MotionProblem
 from .result import Result
@@ -198,6 +200,13 @@ def _clean_twist(twist: np.ndarray, floor: float, size: float) -> np.ndarray:
     return out
 
 
+def _force_step(result: Result, magnitudes: np.ndarray) -> float:
+    """The absolute resolution (N) the result's certificate gives its contact forces: a label
+    prints noise below it as 0 (:mod:`grasp_opt.formatting`)."""
+    certificate = getattr(result, "certificate", None)
+    return resolution(getattr(certificate, "tolerance", None) or DEFAULT_TOLERANCE, magnitudes)
+
+
 def _title(problem: MotionProblem, result: Result | None, twist: np.ndarray | None) -> str:
     head = problem.name or "grasp"
     if result is None:
@@ -302,6 +311,7 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: Result | None = None,
     # --- contacts -----------------------------------------------------------------------------
     positive = magnitudes[magnitudes > 0] if magnitudes is not None else np.array([])
     tiny = 1e-6 * float(positive.max()) if positive.size else 0.0
+    step = _force_step(result, magnitudes) if optimal else 0.0
     for i, c in enumerate(problem.contacts):
         p, n = np.asarray(c.point, float), np.asarray(c.normal, float)
         separating = _separating(result, optimal, i)
@@ -330,9 +340,9 @@ def draw_scene(ax: Axes, problem: MotionProblem, result: Result | None = None,
                   "contact force c_n n + c_t t" if friction else "contact force c_n n")
             if friction:
                 ft = float(np.dot(vectors[i] - f * n, tangent_basis(n)[0]))
-                text = f"{c.name} {f:.3g} N, t {ft:.3g} N{_mode_text(result, i)}"
+                text = f"{c.name} {number(f, step, 3)} N, t {number(ft, step, 3)} N{_mode_text(result, i)}"
             else:
-                text = f"{c.name} {f:.3g} N"
+                text = f"{c.name} {number(f, step, 3)} N"
             seen += [tail, _label(ax, tail, -vectors[i] / magnitude, text, _COLORS["force"], 0.015 * size)]
             key["contact force c_n n + c_t t" if friction else "contact force c_n n"] = Line2D([], [], color=_COLORS["force"], lw=2.2)
         else:
@@ -470,6 +480,7 @@ def draw_scene_3d(ax: Axes, problem: MotionProblem, result: Result | None = None
     # --- contacts -----------------------------------------------------------------------------
     positive = magnitudes[magnitudes > 0] if magnitudes is not None else np.array([])
     tiny = 1e-6 * float(positive.max()) if positive.size else 0.0
+    step = _force_step(result, magnitudes) if optimal else 0.0
     for i, c in enumerate(problem.contacts):
         p, n = np.asarray(c.point, float), np.asarray(c.normal, float)
         separating = _separating(result, optimal, i)
@@ -491,7 +502,7 @@ def draw_scene_3d(ax: Axes, problem: MotionProblem, result: Result | None = None
             tail = p - force_scale * vectors[i]
             arrow(tail, force_scale * vectors[i], _COLORS["force"], lw=2.0)
             tangential = float(np.linalg.norm(vectors[i] - f * n))
-            text = f" {c.name} {f:.3g} N" + (f", t {tangential:.3g} N{_mode_text(result, i)}" if friction else "")
+            text = f" {c.name} {number(f, step, 3)} N" + (f", t {number(tangential, step, 3)} N{_mode_text(result, i)}" if friction else "")
             label(tail, text, _COLORS["force"])
             key["contact force c_n n + c_t" if friction else "contact force c_n n"] = Line2D([], [], color=_COLORS["force"], lw=2.2)
         else:

@@ -4,8 +4,8 @@ huge, None-where-required and strings-where-numbers with one of grasp-opt's own 
 TypeError, ValueError, AttributeError or OverflowError from numpy or deep inside a module.
 
 Every call here fails at its entry checks, before any program is solved (fast). The bounded-work
-limits (``MAX_DIRECTIONS``, ``MAX_MODE_ASSIGNMENTS``, ``time_limit``) are tested at and just past
-their values at the end.
+limits (``MAX_DIRECTIONS``, ``MAX_MODE_ASSIGNMENTS``, ``MAX_ARRANGEMENT_FACES``, ``time_limit``) are
+tested at and just past their values at the end.
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ import grasp_opt as go
 from grasp_opt import Contact, ConvexPolygon, MotionProblem, liftability
 from grasp_opt import friction as friction_module
 from grasp_opt.liftability import LiftabilityGrasp, graphical_regions, regions
-from grasp_opt.limits import MAX_CONTACTS, MAX_DIRECTIONS
+from grasp_opt.limits import MAX_ARRANGEMENT_FACES, MAX_CONTACTS, MAX_DIRECTIONS, MAX_MODE_ASSIGNMENTS
+from grasp_opt.modes import ContactMode
 from grasp_opt.planning import force_closure, form_closure, plan
 from grasp_opt.status import MotionStatus
 
@@ -201,20 +202,77 @@ def test_directions_at_and_past_max_directions():
             go.solve_with_friction(FRICTION, directions=k)
 
 
-def test_mode_assignment_limit_at_and_past_its_value(monkeypatch):
-    assert friction_module.MAX_MODE_ASSIGNMENTS == 4**8
+def test_mode_assignment_limit_at_and_past_its_value_for_the_exponential_enumerations(monkeypatch):
+    assert friction_module.MAX_MODE_ASSIGNMENTS == MAX_MODE_ASSIGNMENTS == 4**8
     past = _pushed_box(8)  # nine frictional contacts: 4**9 > 4**8
-    with pytest.raises(go.ValidationError, match=r"contacts: have 262,144 contact-mode assignments.*limit of 65,536.*time_limit"):
-        go.solve_with_friction(past)
+    for kwargs, method in (({"enumeration": "dfs"}, "enumeration='dfs'"), ({"brute_force": True}, "brute_force=True")):
+        with pytest.raises(go.ValidationError, match=r"contacts: have 262,144 contact-mode assignments.*limit of 65,536 "
+                           rf"for {method}.*enumeration='arrangement'.*time_limit"):
+            go.solve_with_friction(past, **kwargs)
     # At and just past the limit, on a small scene (the limit patched to its count: 4**3 = 64).
     monkeypatch.setattr(friction_module, "MAX_MODE_ASSIGNMENTS", 4**3)
-    assert go.solve_with_friction(FRICTION).status is MotionStatus.OPTIMAL
+    assert go.solve_with_friction(FRICTION, enumeration="dfs").status is MotionStatus.OPTIMAL
     monkeypatch.setattr(friction_module, "MAX_MODE_ASSIGNMENTS", 4**3 - 1)
     with pytest.raises(go.ValidationError, match="limit of 63"):
-        go.solve_with_friction(FRICTION)
+        go.solve_with_friction(FRICTION, enumeration="dfs")
     with pytest.raises(go.ValidationError, match="limit of 63"):
         go.solve_with_friction(FRICTION, brute_force=True)
-    assert go.solve_with_friction(FRICTION, time_limit=60).status is MotionStatus.OPTIMAL  # a time limit lifts it
+    assert go.solve_with_friction(FRICTION, enumeration="dfs", time_limit=60).status is MotionStatus.OPTIMAL  # lifted
+    assert go.solve_with_friction(FRICTION).status is MotionStatus.OPTIMAL  # the arrangement: not an assignment count
+
+
+def test_the_arrangement_solves_twelve_frictional_supports_at_rest_without_a_time_limit():
+    """A box on a table on 12 frictional supports, nothing pushing: 4**12 = 16,777,216 assignments,
+    far past MAX_MODE_ASSIGNMENTS, but the arrangement needs no time limit. Closed form: at rest,
+    zero power, every support sticking, and the support forces balance the weight — sum f_n = m g,
+    sum x_i f_n,i = m g x_com (the moment about the origin), sum f_t = 0 — inside the cones."""
+    import numpy as np
+
+    width, mass, g, mu, k = 0.4, 2.0, 9.81, 0.5, 12
+    box = ConvexPolygon([[0, 0], [width, 0], [width, 0.2], [0, 0.2]])
+    xs = [width * i / (k - 1) for i in range(k)]
+    table = MotionProblem(tuple(Contact(f"s{i}", (x, 0), (0, 1), mu) for i, x in enumerate(xs)), mass=mass, shape=box)
+    assert 4**k > MAX_MODE_ASSIGNMENTS
+    r = go.solve_with_friction(table)
+    assert r.status is MotionStatus.OPTIMAL and r.brute_force_subproblems == 4**k
+    assert r.power == pytest.approx(0.0, abs=1e-9)
+    assert np.allclose(r.twist, 0.0, atol=1e-9)
+    assert all(m.kind is ContactMode.STICKING for m in r.modes) and not r.ambiguous
+    f_n, f_t = np.asarray(r.normal_forces), np.asarray(r.tangential_forces).ravel()
+    assert f_n.sum() == pytest.approx(mass * g, rel=1e-6)
+    assert float(np.dot(xs, f_n)) == pytest.approx(mass * g * width / 2, rel=1e-6)
+    assert f_t.sum() == pytest.approx(0.0, abs=1e-6 * mass * g)
+    assert np.all(f_n >= -1e-6 * mass * g) and np.all(np.abs(f_t) <= mu * f_n + 1e-6 * mass * g)
+    with pytest.raises(go.ValidationError, match="limit of 65,536"):  # the reference search still refuses it
+        go.solve_with_friction(table, enumeration="dfs")
+
+
+def test_a_pushed_box_on_twelve_frictional_contacts_needs_no_time_limit_with_the_arrangement():
+    pushed = _pushed_box(11)  # 11 supports and the finger: 4**12 assignments
+    r = go.solve_with_friction(pushed)
+    assert r.status is MotionStatus.OPTIMAL and r.brute_force_subproblems == 4**12
+    assert r.subproblems < 10_000 and r.mode_programs < 100  # polynomially many programs, not 4**12
+
+
+def test_arrangement_face_limit_at_and_past_its_value(monkeypatch):
+    """The arrangement's own bound: the faces it creates (checked as it goes), past which the
+    result is SOLVER_FAILED naming the limit and the fix, never the faces found so far."""
+    from grasp_opt.mode_enumeration import enumerate_mode_faces
+
+    assert friction_module.MAX_ARRANGEMENT_FACES == MAX_ARRANGEMENT_FACES == 200_000
+    created = enumerate_mode_faces(FRICTION, 8).created
+    assert created > 0
+    monkeypatch.setattr(friction_module, "MAX_ARRANGEMENT_FACES", created)  # at: solved
+    at = go.solve_with_friction(FRICTION)
+    assert at.status is MotionStatus.OPTIMAL
+    monkeypatch.setattr(friction_module, "MAX_ARRANGEMENT_FACES", created - 1)  # just past: refused as it goes
+    past = go.solve_with_friction(FRICTION)
+    assert past.status is MotionStatus.SOLVER_FAILED
+    assert f"more than {created - 1:,} faces (MAX_ARRANGEMENT_FACES" in past.message and "time_limit" in past.message
+    assert past.twist is None and past.modes is None and past.power is None and not past.optimal_modes
+    lifted = go.solve_with_friction(FRICTION, time_limit=600)  # a time limit lifts it
+    assert lifted.status is MotionStatus.OPTIMAL and lifted.power == pytest.approx(at.power, abs=1e-9)
+    assert go.solve_with_friction(FRICTION, enumeration="dfs").status is MotionStatus.OPTIMAL  # not the dfs's bound
 
 
 def test_time_limit_ends_the_enumeration_as_solver_failed_never_a_partial_answer():

@@ -79,7 +79,7 @@ def test_a_run_records_every_solve_never_a_lie_and_resumes(fuzz, tmp_path, capsy
     n = len(fuzz.COMBINATIONS)
     base = ["--per-backend", str(n), "--out", str(out), "--no-progress"]
     assert fuzz.main([*base, "--backends", "CLARABEL", "--limit", "10"]) == 0
-    assert [r["index"] for r in read(out)] == list(range(10))
+    assert sorted(r["index"] for r in read(out)) == list(range(10))  # the first ten, solved in shape order
     with out.open("a") as f:  # an interrupted write: a line cut short
         f.write('{"schema": 1, "seed": 0, "ind')
     assert fuzz.main([*base, "--backends", "CLARABEL", "--report", str(report)]) == 0

@@ -194,3 +194,65 @@ def test_a_command_needing_a_missing_extra_names_it_in_one_line_and_exits_2(tmp_
     assert "Traceback" not in out.stderr
     assert len(lines) == 1 and lines[0].startswith("grasp-opt: error:"), out.stderr
     assert f"pip install 'grasp-opt[{extra}]'" in lines[0]
+
+
+# --- the plan summary, the motion figure's labels, a quiet bench --------------------------------
+def test_the_plan_summary_prints_pose_noise_as_zero_and_the_json_keeps_every_digit(tmp_path):
+    from grasp_opt.certificate import DEFAULT_TOLERANCE
+    from grasp_opt.planning.scenario import load_plan_scenario
+
+    scene = tmp_path / "box.toml"  # a small box: it plans in about a second; its final angle is rounding noise
+    scene.write_text('name = "box"\n[object]\nvertices = [[0.0, 0.0], [0.08, 0.0], [0.08, 0.05], [0.0, 0.05]]\nmass = 0.3\n')
+    plan = load_plan_scenario(scene).plan()
+    assert plan.success
+    text = plan.summary()
+    assert not re.search(r"\de-", text) and not NEGATIVE_ZERO.search(text), text
+    final = next(line for line in text.splitlines() if line.strip().startswith("final:"))
+    printed = re.fullmatch(rf"\s*final: object at \(({NUMBER}), ({NUMBER})\) m, ({NUMBER}) deg;.*", final)
+    assert printed, final
+    x, y, theta = plan.as_dict()["final"]["object_pose"]  # the JSON: every digit, noise included
+    at = resolution(DEFAULT_TOLERANCE, (x, y))
+    turn = math.degrees(resolution(DEFAULT_TOLERANCE, theta))
+    for shown, value, step in zip(printed.groups(), (x, y, math.degrees(theta)), (at, at, turn), strict=True):
+        if abs(value) <= step:
+            assert shown == "0"
+        else:  # at most 4 significant digits, never further off than their rounding
+            assert math.isclose(float(shown), value, rel_tol=1e-3, abs_tol=step)
+
+
+def test_the_motion_figure_labels_print_force_noise_as_zero():
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from grasp_opt.friction import solve_with_friction
+    from grasp_opt.plotting import draw_scene
+    from grasp_opt.scenario import load_scenario
+
+    problem = load_scenario(EXAMPLES / "pushed_box_friction.toml")  # the finger's tangential force is ~1e-11 N of noise
+    result = solve_with_friction(problem)
+    fig, ax = plt.subplots()
+    try:
+        draw_scene(ax, problem, result)
+        labels = [t.get_text() for t in ax.texts]
+    finally:
+        plt.close(fig)
+    forces = [label for label in labels if label.endswith(" N") or " N (" in label or " N," in label]
+    assert forces and not any(re.search(r"\de-", label) or NEGATIVE_ZERO.search(label) for label in labels), labels
+    finger = next(label for label in forces if label.startswith("finger"))
+    assert ", t 0 N" in finger, finger
+
+
+def test_quiet_bench_prints_nothing_on_standard_error(tmp_path, capfd):
+    out = tmp_path / "b"
+    args = ["bench", "--suite", "quick", "--out", str(out), "--sets", "closure_lp", "--solvers", "HIGHS", "--presets", "default",
+            "--jobs", "0"]
+    assert main([*args, "--no-progress", "--limit", "1"]) == 0
+    default = capfd.readouterr()
+    assert "1 now, 0 resumed" in default.out
+    assert default.err.strip().splitlines() == ["grasp-opt: warning: stopped after --limit 1 new runs; rerun without it to finish"]
+    assert main(["-q", *args, "--limit", "1"]) == 0  # -q: no progress bar, no "resuming", no "stopped after --limit"
+    quiet = capfd.readouterr()
+    assert quiet.err == "" and "1 now, 1 resumed" in quiet.out

@@ -388,8 +388,9 @@ def test_plan_hand_lengths_are_numbers_within_the_length_range(value, words):
 
 
 def test_plan_hand_lengths_at_the_range_ends_are_accepted():
-    assert parse_plan_scenario(_plan(palm_length=L.MIN_OBJECT_SIZE)).hand.palm_length == L.MIN_OBJECT_SIZE
-    assert parse_plan_scenario(_plan(palm_length=L.MAX_COORDINATE, thickness=0)).hand.palm_length == L.MAX_COORDINATE
+    # A fixed length is the range (length, length) of the hand search.
+    assert parse_plan_scenario(_plan(palm_length=L.MIN_OBJECT_SIZE)).hand.palm_length == (L.MIN_OBJECT_SIZE, L.MIN_OBJECT_SIZE)
+    assert parse_plan_scenario(_plan(palm_length=L.MAX_COORDINATE, thickness=0)).hand.palm_length == (L.MAX_COORDINATE, L.MAX_COORDINATE)
 
 
 @pytest.mark.parametrize("mu, words", [("0.3", ("a string",)), (True, ("a boolean",)), (math.nan, ()), (1e300, ("at most",))])

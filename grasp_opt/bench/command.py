@@ -16,6 +16,7 @@ finished; rerun to resume).
 from __future__ import annotations
 
 import argparse
+import logging
 import shlex
 import sys
 import time
@@ -27,6 +28,9 @@ from ..solvers.registry import available
 from ..solvers.registry import get as get_backend
 from .problems import SETS
 from .suites import SUITES, cached_instances, restricted
+
+#: Messages to standard error go through the command line's logger (``-q`` keeps errors only).
+log = logging.getLogger("grasp_opt.bench")
 
 EXIT_OK, EXIT_BUG, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -115,22 +119,22 @@ def run(args: argparse.Namespace) -> int:
     print(f"{len(sweep.records)} of {sweep.planned} runs recorded ({sweep.written} now, {sweep.resumed} resumed) in {results}")
     print(f"report: {paths['markdown']}  {paths['html']}  ({sum(1 for k in paths if k not in ('markdown', 'html'))} figures)")
     if sweep.interrupted:
-        print("interrupted: the finished runs are kept; rerun the same command to resume", file=sys.stderr)
+        log.warning("interrupted: the finished runs are kept; rerun the same command to resume")
         return EXIT_INTERRUPTED
     if sweep.limited:
-        print(f"stopped after --limit {args.limit} new runs; rerun without it to finish", file=sys.stderr)
+        log.warning("stopped after --limit %d new runs; rerun without it to finish", args.limit)
     return _bugs_exit(sweep.records, EXIT_OK)
 
 
 def _bugs_exit(records, code: int) -> int:
-    """:data:`EXIT_BUG` (with a line on stderr) when any record is a bug of grasp-opt, else ``code``."""
+    """:data:`EXIT_BUG` (with an error line on stderr) when any record is a bug of grasp-opt, else ``code``."""
     from .tasks import is_bug
 
     bugs = sum(1 for r in records if is_bug(r))
     if not bugs:
         return code
-    print(f"grasp-opt bench: {bugs} run(s) hit a bug of grasp-opt (outcome 'error', counted against no solver; "
-          "see 'grasp-opt bugs' in the report); fix it and rerun the same command to run them again", file=sys.stderr)
+    log.error("%d run(s) hit a bug of grasp-opt (outcome 'error', counted against no solver; "
+              "see 'grasp-opt bugs' in the report); fix it and rerun the same command to run them again", bugs)
     return EXIT_BUG
 
 

@@ -16,6 +16,7 @@ rerun of the same command measures those runs; the new record supersedes the bug
 
 from __future__ import annotations
 
+import logging
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -24,6 +25,9 @@ from typing import Any
 
 from .records import append_record, load_records
 from .tasks import SCHEMA, is_bug, record_key, task_keys
+
+#: Shown with the progress bar, so at the level shown by default (``-q`` turns both off).
+log = logging.getLogger("grasp_opt.bench")
 
 
 @dataclass
@@ -98,11 +102,11 @@ def run_sweep(tasks: list[dict[str, Any]], path: Path, executor: Any, fresh: boo
     if limited:
         todo = todo[:limit]
     if resumed and progress:
-        print(f"resuming: {resumed} of {len(planned)} runs already in {path}", file=sys.stderr)
+        log.warning("resuming: %d of %d runs already in %s", resumed, len(planned), path)
     stale = other_schema_records(path) if progress else 0
     if stale:
-        print(f"ignoring {stale} record(s) of another record schema in {path} (this version writes schema {SCHEMA}): "
-              "their runs are run again", file=sys.stderr)
+        log.warning("ignoring %d record(s) of another record schema in %s (this version writes schema %s): "
+                    "their runs are run again", stale, path, SCHEMA)
     bar = _bar(len(planned), resumed, progress and bool(todo))
     written, interrupted = 0, False
     stream = executor.imap(todo)

@@ -47,9 +47,8 @@ def run(args: argparse.Namespace) -> int:
         scenario = load_plan_scenario(path)
         if args.out is not None:  # checked (and created) before planning: never over the scenario, a folder or a device
             from ..outputs import output_folder
-            from .plan_output import OUTPUTS
-
             from ..replay.cli import OUTPUT as REPLAY_OUTPUT
+            from .plan_output import OUTPUTS
 
             output_folder(args.out, "--out", inputs=[path], files=[*OUTPUTS.values(), *([REPLAY_OUTPUT] if args.validate else [])])
         if args.validate:  # without MuJoCo: one line naming the extra, before any planning

@@ -49,7 +49,9 @@ from typing import Any
 
 import numpy as np
 
+from ..certificate import DEFAULT_TOLERANCE
 from ..errors import ValidationError
+from ..formatting import number, resolution
 from ..geometry import ConvexPolygon
 from ..liftability import EdgePoint, place_on_edge
 from ..limits import MAX_FRICTION, MAX_MASS, MIN_MASS, check_range, real_array, real_scalar
@@ -427,7 +429,10 @@ class Plan:
                 lines.append("  events: " + "; ".join(f"{e.kind} at step {e.step}" + (f" ({', '.join(e.contacts)})" if e.contacts else "") for e in shown))
             f = self._final_dict()
             x, y, th = f["object_pose"]
-            lines.append(f"  final: object at ({x:.4g}, {y:.4g}) m, {math.degrees(th):.3g} deg; form closure {f['form_closure']} with "
+            # Each step's twist is certified to a relative tolerance: drift below it is noise, printed as 0.
+            at, turn = resolution(DEFAULT_TOLERANCE, (x, y)), math.degrees(resolution(DEFAULT_TOLERANCE, th))
+            lines.append(f"  final: object at ({number(x, at, 4)}, {number(y, at, 4)}) m, {number(math.degrees(th), turn, 3)} deg; "
+                         f"form closure {f['form_closure']} with "
                          + ", ".join(c.name for c in self.final.contacts))
         tried = ", ".join(f"{'given' if a.grasp is None else f'grasp {a.grasp + 1}'}/{a.strategy}: {a.outcome}" for a in self.attempts)
         lines.append(f"  attempts ({len(self.attempts)}): {tried or 'none'}")
