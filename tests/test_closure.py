@@ -237,6 +237,11 @@ def test_grasps_lifted_by_construction_pass_both_tests(grasp):
     lpp = lpp_test(contacts, com=com)
     if not lpp.degenerate:  # then lambda = c / sum(c) and V = m g / sum(c)
         assert lpp.closed
-        assert np.allclose(lpp.barycentric, forces / forces.sum(), atol=1e-9)
-        assert lpp.vertical == pytest.approx(G / forces.sum(), rel=1e-9)
+        # The barycentric solve loses digits in proportion to the condition number of the lifted
+        # triangle: a flat but non-degenerate one (moment arms ~1e-10 m, found by hypothesis on
+        # CI) gives cond ~1e9 and a relative error ~5e-8 in V.
+        cond = float(np.linalg.cond(np.vstack([lpp.vertices.T, np.ones(3)])))
+        tol = 1e-9 + 1e-14 * cond
+        assert np.allclose(lpp.barycentric, forces / forces.sum(), atol=tol)
+        assert lpp.vertical == pytest.approx(G / forces.sum(), rel=tol)
         assert np.allclose(lp.forces, forces, rtol=1e-5, atol=1e-6)
