@@ -45,6 +45,7 @@ from ..conventions import STANDARD_GRAVITY, point_velocity, shift_twist, tangent
 from ..friction import observed_modes
 from ..geometry import ConvexPolygon
 from ..modes import MAINTAINED_FRICTIONLESS, SEPARATING, SLIDING_POSITIVE, STICKING, ContactMode, Mode, candidate_modes
+from ..plane import rotation_matrix as _rotation_2d
 from ..problem import MotionProblem
 from .instances import Instance, mode_to_dict, problem_to_scenario
 
@@ -63,9 +64,6 @@ class Scene:
 
 
 # --- geometry ---------------------------------------------------------------------------------
-def _rotation_2d(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s], [s, c]])
 
 
 def random_polygon(rng: np.random.Generator, vertices: int, size: float = 0.1) -> ConvexPolygon:

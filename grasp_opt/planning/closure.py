@@ -69,6 +69,7 @@ from ..errors import ValidationError
 from ..formulation import get_formulation
 from ..formulations.force_closure_lp import unit_load
 from ..formulations.form_closure_lp import scaled_wrench_normal, verdict
+from ..plane import rotate as _rotate
 from ..problem import MotionProblem
 from ..program import ProgramStatus, attempts_summary, run_program, validate_tolerance
 from ..solvers.registry import get as get_backend
@@ -205,11 +206,6 @@ def friction_edges(contact: Contact, mu: float | None = None) -> tuple[np.ndarra
     ``alpha = atan(mu)`` (``mu``: default the contact's own)."""
     alpha = float(np.arctan(contact.mu if mu is None else mu))
     return _rotate(contact.normal, alpha), _rotate(contact.normal, -alpha)
-
-
-def _rotate(v: np.ndarray, angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
 def _edge_problem(problem: MotionProblem) -> MotionProblem:

@@ -42,16 +42,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ValidationError
+from ..plane import perpendicular as _turn
 
 PALM = "palm"
 FINGER1 = "finger1"
 FINGER2 = "finger2"
 LINKS = (PALM, FINGER1, FINGER2)
-
-
-def _turn(v: np.ndarray) -> np.ndarray:
-    """``v`` turned by +90 degrees."""
-    return np.array([-v[1], v[0]])
 
 
 def _unit(angle: float) -> np.ndarray:

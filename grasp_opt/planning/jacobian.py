@@ -27,13 +27,10 @@ import numpy as np
 from ..contacts import Contact
 from ..errors import ValidationError
 from ..geometry import ConvexPolygon
+from ..plane import perpendicular as _perp
 from ..problem import MotionProblem
 from .contacts import SUPPORT, TABLE, TOLERANCE, DetectedContact, Support, detect_contacts
 from .hand import FINGER1, FINGER2, LINKS, PALM, HandConfiguration, PlanarHand
-
-
-def _perp(r: np.ndarray) -> np.ndarray:
-    return np.array([-r[1], r[0]])
 
 
 def rates_vector(rates: HandConfiguration | Sequence[float] | np.ndarray | None) -> np.ndarray:

@@ -134,6 +134,10 @@ from ..liftability import (
 from ..liftability.perimeter import Perimeter
 from ..liftability.region_set import CODES
 from ..liftability.two_point import two_point_codes, two_point_forms
+from ..plane import perpendicular as _turn
+from ..plane import rotate as _rotate
+from ..plane import unit as _unit
+from ..plane import wrap_angle as _wrap
 from ..problem import MotionProblem
 from ..status import MotionStatus
 from .contacts import TABLE, TOLERANCE, DetectedContact, Support, detect_contacts, interference, support_distance
@@ -144,24 +148,6 @@ from .jacobian import grasp_problem
 JOINT_LIMITS = (-np.pi / 2, np.pi / 2)
 KINDS = ("vertex", "tip-vertex", "tip", "flush")
 _B3, _B4 = CODES[Label.B3], CODES[Label.B4]
-
-
-# --- small geometry -------------------------------------------------------------------------
-def _turn(v: np.ndarray) -> np.ndarray:
-    return np.array([-v[1], v[0]])
-
-
-def _unit(angle: float) -> np.ndarray:
-    return np.array([np.cos(angle), np.sin(angle)])
-
-
-def _rotate(v: np.ndarray, angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
-
-
-def _wrap(angle: float) -> float:
-    return float(np.arctan2(np.sin(angle), np.cos(angle)))
 
 
 def _angle(v: np.ndarray) -> float:

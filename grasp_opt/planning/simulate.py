@@ -90,6 +90,8 @@ from ..friction import solve_with_friction
 from ..geometry import ConvexPolygon
 from ..modes import ContactMode
 from ..motion import _interactions, solve
+from ..plane import perpendicular as _perp
+from ..plane import rotation_matrix as _rotation
 from ..problem import MotionProblem
 from ..status import Interaction, MotionStatus
 from .closure import LPPResult, force_closure, force_closure_by_bases, form_closure, lpp_columns, lpp_test
@@ -112,13 +114,6 @@ FINGERS = (FINGER1, FINGER2)
 
 
 # --- state ------------------------------------------------------------------------------------
-def _rotation(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s], [s, c]])
-
-
-def _perp(v: np.ndarray) -> np.ndarray:
-    return np.array([-v[1], v[0]])
 
 
 @dataclass(frozen=True)
