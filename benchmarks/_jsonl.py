@@ -5,6 +5,6 @@ for the scripts here, which put this folder on ``sys.path``."""
 
 from __future__ import annotations
 
-from grasp_opt.bench.records import append_record, load_records
+from grasp_opt.bench.records import append_record, load_records, still_to_do
 
-__all__ = ["append_record", "load_records"]
+__all__ = ["append_record", "load_records", "still_to_do"]

@@ -49,10 +49,8 @@ wrong or a solve crashed, 130 when interrupted, else 0.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import itertools
 import math
-import os
 import sys
 import time
 from collections import Counter, defaultdict
@@ -64,8 +62,9 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, load_records  # noqa: E402
+from _jsonl import append_record, load_records, still_to_do  # noqa: E402
 
+from grasp_opt._stdio import native_stdout_silenced  # noqa: E402
 from grasp_opt.bench.truth import Truth, conic_lp_truth, linprog_highs, velocity_lp_truth  # noqa: E402
 from grasp_opt.limits import MAX_SPEED  # noqa: E402
 
@@ -508,29 +507,6 @@ def markdown(records: Sequence[dict[str, Any]], backends: Sequence[str]) -> str:
     return "\n".join(lines)
 
 
-@contextlib.contextmanager
-def _native_stdout_silenced() -> Iterator[None]:
-    """Native solvers print to file descriptor 1 past Python (OSQP's polishing notes, thousands of
-    them); the table goes to stdout after the run, so point it at /dev/null while solving."""
-    try:
-        fd = sys.stdout.fileno()
-    except (AttributeError, OSError, ValueError):  # captured (pytest): nothing to redirect
-        yield
-        return
-    sys.stdout.flush()
-    saved, null = os.dup(fd), os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(null, fd)
-        yield
-    finally:
-        from grasp_opt._stdio import _flush_c_stdio
-
-        _flush_c_stdio()
-        os.dup2(saved, fd)
-        os.close(saved)
-        os.close(null)
-
-
 # --- command line -----------------------------------------------------------------------------------
 #: Instances are solved in blocks of this many, each sorted by program shape: consecutive solves
 #: then share compiled programs (the caches hold a few hundred shapes; the fuzz has about 800).
@@ -589,15 +565,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     indices = [i for i in range(args.per_backend) if COMBINATIONS[i % len(COMBINATIONS)][0] in args.programs]
     todo = [i for i in indices if wanted(i)]
-    if len(todo) < len(indices):
-        print(f"resuming: {len(indices) - len(todo)} finished instance(s) found in {args.out}, {len(todo)} to go", file=sys.stderr)
-    if args.limit is not None:
-        todo = todo[:args.limit]
+    todo = still_to_do(todo, len(indices), args.out, "instance", args.limit)
     interrupted = False
     bar = tqdm(total=len(todo), unit="instance", disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
     start = time.perf_counter()
     try:
-        with _native_stdout_silenced():
+        with native_stdout_silenced():
             for i, instance in _shape_ordered(args.seed, todo):
                 bar.set_description(f"{instance.program} {instance.dim}D {instance.family}")
                 truth = truth_of(instance)

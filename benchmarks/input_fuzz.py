@@ -69,7 +69,7 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, load_records  # noqa: E402
+from _jsonl import append_record, load_records, still_to_do  # noqa: E402
 
 from grasp_opt.limits import (  # noqa: E402
     MAX_CONTACTS,
@@ -693,10 +693,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         plan.append((i, command, family))
     done = {record_key(r) for r in records}
     todo = [(i, c, f) for i, c, f in plan if (args.seed, i, c, f) not in done]
-    if len(todo) < len(plan):
-        print(f"resuming: {len(plan) - len(todo)} finished case(s) found in {args.out}, {len(todo)} to go", file=sys.stderr)
-    if args.limit is not None:
-        todo = todo[:args.limit]
+    todo = still_to_do(todo, len(plan), args.out, "case", args.limit)
     interrupted = False
     bar = tqdm(total=len(todo), unit="case", disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
     start = time.perf_counter()

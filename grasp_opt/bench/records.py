@@ -50,3 +50,14 @@ def load_records(path: Path, key: Callable[[dict[str, Any]], Hashable] | None = 
             seen.add(k)
         out.append(record)
     return out
+
+
+def still_to_do(todo: list[Any], planned: int, path: Path, noun: str, limit: int | None) -> list[Any]:
+    """The items of ``todo`` (what of ``planned`` items has no record in ``path`` yet) this run
+    solves: all of them, or the first ``limit``; says on stderr how many finished ones a resumed
+    run found."""
+    import sys
+
+    if len(todo) < planned:
+        print(f"resuming: {planned - len(todo)} finished {noun}(s) found in {path}, {len(todo)} to go", file=sys.stderr)
+    return todo if limit is None else todo[:limit]
