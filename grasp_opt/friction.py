@@ -278,6 +278,26 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             failures.append(f"{'/'.join(map(str, modes))}: {attempts_summary(outcome.attempts) or outcome.raw.raw_status}")
         leaves.append((modes, status, None, None, None, None))
 
+    def relax_leaf(modes: tuple[Mode, ...]) -> float | None:
+        # A relaxation's certified least power (W; math.inf infeasible, -math.inf unbounded, None
+        # failed), natively where the fast path takes it; it is no leaf, so nothing is recorded but
+        # an infeasibility proof: it proves every face of the relaxed normal pattern infeasible
+        # (the JAM certificate's part for them).
+        nonlocal solved
+        on_time()
+        result = fast_solver.solve(problem, selectors=mode_selectors(modes, mu, axes)) if fast_solver is not None else None
+        status = None if result is None else _FAST_TO_SOLVER.get(result.status)
+        if status is not None:
+            solved += 1
+            value, certificate = (float(result.objective) if status is SolverStatus.OPTIMAL else None), result.certificate
+        else:
+            outcome = run(per_mode_form, modes)
+            status, certificate = _PROGRAM_TO_SOLVER[outcome.status], outcome.certificate
+            value = float(outcome.raw.objective) if status is SolverStatus.OPTIMAL else None
+        if status is SolverStatus.INFEASIBLE:
+            proofs[modes] = certificate
+        return {SolverStatus.INFEASIBLE: math.inf, SolverStatus.UNBOUNDED: -math.inf}.get(status, value)
+
     def visit(prefix: tuple[Mode, ...]) -> None:
         if prefix and len(prefix) < n:  # a full assignment's own program checks its velocities
             on_time()
@@ -302,7 +322,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         elif root.status is not ProgramStatus.INFEASIBLE:
             solved += _search_faces(problem, directions, dim == 3 and refine and cone == "soc", solve_leaf, leaves, known_twists,
                                     lambda: _representative_twist(problem, chooser, preset, (None,) * n) if chooser else None,
-                                    on_time, run, per_mode_form, mu, refinements, max_faces)
+                                    on_time, relax_leaf, mu, refinements, max_faces)
             if not any(leaf[0] == (None,) * n for leaf in leaves):
                 proofs.pop((None,) * n, None)  # the relaxation decided nothing: its certificate is no mode's
     except FaceLimitReached as reached:
@@ -482,7 +502,7 @@ _FAST_TO_SOLVER = {MotionStatus.OPTIMAL: SolverStatus.OPTIMAL, MotionStatus.JAM:
 
 
 def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_leaf: Any, leaves: list,
-                  known_twists: dict, least_motion: Any, on_time: Any, run: Any, per_mode_form: Any, mu: np.ndarray,
+                  known_twists: dict, least_motion: Any, on_time: Any, relax_leaf: Any, mu: np.ndarray,
                   refinements: dict, max_faces: int | None = None) -> int:
     """Solve the per-mode programs the face search needs (:mod:`grasp_opt.mode_search`); the
     enumeration's LPs solved (their count is returned; the programs count themselves).
@@ -503,6 +523,7 @@ def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_
         leaves.pop()
     from .mode_enumeration import arrangement
     from .modes import MAINTAINED_FRICTIONLESS as FREE
+    from .modes import SEPARATING
 
     if arrangement(problem, directions).central:
         # No hand moves: every face is a cone whose closure holds the zero twist, and the face of
@@ -514,7 +535,22 @@ def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_
         known_twists[rest] = np.zeros(problem.twist_size)
         return 0
     start = time.perf_counter()
-    enum = enumerate_mode_faces(problem, directions, on_time, max_faces)
+    relaxed: dict[tuple[Mode, ...], float | None] = {}
+
+    def relax(modes: tuple[Mode, ...]) -> float | None:
+        if modes not in relaxed:
+            relaxed[modes] = relax_leaf(modes)
+        return relaxed[modes]
+
+    def feasible_pattern(normal_signs: np.ndarray) -> bool:
+        # Every face with this normal pattern relaxes to the pattern's program (maintained forces
+        # anywhere in their cones, tangential motion free): certified infeasible, none of them has
+        # a solution, and nor has any face above one of them (monotone), so none is refined.
+        return relax(tuple(SEPARATING if s == 1 else FREE for s in normal_signs)) != math.inf
+
+    # In 3D a maintained contact's tangential refinement costs a dozen faces and LPs, far more than
+    # the pattern's relaxation; in 2D it is one function, and the relaxation would cost more.
+    enum = enumerate_mode_faces(problem, directions, on_time, max_faces, feasible_pattern if problem.dim == 3 else None)
     by_modes: dict[tuple[Mode, ...], tuple] = {}
     r0: list[Any] = []
     progress = _progress(len(enum.faces), start) if sys.stderr.isatty() else None
@@ -538,13 +574,6 @@ def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_
         if not leaf[1].has_solution or leaf[2] is None:
             return None if leaf[1] is SolverStatus.NUMERICAL_ERROR else math.inf
         return float(leaf[2])
-
-    def relax(modes: tuple[Mode, ...]) -> float | None:
-        on_time()
-        outcome = run(per_mode_form, modes)
-        if outcome.status is ProgramStatus.OPTIMAL:
-            return float(outcome.raw.objective)
-        return {ProgramStatus.INFEASIBLE: math.inf, ProgramStatus.UNBOUNDED: -math.inf}.get(outcome.status)
 
     def contains_r0(face: Any) -> bool:
         if not r0:  # a central arrangement's faces are cones: the least motion of (47) is rest
@@ -587,7 +616,7 @@ def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_
     finally:
         if progress is not None:
             progress.close()
-    return enum.lps + search.relaxations
+    return enum.lps
 
 
 def _progress(total: int, start: float) -> Any:

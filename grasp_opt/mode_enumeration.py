@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -178,12 +179,18 @@ class _Face:
 
 
 def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: Any = None,
-                         max_faces: int | None = None) -> ModeEnumeration:
+                         max_faces: int | None = None,
+                         keep_normal_pattern: Callable[[np.ndarray], bool] | None = None) -> ModeEnumeration:
     """Every kinematically feasible face of ``problem``'s mode arrangement (module docstring),
     with its closed mode assignments. An empty result means (47) has no solution (JAM).
     ``on_time``: called before each function is added (a deadline check may raise there).
     ``max_faces``: most faces the construction may create, summed over its steps (each costs at
-    most one small LP, so this bounds the work); past it :class:`FaceLimitReached` is raised."""
+    most one small LP, so this bounds the work); past it :class:`FaceLimitReached` is raised.
+    ``keep_normal_pattern``: called once the normal functions are added, with each face's normal
+    signs (``+1`` separating, ``0`` maintained); a face it rejects is not refined by the
+    tangential functions, so none of the faces with that normal pattern is returned (the friction
+    search rejects the patterns whose relaxation is certified infeasible: about half the faces of
+    a 3D scene, and most of the enumeration's LPs)."""
     arr = arrangement(problem, directions)
     d = arr.rows.shape[1]
     tol = ZERO_TOL * arr.scale
@@ -191,6 +198,7 @@ def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: A
     created = 0  # faces created over all steps (the kept ones, re-created at every step)
     faces = [_Face(np.full(arr.rows.shape[0], UNSET, np.int8), np.zeros(d), np.eye(d))]
     order = list(range(arr.rows.shape[0]))  # normals first (they come first), then tangential
+    last_normal = int(np.sum(arr.normal)) - 1
     for h in order:
         if on_time is not None:
             on_time()
@@ -202,6 +210,8 @@ def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: A
                 out.append(face)  # a tangential function applies only where its contact is maintained
                 continue
             out.extend(_split(arr, face, h, keep_negative, tol, counter))
+        if h == last_normal and keep_normal_pattern is not None:
+            out = [f for f in out if keep_normal_pattern(f.signs[: last_normal + 1])]
         created += len(out)
         if max_faces is not None and created > max_faces:
             raise FaceLimitReached(created, max_faces)

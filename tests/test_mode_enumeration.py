@@ -118,6 +118,20 @@ def test_arrangement_equals_brute_force_3d(problem):
         assert new.power == pytest.approx(brute.power, abs=1e-6 * max(1.0, abs(brute.power)))
 
 
+@settings(max_examples=examples(0.2))
+@given(small_frictional_grasps_3d(), __import__("hypothesis").strategies.integers(0, 2**16))
+def test_a_rejected_normal_pattern_drops_exactly_its_faces(problem, seed):
+    """``keep_normal_pattern`` (the friction search rejects the patterns whose relaxation is
+    infeasible) removes the faces of the rejected normal patterns and changes no other face."""
+    full = enumerate_mode_faces(problem, 3).faces
+    n = problem.n_contacts
+    patterns = sorted({tuple(int(s) for s in f.signs[:n]) for f in full})
+    rejected = {p for k, p in enumerate(patterns) if (seed >> (k % 16)) & 1}
+    kept = enumerate_mode_faces(problem, 3, keep_normal_pattern=lambda signs: tuple(int(s) for s in signs) not in rejected).faces
+    expected = sorted(tuple(f.signs) for f in full if tuple(int(s) for s in f.signs[:n]) not in rejected)
+    assert sorted(tuple(f.signs) for f in kept) == expected
+
+
 def test_a_frictionless_grasp_has_one_face_per_contact_pattern():
     """Without friction only the normal velocities split twist space: a box on a table pushed by a
     finger has as many faces as patterns of maintained contacts that some twist realises."""
