@@ -258,6 +258,57 @@ def test_rest_on_and_validation():
         plan(POLYGONS["box"], com=(0.2, 0.03))
 
 
+def test_strategy_names_are_looked_up_in_one_registry():
+    """The strategy names lift() and the planner accept are the keys of one registry of Strategy
+    subclasses (an abstract base); an unknown name is a ValidationError on the field ``strategy``
+    whose fix lists what the registry holds — including a strategy registered later."""
+    from dataclasses import dataclass
+
+    from grasp_opt.planning import lift
+    from grasp_opt.planning.planner import strategy_order
+    from grasp_opt.planning.strategies import _REGISTRY, STRATEGIES, PusherStrategy, Strategy, register, strategy, strategy_class
+
+    assert tuple(STRATEGIES) == PAPER_ORDER  # registered in the paper's order
+    for name, cls in STRATEGIES.items():
+        made = strategy(name)
+        assert isinstance(made, Strategy) and type(made) is cls is strategy_class(name) and made.name == name
+    with pytest.raises(TypeError):
+        Strategy()  # abstract: next() is what a strategy is
+    box = POLYGONS["box"]
+    unknown = [lambda: strategy("juggle"), lambda: strategy_class("juggle"), lambda: strategy_order(["pusher", "juggle"]),
+               lambda: strategy_order([3]), lambda: plan(box, strategies="juggle"),
+               lambda: lift(box, PlanarHand(0.16, 0.09, 0.09), HandConfiguration(0.05, 0.1, 0.0, 0.0, 0.0), "juggle")]
+
+    def fixes() -> list[str]:
+        out = []
+        for call in unknown:
+            with pytest.raises(go.ValidationError) as info:
+                call()
+            assert info.value.field == "strategy" and ("juggle" in info.value.problem or "3" in info.value.problem)
+            out.append(info.value.fix)
+        return out
+
+    assert fixes() == ["give one of pusher, roll, combined"] * len(unknown)
+
+    @dataclass(frozen=True)
+    class Hold(PusherStrategy):
+        name = "hold"
+
+    @dataclass(frozen=True)
+    class Impostor(PusherStrategy):
+        name = "hold"
+
+    try:
+        register(Hold)
+        assert strategy_order(["hold", "pusher"]) == ("hold", "pusher") and type(strategy("hold")) is Hold
+        assert fixes() == ["give one of pusher, roll, combined, hold"] * len(unknown)
+        with pytest.raises(go.ValidationError, match="taken"):
+            register(Impostor)
+    finally:
+        _REGISTRY.pop("hold", None)
+    assert tuple(STRATEGIES) == PAPER_ORDER
+
+
 # --- scenario files ------------------------------------------------------------------------------
 def _scenario(tmp_path: Path, plan_table: str, obj: str = "vertices = [[0, 0], [0.1, 0], [0.1, 0.06], [0, 0.06]]") -> Path:
     path = tmp_path / "s.toml"

@@ -12,9 +12,17 @@ Jacobian and the closure tests.
 * :mod:`.hand_search` — :class:`HandRanges`, the default ranges of the hand's lengths and the
   candidate hands the planner tries in them;
 * :mod:`.pre_liftoff` — the pre-liftoff planner (§3.1): :func:`plan_initial_grasps` gives the
-  :class:`InitialGrasp` s in the translation region, most robust first;
+  :class:`InitialGrasp` s in the translation region, most robust first (its records in
+  :mod:`.grasp_records`, reachability in :mod:`.grasp_kinematics`, candidates in
+  :mod:`.grasp_candidates`, Fig. 19's ranking in :mod:`.grasp_ranking`, the squeeze in
+  :mod:`.grasp_squeeze`);
 * :mod:`.lifting` (with :mod:`.simulate` and :mod:`.strategies`) — the lifting phase (§3.2):
-  :func:`lift` simulates the pusher, roll or combined strategy to a :class:`LiftingResult`;
+  :func:`lift` simulates the pusher, roll or combined strategy to a :class:`LiftingResult`; the
+  simulation's parts are :mod:`.sim_state` (poses, hand motion), :mod:`.sim_settings`,
+  :mod:`.sim_records` (step and plan records), :mod:`.sim_scene`, :mod:`.sim_motion` (each step's
+  motion problem), :mod:`.sim_events` (event detection), :mod:`.sim_geometry`,
+  :mod:`.sim_advance` (a step bisected to its first event) and :mod:`.sim_slide`; the strategies
+  are one registry, :data:`.strategies.STRATEGIES`;
 * :mod:`.planner` — :func:`plan`, both phases chained: the initial grasps best first and the
   strategies in the paper's order, to a :class:`Plan` (its JSON: ``Plan.as_dict()``);
 * :mod:`.plan_output` — the plan's key frames, LPP trajectory plot, animated GIF and JSON files

@@ -58,8 +58,9 @@ from ..limits import MAX_FRICTION, MAX_MASS, MIN_MASS, check_range, real_array, 
 from .contacts import SUPPORT, TABLE, Support, support_contacts
 from .hand import HandConfiguration, PlanarHand
 from .hand_search import HandRanges, candidate_hands, default_ranges, rule_hand
-from .lifting import STRATEGIES, LiftingResult, LiftingStep, SimulationSettings, lift
+from .lifting import LiftingResult, LiftingStep, SimulationSettings, lift
 from .pre_liftoff import InitialGrasp, _support_edge, plan_initial_grasps, translation_edges
+from .strategies import STRATEGIES, strategy_class
 
 #: The default hand's palm length, as a multiple of the object's width (its x extent at rest).
 PALM_FACTOR = 1.6
@@ -104,18 +105,18 @@ def resting_pose(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequen
 
 
 def strategy_order(strategies: str | Sequence[str] | None, field: str = "strategy") -> tuple[str, ...]:
-    """The strategies to try, in order (None: the paper's order); names are checked (errors name ``field``)."""
+    """The strategies to try, in order (None: the paper's order); each name is looked up in the one
+    registry, :data:`~grasp_opt.planning.strategies.STRATEGIES` (errors name ``field`` and list it)."""
     if strategies is None:
         return PAPER_ORDER
     if not isinstance(strategies, (str, list, tuple)):
         raise ValidationError(field, f"is {strategies!r} ({type(strategies).__name__})",
-                              f"give a name or a list of names of {', '.join(PAPER_ORDER)}")
+                              f"give a name or a list of names of {', '.join(STRATEGIES)}")
     names = (strategies,) if isinstance(strategies, str) else tuple(strategies)
     if not names:
-        raise ValidationError(field, "is empty", f"give one or more of {', '.join(PAPER_ORDER)}, or omit it for the paper's order")
+        raise ValidationError(field, "is empty", f"give one or more of {', '.join(STRATEGIES)}, or omit it for the paper's order")
     for name in names:
-        if not isinstance(name, str) or name not in STRATEGIES:
-            raise ValidationError(field, f"names {name!r}", f"give one or more of {', '.join(PAPER_ORDER)}")
+        strategy_class(name, field)
     if len(set(names)) != len(names):
         raise ValidationError(field, f"repeats a name in {list(names)}", "give each strategy once")
     return names

@@ -37,6 +37,13 @@ above finger 1's lower contact the old finger-2 contact breaks (C -> D); if it d
 1's *upper* contact breaks and the object translates on finger 2 (E -> F; the paper's "fifth
 contact ... on finger 1"). The tests construct both.
 
+**The registry.** :class:`Strategy` is an abstract base class (``start``, the abstract ``next``,
+and the shared primitives); the concrete strategies are frozen dataclasses entered by
+:func:`register` in :data:`STRATEGIES`, the one table of names (``name -> class``) that
+:func:`strategy`, :func:`strategy_class`, :func:`~grasp_opt.planning.lifting.lift` and the planner's
+:func:`~grasp_opt.planning.planner.strategy_order` look names up in. An unknown name is a
+:class:`~grasp_opt.errors.ValidationError` listing the registered names.
+
 All three end with the *envelopment*: once the object touches the palm, every finger holding fewer
 than two contacts closes until the grasp has form closure (where the simulator stops).
 
@@ -59,16 +66,21 @@ sufficient, not necessary.
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import Any
+from types import MappingProxyType
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
 from ..conventions import cross2
+from ..errors import ValidationError
 from .contacts import DetectedContact
 from .hand import FINGER1, FINGER2, PALM
 from .jacobian import hand_velocity
-from .simulate import HandMotion, Snapshot, StepView
+from .sim_records import StepView
+from .sim_state import HandMotion, Snapshot
 
 _JOINT = {FINGER1: 3, FINGER2: 4}
 
@@ -153,17 +165,19 @@ class Memory:
 Decision = tuple[HandMotion | None, Memory, str | None]
 
 
-class Strategy:
-    """Base: ``name``, ``start()`` and ``next(view, memory)`` (see the module docstring)."""
+class Strategy(ABC):
+    """A lifting strategy: its ``name``, ``start()`` (the initial memory) and the abstract
+    ``next(view, memory)``, plus the primitives the paper's strategies share (module docstring)."""
 
-    name = "strategy"
-    rate: float = 1.0
+    name: ClassVar[str] = "strategy"
+    rate: float = 1.0  # rad/s
 
     def start(self) -> Memory:
         return Memory()
 
-    def next(self, view: StepView, memory: Any) -> Decision:  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abstractmethod
+    def next(self, view: StepView, memory: Any) -> Decision:
+        """The primitive for the next step, the new memory and, when the motion is None (stop), why."""
 
     def _envelop(self, view: StepView, memory: Memory) -> Decision:
         motion = envelop(view, self.rate)
@@ -229,6 +243,33 @@ class Strategy:
         return motion, replace(memory, phase="liftoff"), None
 
 
+#: The registered strategies by name, in the order of registration (the paper's, §3.2): the one
+#: registry of strategy names (read-only; :func:`register` adds to it).
+_REGISTRY: dict[str, type[Strategy]] = {}
+STRATEGIES: Mapping[str, type[Strategy]] = MappingProxyType(_REGISTRY)
+
+_S = TypeVar("_S", bound=type[Strategy])
+
+
+def register(cls: _S) -> _S:
+    """Enter the strategy class ``cls`` in :data:`STRATEGIES` under its ``name`` (a class decorator)."""
+    if not (isinstance(cls, type) and issubclass(cls, Strategy)):
+        raise ValidationError("strategy", f"is {cls!r}, not a Strategy subclass", "register a subclass of grasp_opt.planning.Strategy")
+    if cls.name in _REGISTRY and _REGISTRY[cls.name] is not cls:
+        raise ValidationError("strategy", f"name {cls.name!r} is taken by {_REGISTRY[cls.name].__name__}", "give the strategy another name")
+    _REGISTRY[cls.name] = cls
+    return cls
+
+
+def strategy_class(name: Any, field: str = "strategy") -> type[Strategy]:
+    """The strategy class registered as ``name``; raises :class:`~grasp_opt.errors.ValidationError`
+    (naming ``field``) listing the registered names when there is none."""
+    if not isinstance(name, str) or name not in _REGISTRY:
+        raise ValidationError(field, f"names {name!r}, which is not a registered strategy", f"give one of {', '.join(_REGISTRY)}")
+    return _REGISTRY[name]
+
+
+@register
 @dataclass(frozen=True)
 class PusherStrategy(Strategy):
     """The pusher strategy (Fig. 21): the pusher closes at ``rate`` (rad/s), the flat finger holds."""
@@ -242,6 +283,7 @@ class PusherStrategy(Strategy):
         return self._push(view, memory)
 
 
+@register
 @dataclass(frozen=True)
 class RollStrategy(Strategy):
     """The roll strategy (Fig. 23): lift the object ``lift_clearance`` off the support (``liftoff =
@@ -267,6 +309,7 @@ class RollStrategy(Strategy):
         return self._roll(view, memory, band)
 
 
+@register
 @dataclass(frozen=True)
 class CombinedStrategy(Strategy):
     """The combined strategy (Fig. 24): push until ``d2 = 0`` on the pusher, then roll (see
@@ -321,19 +364,13 @@ class CombinedStrategy(Strategy):
         return False
 
 
-STRATEGIES = {"pusher": PusherStrategy, "roll": RollStrategy, "combined": CombinedStrategy}
-
-
 def strategy(name: str | Strategy, **options: Any) -> Strategy:
-    """A strategy by name (``"pusher"``, ``"roll"``, ``"combined"``) with its options, or the given one."""
+    """A registered strategy by name (``"pusher"``, ``"roll"``, ``"combined"``) with its options, or
+    the given one; an unknown name raises :class:`~grasp_opt.errors.ValidationError` (field ``strategy``)."""
     if isinstance(name, Strategy):
         return name
-    from ..errors import ValidationError
-
-    if name not in STRATEGIES:
-        raise ValidationError("strategy", f"is {name!r}", f"give one of {', '.join(STRATEGIES)}")
-    return STRATEGIES[name](**options)
+    return strategy_class(name)(**options)
 
 
 __all__ = ["CombinedStrategy", "Memory", "PusherStrategy", "RollStrategy", "STRATEGIES", "Strategy", "clearance", "closing",
-           "envelop", "moment_arm", "other", "rise_rate", "strategy", "touches_palm"]
+           "envelop", "moment_arm", "other", "register", "rise_rate", "strategy", "strategy_class", "touches_palm"]

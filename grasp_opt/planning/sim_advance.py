@@ -1,0 +1,129 @@
+"""Stepping and event location in the lifting simulation (paper §3.2, module docstring of
+:mod:`.simulate`, items 4-6): a trial step at constant rates (the SE(2) exponential for the object,
+linear for the hand), its drift correction, and the bisection of the step on ``dt`` to the first
+event (a penetration, a guard's sign change, the loss of force closure)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..conventions import cross2
+from ..geometry import ConvexPolygon
+from .contacts import DetectedContact
+from .hand import HandConfiguration
+from .sim_events import _is_transfer
+from .sim_geometry import _penetration
+from .sim_motion import _force_closed
+from .sim_scene import _Scene
+from .sim_state import ObjectPose, Snapshot, hand_step, se2_step
+
+
+@dataclass
+class _Trial:
+    """A candidate end state of a step: pose, hand, object polygon, contacts, deepest overlap (m) and
+    the pairs overlapping, the guard's value there and its force closure (None until asked)."""
+
+    pose: ObjectPose
+    config: HandConfiguration
+    poly: ConvexPolygon
+    contacts: tuple[DetectedContact, ...]
+    depth: float
+    pairs: tuple[str, ...]
+    guard: float | None
+    closed: bool | None = None
+
+
+def drift_corrected(scene: _Scene, pose: ObjectPose, config: HandConfiguration, maintained: Mapping[str, DetectedContact],
+                    reach: float) -> ObjectPose:
+    """Drift correction: the least-norm pose change putting the maintained contacts (or the
+    contacts they transferred to, e.g. a fingertip on an edge become the edge's end vertex on the
+    finger) at zero gap."""
+    if not maintained:
+        return pose
+    for _ in range(2):
+        poly = scene.obj.polygon(pose)
+        found = {c.name: c for c in scene.detect(poly, config, reach)}
+        rows, rhs = [], []
+        for name in sorted(maintained):
+            c = found.get(name)
+            if c is None:
+                c = next((f for f in found.values() if f.name not in maintained
+                          and _is_transfer(maintained[name], f, poly.n_vertices)), None)
+            if c is not None:
+                rows.append([c.normal[0], c.normal[1], float(cross2(c.point - pose.com, c.normal))])
+                rhs.append(-c.gap)
+        if not rows or max(abs(x) for x in rhs) <= 1e-3 * scene.tol.penetration:
+            break
+        dq = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0]
+        pose = pose.displaced(dq)
+    return pose
+
+
+def trial_state(scene: _Scene, pose: ObjectPose, config: HandConfiguration, twist: np.ndarray, rates: np.ndarray, dt: float,
+                maintained: Mapping[str, DetectedContact], guard: Callable[[Snapshot], float] | None, reach: float) -> _Trial:
+    """The state ``dt`` (s) after ``(pose, config)`` at the constant ``twist`` and hand ``rates``,
+    drift-corrected, with its contacts, deepest overlap and guard value."""
+    new_config = hand_step(config, rates, dt)
+    new_pose = drift_corrected(scene, se2_step(pose, twist, dt), new_config, maintained, reach)
+    poly = scene.obj.polygon(new_pose)
+    contacts = scene.detect(poly, new_config)
+    depth, pairs = _penetration(poly, scene.hand, new_config, scene.support)
+    g = None if guard is None else float(guard(Snapshot(poly, new_pose.com, new_config, scene.hand, scene.support, contacts)))
+    return _Trial(new_pose, new_config, poly, contacts, depth, pairs, g)
+
+
+def trial_closed(scene: _Scene, t: _Trial) -> bool:
+    """Force closure of a trial state with its own contacts (computed once)."""
+    if t.closed is None:
+        t.closed = _force_closed(t.contacts, scene.obj, t.poly, t.pose.com, scene.tol, scene.mu, scene.settings.solver)
+    return t.closed
+
+
+def advance(scene: _Scene, pose: ObjectPose, config: HandConfiguration, twist: np.ndarray, rates: np.ndarray,
+            dt: float, maintained: Mapping[str, DetectedContact], guard: Callable[[Snapshot], float] | None, guard0: float | None,
+            closed0: bool, speed: float) -> tuple[_Trial, float, str | None]:
+    """The step from a state, ended early at the first event; returns the new state, the dt
+    taken and the event that ended it (``"contact"``, ``"guard"``, ``"closure"`` or None)."""
+    reach = max(10 * scene.tol.contact, 0.25 * scene.tol.max_step)
+    gtol = scene.tol.contact
+
+    def crossed(t: _Trial) -> bool:
+        return guard0 is not None and t.guard is not None and abs(guard0) > gtol and t.guard * guard0 < 0 and abs(t.guard) > gtol
+
+    def lost(t: _Trial) -> bool:  # with the trial's own contacts: a contact gained may keep closure
+        return closed0 and not trial_closed(scene, t)
+
+    def bad(t: _Trial) -> str | None:
+        if t.depth > scene.tol.penetration:
+            return "contact"
+        if crossed(t):
+            return "guard"
+        if lost(t):
+            return "closure"
+        return None
+
+    full = trial_state(scene, pose, config, twist, rates, dt, maintained, guard, reach)
+    why = bad(full)
+    if why is None:
+        return full, dt, None
+    lo, hi = 0.0, dt
+    lo_trial, hi_trial = None, full
+    resolution = 0.5 * scene.tol.contact / max(speed, 1e-12)
+    for _ in range(scene.settings.max_bisections):
+        if hi - lo <= resolution:
+            break
+        mid = 0.5 * (lo + hi)
+        t = trial_state(scene, pose, config, twist, rates, mid, maintained, guard, reach)
+        w = bad(t)
+        if w is None:
+            lo, lo_trial = mid, t
+        else:
+            hi, hi_trial, why = mid, t, w
+    if why == "closure" and hi_trial.depth <= scene.tol.penetration and not crossed(hi_trial):
+        return hi_trial, hi, "closure"
+    if lo_trial is None:
+        lo_trial = trial_state(scene, pose, config, twist, rates, 0.0, maintained, guard, reach) if lo == 0 else lo_trial
+    return lo_trial, lo, why
