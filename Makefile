@@ -97,5 +97,11 @@ lint: $(VENV)/.installed-dev
 bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/resolve_vs_rebuild.py
 
+## bench-docs: re-render the docs' benchmark tables (docs/tables/*.md) from the stored records that are
+## present (benchmarks/results/*.jsonl, out/bench-quick/results.jsonl); the others are kept as they are
+.PHONY: bench-docs
+bench-docs: $(VENV)/.installed
+	$(BIN)/python benchmarks/docs_tables.py
+
 clean:
 	rm -rf $(VENV) $(LATEST) out build *.egg-info .pytest_cache .hypothesis

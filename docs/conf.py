@@ -32,7 +32,7 @@ extensions = [
     "grasp_docs",
 ]
 
-exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints", "README.md"]
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints", "README.md", "tables"]  # tables: included by the pages
 # docs/*.png and *.gif are referenced from the pages (and the README) where they are
 html_theme = "furo"
 html_title = f"grasp-opt {release}"

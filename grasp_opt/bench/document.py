@@ -114,15 +114,19 @@ def to_markdown(doc: Document) -> str:
         elif isinstance(b, Bullets):
             out += [f"* {item}" for item in b.items] + [""]
         elif isinstance(b, Table):
-            out += [f"**{b.title}**", "", "| " + " | ".join(b.header) + " |",
-                    "|" + "|".join("---:" if a == "r" else "---" for a in _align(b)) + "|"]
-            out += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in b.rows] + [""]
+            out += [f"**{b.title}**", "", markdown_table(b), ""]
         elif isinstance(b, Code):
             fence = "````" if "```" in b.text else "```"
             out += [f"{fence}text", b.text.rstrip("\n"), fence, ""]
         elif isinstance(b, Image):
             out += [f"![{b.alt}]({b.path})", ""]
     return "\n".join(out)
+
+
+def markdown_table(table: Table) -> str:
+    """The table alone as a GitHub-flavoured Markdown pipe table (no title), one line per row."""
+    lines = ["| " + " | ".join(table.header) + " |", "|" + "|".join("---:" if a == "r" else "---" for a in _align(table)) + "|"]
+    return "\n".join(lines + ["| " + " | ".join(_cell(c) for c in row) + " |" for row in table.rows])
 
 
 def _cell(text: str) -> str:

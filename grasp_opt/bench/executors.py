@@ -29,14 +29,14 @@ import logging
 import multiprocessing
 import os
 import signal
-import sys
 import time
 import uuid
 from collections import deque
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from multiprocessing.connection import wait
 from typing import Any
 
+from .._stdio import native_stdout_silenced
 from ..errors import GraspOptError
 from .tasks import bug_message, bug_record, failed_record, run_task
 
@@ -78,29 +78,16 @@ class InlineExecutor(_Executor):
             yield record
 
 
-@contextlib.contextmanager
-def native_output_dropped() -> Iterator[None]:
+def native_output_dropped() -> contextlib.AbstractContextManager[None]:
     """Point file descriptor 1 at the null device for the duration: what native solvers print
-    there (the HiGHS banner, OSQP's polishing notes) never reaches the sweep's output."""
-    try:
-        sys.stdout.flush()
-        saved = os.dup(1)
-    except (AttributeError, OSError, ValueError):  # no real descriptor 1 (captured output)
-        yield
-        return
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-        os.close(devnull)
+    there (the HiGHS banner, OSQP's polishing notes) never reaches the sweep's output
+    (:func:`grasp_opt._stdio.native_stdout_silenced`, the package's one descriptor redirect)."""
+    return native_stdout_silenced()
 
 
-def _serve(conn: Any) -> None:
-    """A worker process: run tasks from ``conn`` until it closes. Ctrl-C is the parent's, and
-    native solvers' chatter on descriptor 1 is dropped (:func:`native_output_dropped`)."""
+def _serve(conn: Any, function: Callable[[dict[str, Any]], dict[str, Any]] = run_task) -> None:
+    """A worker process: run ``function`` on the tasks from ``conn`` until it closes. Ctrl-C is
+    the parent's, and native solvers' chatter on descriptor 1 is dropped (:func:`native_output_dropped`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, 1)
@@ -114,16 +101,16 @@ def _serve(conn: Any) -> None:
         if task is None:
             return
         try:
-            reply = ("ok", run_task(task))
+            reply = ("ok", function(task))
         except Exception as exc:  # a bug of grasp-opt, formatted here where its traceback is
             reply = ("bug", bug_message(exc))
         conn.send(reply)
 
 
 class _Worker:
-    def __init__(self, context: Any) -> None:
+    def __init__(self, context: Any, function: Callable[[dict[str, Any]], dict[str, Any]]) -> None:
         self.conn, child = context.Pipe()
-        self.process = context.Process(target=_serve, args=(child,), daemon=True)
+        self.process = context.Process(target=_serve, args=(child, function), daemon=True)
         self.process.start()
         child.close()
         self.ready = False
@@ -144,23 +131,27 @@ class _Worker:
 
 class ProcessExecutor(_Executor):
     """``jobs`` guarded worker processes (see the module docstring); ``slack``: seconds beyond
-    twice a run's time limit before the guard kills it."""
+    twice a run's time limit before the guard kills it. ``function`` (module level, so a spawned
+    worker can import it) runs each task: :func:`~grasp_opt.bench.tasks.run_task` unless a test
+    or a measurement of the pool itself gives another."""
 
     name = "local"
 
-    def __init__(self, jobs: int = 1, slack: float = GUARD_SLACK, start_method: str = "spawn") -> None:
+    def __init__(self, jobs: int = 1, slack: float = GUARD_SLACK, start_method: str = "spawn",
+                 function: Callable[[dict[str, Any]], dict[str, Any]] = run_task) -> None:
         if jobs < 1:
             raise ValueError("jobs must be at least 1")
         self.jobs = jobs
         self.slack = slack
         self.context = multiprocessing.get_context(start_method)
+        self.function = function
 
     def describe(self) -> str:
         return f"local ({self.jobs} worker process{'es' if self.jobs > 1 else ''}, wall-clock guard)"
 
     def imap(self, tasks: list[dict[str, Any]]) -> Iterator[dict[str, Any]]:
         pending = deque(tasks)
-        workers = [_Worker(self.context) for _ in range(min(self.jobs, len(tasks)))]
+        workers = [_Worker(self.context, self.function) for _ in range(min(self.jobs, len(tasks)))]
         start_failures = 0
         try:
             while pending or any(w.task is not None for w in workers):
@@ -196,7 +187,7 @@ class ProcessExecutor(_Executor):
                                 raise GraspOptError(f"benchmark worker processes fail to start (exit code {w.process.exitcode})")
                         task = w.task
                         w.stop()
-                        workers[i] = _Worker(self.context)
+                        workers[i] = _Worker(self.context, self.function)
                         if task is not None:
                             why = (f"killed by the wall-clock guard after {2 * float(task['timeout']) + self.slack:g} s" if kind == "killed"
                                    else f"worker process died (exit code {w.process.exitcode})")

@@ -19,6 +19,9 @@ The report also states the code's git commit, each configuration's solver option
 configuration's failed runs (:func:`failure_rows`, capped at :data:`FAILURES_SHOWN` each); a
 table of contents heads it, and the HTML page embeds its figures (it stands alone). The figures
 show each solver's best preset (:func:`best_presets`) unless ``ReportInfo.all_presets``.
+
+``summary.md`` beside the report is the all-sets table alone (:func:`summary_markdown`), with a
+line saying what produced it: the table the docs include (``benchmarks/docs_tables.py``).
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ from ..errors import GraspOptError
 from ..solvers.base import PRESETS
 from ..solvers.registry import backends
 from ..solvers.registry import get as get_backend
-from .document import Bullets, Code, Contents, Document, Heading, Image, Paragraph, Table, to_html, to_markdown
+from .document import Bullets, Code, Contents, Document, Heading, Image, Paragraph, Table, markdown_table, to_html, to_markdown
 from .environment import git_commit, machine, versions
 from .evaluate import CLAIMS, solver_options
 from .problems import SETS
@@ -300,6 +303,55 @@ def shown_configs(records: list[dict[str, Any]], all_presets: bool) -> list[Conf
     return [c for c in _configs(records) if best.get(c[0]) == c[1]]
 
 
+
+# --- the summary for the docs -----------------------------------------------------------------
+SUMMARY_HEADER = ("solver", "preset", "runs", "success", "correct outcome", f"accurate (≤ {ACCURACY:g})", "timed out",
+                  "claims not certified (expected→claim)", "wrong outcomes (expected→outcome)", "solve SGM (ms)",
+                  "solve median", "wall SGM (ms)", "wall median", "wall p90")
+SUMMARY_ALIGN = "llrrrrrllrrrrr"
+
+
+def summary_rows(records: list[dict[str, Any]]) -> list[tuple[str, ...]]:
+    """All sets together, one row per configuration: the outcome columns of :func:`outcome_rows`
+    and the SGMs, medians and p90 of :func:`time_rows` (runs that hit a grasp-opt bug left out)."""
+    records = [r for r in records if not is_bug(r)]
+    times = {row[:2]: row for row in time_rows(records)}
+    return [row + tuple(times[row[:2]][k] for k in (2, 4, 6, 8, 9)) for row in outcome_rows(records)]
+
+
+def summary_markdown(records: Sequence[dict[str, Any]], command: str = "", elapsed: float | None = None) -> str:
+    """``summary.md``: one paragraph saying what produced the numbers (the command, the date of
+    the last run, how many runs of how many instances, the sweep's length), then the all-sets
+    table of :func:`summary_rows`. The docs include it as it is (``benchmarks/docs_tables.py``)."""
+    records = list(records)
+    finished = sorted(str(r["finished"]) for r in records if r.get("finished"))
+    bugs = sum(1 for r in records if is_bug(r))
+    when = finished[-1][:10] if finished else time.strftime("%Y-%m-%d")
+    took = f"{elapsed:.0f} s" if elapsed is not None else _span(finished)
+    text = (f"{len(records)} runs of {len({r['instance'] for r in records})} instances"
+            + (f" ({bugs} hit a bug of grasp-opt, left out below)" if bugs else "")
+            + (f", measured {when} by `{command}`" if command else f", measured {when}")
+            + (f"; {took}" if took else "") + f"; time limit {_limits(records)}; times in ms, failures counted at the time limit.")
+    table = Table("all sets", SUMMARY_HEADER, tuple(summary_rows(records)), SUMMARY_ALIGN)
+    return text + "\n\n" + markdown_table(table) + "\n"
+
+
+def _span(finished: list[str]) -> str:
+    """The time from the first run's end to the last's (the sweep, less its first run), from the
+    records' ``finished`` stamps; empty when they are missing or unreadable."""
+    from datetime import datetime
+
+    try:
+        first, last = datetime.fromisoformat(finished[0]), datetime.fromisoformat(finished[-1])
+    except (IndexError, ValueError):
+        return ""
+    return f"the runs finished over {(last - first).total_seconds():.0f} s"
+
+
+def _limits(records: list[dict[str, Any]]) -> str:
+    limits = sorted({float(r["timeout"]) for r in records if r.get("timeout") is not None})
+    return ", ".join(f"{t:g} s" for t in limits) or "as recorded"
+
 # --- profiles ---------------------------------------------------------------------------------
 def profile_times(records: list[dict[str, Any]], key: str) -> tuple[dict[Config, dict[str, float | None]], int, int]:
     """Per configuration, its time (``key``) on each problem (instance x formulation) it got right
@@ -512,7 +564,8 @@ def build_document(records: list[dict[str, Any]], out_dir: Path, info: ReportInf
 
 
 def write_report(records: Sequence[dict[str, Any]], out_dir: Path, info: ReportInfo | None = None) -> dict[str, Path]:
-    """Write ``report.md``, ``report.html`` and the figures into ``out_dir``; returns their paths.
+    """Write ``report.md``, ``report.html``, the figures and ``summary.md`` (:func:`summary_markdown`,
+    the table the docs include) into ``out_dir``; returns the paths of all but ``summary.md``.
     Without matplotlib the figures are left out and the report says so."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -525,7 +578,9 @@ def write_report(records: Sequence[dict[str, Any]], out_dir: Path, info: ReportI
         figures = False
         info.notes.append("matplotlib is not installed: no figures (pip install 'grasp-opt[plot]')")
     doc = build_document(list(records), out_dir, info, figures)
-    md, page = out_dir / "report.md", out_dir / "report.html"
+    md, page, summary = out_dir / "report.md", out_dir / "report.html", out_dir / "summary.md"
     md.write_text(to_markdown(doc))
     page.write_text(to_html(doc, out_dir))  # figures embedded: the page stands alone
+    summary.write_text(summary_markdown(records, info.command, info.elapsed))
+    # summary.md is left out of the returned paths: callers count the rest as the figures.
     return {"markdown": md, "html": page, **{p.stem: p for p in sorted(out_dir.glob("*.png"))}}
