@@ -87,7 +87,8 @@ class Arrangement:
     normal: np.ndarray
     metric: np.ndarray
     scale: float
-    line_angles: tuple[float, ...]  # 3D: the sector boundary lines (rad, in [0, pi))
+    line_angles: tuple[float, ...]  # 3D: the sector boundary lines (rad, in [0, pi)), in the order added
+    angles: np.ndarray | None = None  # 3D: each tangential function's line angle (rad; nan for normals)
 
     @property
     def central(self) -> bool:
@@ -142,13 +143,14 @@ def arrangement(problem: MotionProblem, directions: int) -> Arrangement:
     inverse_t = np.linalg.inv(metric).T  # a . q = (M^-T a) . z
     wn, jn = problem.wrench_normal, problem.hand_normal_velocity
     tw, tv = problem.tangent_wrenches, problem.hand_tangent_velocities
-    lines = sector_lines(directions) if problem.dim == 3 else ()
-    rows, offsets, owner, normal = [], [], [], []
+    lines = _spread(sector_lines(directions)) if problem.dim == 3 else ()
+    rows, offsets, owner, normal, angles = [], [], [], [], []
     for i in range(problem.n_contacts):
         rows.append(wn[:, i])
         offsets.append(jn[i])
         owner.append(i)
         normal.append(True)
+        angles.append(math.nan)
     for i in range(problem.n_contacts):
         if problem.friction[i] <= 0:
             continue
@@ -162,13 +164,27 @@ def arrangement(problem: MotionProblem, directions: int) -> Arrangement:
             offsets.append(offset)
             owner.append(i)
             normal.append(False)
+        angles.extend(lines if problem.dim == 3 else [math.nan])
     A = np.array(rows, float) @ inverse_t.T
     b = np.array(offsets, float)
     norms = np.linalg.norm(A, axis=1)
     norms[norms == 0] = 1.0
     velocities = np.concatenate([jn, *tv]) if problem.n_contacts else np.zeros(1)
     scale = max(float(np.max(np.abs(velocities), initial=0.0)), 1e-3)
-    return Arrangement(A / norms[:, None], b / norms, np.array(owner), np.array(normal), metric, scale, lines)
+    return Arrangement(A / norms[:, None], b / norms, np.array(owner), np.array(normal), metric, scale, lines,
+                       np.array(angles, float) if problem.dim == 3 else None)
+
+
+def _spread(lines: tuple[float, ...]) -> tuple[float, ...]:
+    """The lines in bisection order (each next one the farthest, mod pi, from those before): then
+    the earlier lines of a contact leave its sliding velocity in narrow arcs, and most later lines
+    cannot cut them (:func:`_fixed_by_earlier_lines`: no LP)."""
+    left, out = list(lines), []
+    while left:
+        far = max(left, key=lambda a: min((min(abs(a - b) % math.pi, math.pi - abs(a - b) % math.pi) for b in out), default=math.inf))
+        out.append(far)
+        left.remove(far)
+    return tuple(out)
 
 
 class _Face:
@@ -260,6 +276,8 @@ def _split(arr: Arrangement, face: _Face, h: int, keep_negative: bool, tol: floa
         return parts
     s = 1 if value > 0 else -1
     part(s, face.point, face.hull)
+    if arr.angles is not None and not arr.normal[h] and _fixed_by_earlier_lines(arr, face, h):
+        return parts
     y = _reach(arr, face, s, h, tol, counter)
     if y is None:
         if s < 0 and not keep_negative:
@@ -274,6 +292,23 @@ def _split(arr: Arrangement, face: _Face, h: int, keep_negative: bool, tol: floa
     part(0, crossing, section)
     part(-s, face.point + _best_fraction(arr, face, far, h, t0) * far, face.hull)
     return parts
+
+
+def _fixed_by_earlier_lines(arr: Arrangement, face: _Face, h: int) -> bool:
+    """3D: whether the signs of the lines of ``h``'s contact added before it fix ``h``'s sign on
+    the face's closure, so that no LP is needed. A line at angle ``a`` reads ``|v| sin(theta - a)``
+    for a sliding velocity at angle ``theta``, so strict signs leave ``theta`` in an open arc and a
+    zero puts it on a line; ``h``'s line (angle ``b``) can change sign on the face only if ``b`` or
+    ``b + pi`` lies in that arc, or, on a line, only if nothing fixes the side of the origin."""
+    same = np.flatnonzero((arr.contact == arr.contact[h]) & ~arr.normal & (face.signs != UNSET))
+    same = same[same != h]
+    if same.size == 0:
+        return False
+    signs = face.signs[same].astype(float)
+    if np.any(signs == 0):
+        return bool(np.count_nonzero(signs) > 0 or np.count_nonzero(signs == 0) > 1)
+    b = float(arr.angles[h])
+    return not any(bool(np.all(signs * np.sin(theta - arr.angles[same]) > 0)) for theta in (b, b + math.pi))
 
 
 def _best_fraction(arr: Arrangement, face: _Face, far: np.ndarray, h: int, t0: float) -> float:

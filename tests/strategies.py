@@ -500,7 +500,12 @@ def frictional_pushes_2d(draw, max_fingers: int = 2) -> MotionProblem:
         k = draw(st.sampled_from(others))
         point = shape.edge_point(k, draw(_f(0.15, 0.85)))
         mu = 0.0 if draw(st.booleans()) else draw(_f(0.0, 0.8))
-        velocity = np.array([draw(_f(-1.0, 1.0)), draw(_f(-1.0, 1.0))]) * 0.01 * size
+        # A finger at rest, or moving at 1e-3 to 1 of the push scale: slower than that the
+        # per-mode programs' powers are at the solvers' tolerance (a 1.3e-9 m/s finger gave
+        # 3e-19 W by the arrangement and -1.6e-7 W by brute force, both noise of a 1e-10 twist).
+        speed = draw(st.one_of(st.just(0.0), _f(1e-3, 1.0)))
+        heading = draw(_f(-np.pi, np.pi))
+        velocity = speed * np.array([np.cos(heading), np.sin(heading)]) * 0.01 * size
         contacts.append(Contact(f"finger{i}", point, shape.inward_normal(k), mu, velocity))
     return MotionProblem(tuple(contacts), mass=draw(_f(0.05, 5.0)), shape=shape)
 

@@ -132,6 +132,32 @@ def test_a_rejected_normal_pattern_drops_exactly_its_faces(problem, seed):
     assert sorted(tuple(f.signs) for f in kept) == expected
 
 
+def test_3d_sliding_faces_slide_and_their_line_signs_fit_one_direction():
+    """On the 3D pushed box (k = 8: four lines per corner), every face whose signs say a
+    maintained corner slides has a point that slides (well above the zero tolerance), in a
+    direction that gives exactly the face's line signs. Round-off once made ten faces with
+    impossible line signs (+, -, +, - at 0, 45, 90, 135 degrees) at points that did not slide."""
+    import math
+    from pathlib import Path
+
+    from grasp_opt.scenario import load_scenario
+
+    problem = load_scenario(Path(__file__).parents[1] / "examples" / "pushed_box_3d_friction.toml")
+    enum = enumerate_mode_faces(problem, 8)
+    arr = enum.arrangement
+    tol = ZERO_TOL * arr.scale
+    for face in enum.faces:
+        _, v_tan = problem.relative_velocities(face.twist)
+        for i in range(problem.n_contacts):
+            lines = np.flatnonzero((arr.contact == i) & ~arr.normal)
+            if face.signs[i] != 0 or lines.size == 0 or np.all(face.signs[lines] == 0):
+                continue
+            assert float(np.linalg.norm(v_tan[i])) > 100 * tol
+            theta = math.atan2(float(v_tan[i, 1]), float(v_tan[i, 0]))
+            expected = np.sign(np.round(np.sin(theta - arr.angles[lines]), 9))
+            assert np.array_equal(expected, face.signs[lines].astype(float))
+
+
 def test_a_frictionless_grasp_has_one_face_per_contact_pattern():
     """Without friction only the normal velocities split twist space: a box on a table pushed by a
     finger has as many faces as patterns of maintained contacts that some twist realises."""
