@@ -27,8 +27,13 @@ LP in the hull's coordinates (at most 6 unknowns) decides whether the function r
 side on the face's closure. With ``y`` such a point, the segment from ``p`` to ``y`` stays in the
 relative interior (``p`` is interior, ``y`` in the closure), so its zero crossing and a point
 beyond it are relative-interior points of the ``0`` and far parts. The LPs are solved exactly by
-enumerating the vertices and extreme rays of the (pointed, reduced) feasible set when that is
-small (every 2D grasp of up to about 16 contacts), else by Clarabel natively.
+enumerating the vertices and extreme rays of the (pointed, reduced) closure when that is small
+(faces of up to :data:`EXACT_DIMENSIONS` dimensions with at most :data:`MAX_EXACT_SUBSETS` row
+subsets: every 2D grasp of up to about 16 contacts and the shipped 3D scenes), else by Clarabel
+natively. The enumeration is done once per face and kept while functions leave the face whole
+(most do), so it decides all of them. In 3D a contact's sector lines are added in bisection
+order and a line whose sign the earlier lines of its contact already fix (its sliding velocity
+is confined to an arc that the line does not cut) needs no LP at all.
 
 A face maps to the closed mode assignment(s) of :func:`grasp_opt.modes.mode_selectors` whose
 kinematics it satisfies with the most force freedom: its own signs (a 3D face on a sector's
@@ -46,6 +51,7 @@ import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -61,6 +67,8 @@ ZERO_TOL = 1e-9
 DIRECTION_TOL = 1e-9
 #: Largest vertex/ray enumeration (subsets of constraint rows) done exactly; larger LPs go to Clarabel.
 MAX_EXACT_SUBSETS = 1500
+#: Largest face dimension (in the row space of its strict functions) enumerated exactly.
+EXACT_DIMENSIONS = 6
 #: "Not yet added" / "does not apply" (tangential functions of a separating contact).
 UNSET = 2
 
@@ -90,7 +98,15 @@ class Arrangement:
     line_angles: tuple[float, ...]  # 3D: the sector boundary lines (rad, in [0, pi)), in the order added
     angles: np.ndarray | None = None  # 3D: each tangential function's line angle (rad; nan for normals)
 
-    @property
+    @cached_property
+    def contact_lines(self) -> dict[int, list[int]]:
+        """Each contact's tangential functions (indices, in the order added)."""
+        out: dict[int, list[int]] = {}
+        for j in np.flatnonzero(~self.normal):
+            out.setdefault(int(self.contact[j]), []).append(int(j))
+        return out
+
+    @cached_property  # read at every split
     def central(self) -> bool:
         """Every function vanishes at the zero twist (no hand moves): the faces are cones."""
         return float(np.max(np.abs(self.offsets), initial=0.0)) <= ZERO_TOL * self.scale
@@ -188,10 +204,11 @@ def _spread(lines: tuple[float, ...]) -> tuple[float, ...]:
 
 
 class _Face:
-    __slots__ = ("signs", "point", "hull")
+    __slots__ = ("signs", "point", "hull", "closure")
 
-    def __init__(self, signs: np.ndarray, point: np.ndarray, hull: np.ndarray) -> None:
+    def __init__(self, signs: np.ndarray, point: np.ndarray, hull: np.ndarray, closure: _Closure | None = None) -> None:
         self.signs, self.point, self.hull = signs, point, hull
+        self.closure = closure  # its vertices and rays, enumerated when first needed
 
 
 def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: Any = None,
@@ -263,9 +280,16 @@ def _split(arr: Arrangement, face: _Face, h: int, keep_negative: bool, tol: floa
         signs[h] = sign
         parts.append(_Face(signs, point, hull))
 
+    def whole() -> list[_Face]:
+        # h does not split the face: its one part is the face itself, whose closure is the same
+        # (the new strict function is nonnegative on it), so the vertices and rays carry over.
+        if parts and parts[0].point is face.point:
+            parts[0].closure = face.closure
+        return parts
+
     if float(np.linalg.norm(on_hull)) <= DIRECTION_TOL:  # constant on the face
         part(0 if abs(value) <= tol else (1 if value > 0 else -1), face.point, face.hull)
-        return parts
+        return whole()
     section = _section(face.hull, on_hull)
     if abs(value) <= tol:  # through p: all three parts, p moved a safe step either way
         u = face.hull @ (on_hull / np.linalg.norm(on_hull))
@@ -277,12 +301,12 @@ def _split(arr: Arrangement, face: _Face, h: int, keep_negative: bool, tol: floa
     s = 1 if value > 0 else -1
     part(s, face.point, face.hull)
     if arr.angles is not None and not arr.normal[h] and _fixed_by_earlier_lines(arr, face, h):
-        return parts
+        return whole()
     y = _reach(arr, face, s, h, tol, counter)
     if y is None:
         if s < 0 and not keep_negative:
             return []
-        return parts
+        return whole()
     far = face.hull @ y  # displacement to a closure point where s h < 0
     reach = float(a @ far)  # s * reach < -|value|
     t0 = -value / reach  # in (0, 1): the zero crossing
@@ -300,15 +324,15 @@ def _fixed_by_earlier_lines(arr: Arrangement, face: _Face, h: int) -> bool:
     for a sliding velocity at angle ``theta``, so strict signs leave ``theta`` in an open arc and a
     zero puts it on a line; ``h``'s line (angle ``b``) can change sign on the face only if ``b`` or
     ``b + pi`` lies in that arc, or, on a line, only if nothing fixes the side of the origin."""
-    same = np.flatnonzero((arr.contact == arr.contact[h]) & ~arr.normal & (face.signs != UNSET))
-    same = same[same != h]
-    if same.size == 0:
+    earlier = [(int(face.signs[j]), float(arr.angles[j])) for j in arr.contact_lines[int(arr.contact[h])]
+               if j != h and face.signs[j] != UNSET]  # a handful: plain floats beat numpy here
+    if not earlier:
         return False
-    signs = face.signs[same].astype(float)
-    if np.any(signs == 0):
-        return bool(np.count_nonzero(signs) > 0 or np.count_nonzero(signs == 0) > 1)
+    zeros = sum(1 for sign, _ in earlier if sign == 0)
+    if zeros:
+        return len(earlier) > zeros or zeros > 1
     b = float(arr.angles[h])
-    return not any(bool(np.all(signs * np.sin(theta - arr.angles[same]) > 0)) for theta in (b, b + math.pi))
+    return not any(all(sign * math.sin(theta - a) > 0 for sign, a in earlier) for theta in (b, b + math.pi))
 
 
 def _best_fraction(arr: Arrangement, face: _Face, far: np.ndarray, h: int, t0: float) -> float:
@@ -330,12 +354,16 @@ _FRACTIONS = np.concatenate([np.geomspace(1e-9, 0.5, 28), np.linspace(0.55, 0.95
 
 
 def _section(hull: np.ndarray, on_hull: np.ndarray) -> np.ndarray:
-    """An orthonormal basis of the hull directions on which the function is constant."""
+    """An orthonormal basis of the hull directions on which the function is constant: the last
+    k - 1 columns of the Householder reflection that maps the first axis onto the gradient."""
     k = hull.shape[1]
     if k == 1:
         return np.zeros((hull.shape[0], 0))
-    _, _, vt = np.linalg.svd(on_hull.reshape(1, k))
-    return hull @ vt[1:].T
+    u = on_hull / np.linalg.norm(on_hull)
+    v = u.copy()
+    v[0] += math.copysign(1.0, float(u[0]))  # no cancellation: |v| >= 1
+    reflection = np.eye(k) - (2.0 / float(v @ v)) * np.outer(v, v)
+    return hull @ reflection[:, 1:]
 
 
 def _strict(arr: Arrangement, face: _Face) -> tuple[np.ndarray, np.ndarray]:
@@ -355,96 +383,110 @@ def _safe_step(arr: Arrangement, face: _Face, u: np.ndarray, tol: float) -> floa
 
 def _reach(arr: Arrangement, face: _Face, s: int, h: int, tol: float, counter: list[int]) -> np.ndarray | None:
     """Hull coordinates ``y`` of a point of the face's closure where ``s h < 0`` (beyond the
-    tolerance), or None: the LP ``min s h`` over the closure, in the hull's coordinates."""
-    G, slack = _strict(arr, face)
-    Gy = G @ face.hull  # G (p + N y) - offsets >= 0  <=>  Gy y >= -slack
+    tolerance), or None: the LP ``min s h`` over the closure, in the hull's coordinates. The
+    closure's vertices and extreme rays are enumerated once per face (:class:`_Closure`) and then
+    decide every function tested on it: a face that a function does not split is tested again by
+    the next one (most tests end so: 795 of the 968 on the 3D pushed box)."""
+    if face.closure is None:
+        face.closure = _Closure(arr, face, tol, counter)
     c = s * (face.hull.T @ arr.rows[h])
     target = -(s * _value(arr, h, face.point)) - tol  # c y <= target < 0
-    reduced = _without_lineality(Gy, c, target)
-    if isinstance(reduced, np.ndarray):  # unbounded along the lineality space: a point found
-        counter[0] += 1
-        return reduced
-    if reduced is None:
-        counter[0] += 1
-        return None
-    basis, Gr, cr = reduced
-    if Gr.shape[1] <= 3 and _subsets(Gr.shape[0], Gr.shape[1]) <= MAX_EXACT_SUBSETS:
-        counter[0] += 1
-        z = _reach_exact(Gr, -slack, cr, target, tol)
-    else:
-        counter[1] += 1
-        z = _reach_clarabel(Gr, -slack, cr, target, arr.scale)
-    return None if z is None else basis @ z
+    return face.closure.reach(c, target, arr.scale, counter)
 
 
-def _without_lineality(G: np.ndarray, c: np.ndarray, target: float) -> Any:
-    """The LP ``min c y, G y >= g`` reduced to the row space of ``G``: ``(basis, G basis, basis' c)``;
-    or, when ``c`` is not orthogonal to the lineality space ``null(G)``, a point along it with
-    ``c y = 2 target`` (the LP is unbounded); or None when nothing is left (c = 0 on the row space)."""
-    k = len(c)
-    if G.shape[0] == 0:
-        return c * (2 * target / float(c @ c)) if float(c @ c) > 0 else None
-    _, sv, vt = np.linalg.svd(G)
-    rank = int(np.sum(sv > 1e-10 * max(float(sv[0]), 1e-300)))
-    if rank < k:
-        lineality = vt[rank:].T
-        along = lineality.T @ c
-        if float(np.linalg.norm(along)) > 1e-10 * float(np.linalg.norm(c)):
-            direction = -lineality @ along
-            return direction * (2 * target / float(c @ direction))
-        basis = vt[:rank].T
-    else:
-        basis = np.eye(k)
-    if basis.shape[1] == 0:
-        return None
-    return basis, G @ basis, basis.T @ c
+class _Closure:
+    """A face's closure in its hull coordinates ``y`` (``G y >= g``, ``g = -slack < 0``: the point
+    ``p`` is interior): the lineality space, and in the row space of ``G`` (pointed there) the
+    extreme rays and vertices when they are few enough to enumerate exactly (every r-subset of the
+    rows, r <= :data:`EXACT_DIMENSIONS`, at most :data:`MAX_EXACT_SUBSETS`), else the reduced data
+    for Clarabel."""
+
+    __slots__ = ("lineality", "basis", "G", "g", "interval", "rays", "vertices", "exact")
+
+    def __init__(self, arr: Arrangement, face: _Face, tol: float, counter: list[int]) -> None:
+        G, slack = _strict(arr, face)
+        Gy = G @ face.hull  # G (p + N y) - offsets >= 0  <=>  Gy y >= -slack
+        k = face.hull.shape[1]
+        self.g = -slack
+        self.interval = self.rays = self.vertices = None
+        if Gy.shape[0] == 0:
+            self.lineality, self.basis = np.eye(k), np.zeros((k, 0))
+        else:
+            _, sv, vt = np.linalg.svd(Gy)
+            rank = int(np.sum(sv > 1e-10 * max(float(sv[0]), 1e-300)))
+            self.lineality = vt[rank:].T
+            self.basis = vt[:rank].T if rank < k else np.eye(k)
+        self.G = Gy @ self.basis
+        r, m = self.G.shape[1], self.G.shape[0]
+        self.exact = r <= EXACT_DIMENSIONS and _subsets(m, r) <= MAX_EXACT_SUBSETS
+        if r == 0 or not self.exact:
+            return
+        counter[0] += 1
+        g = self.g
+        if r == 1:  # an interval: its lower and upper ends (None: unbounded that way)
+            col = self.G[:, 0]
+            lo, hi = g[col > 0] / col[col > 0], g[col < 0] / col[col < 0]
+            self.interval = (float(np.max(lo)) if lo.size else None, float(np.min(hi)) if hi.size else None)
+            return
+        # Extreme rays of the pointed cone {G d >= 0}: null vectors of r - 1 rows.
+        combos = _combinations(m, r - 1)
+        if combos.size:
+            rows = self.G[combos]  # (C, r-1, r)
+            if r == 2:
+                d = np.stack([-rows[:, 0, 1], rows[:, 0, 0]], axis=1)
+            elif r == 3:
+                d = np.cross(rows[:, 0], rows[:, 1])
+            else:  # the null vector of r - 1 independent rows (a dependent subset gives no ray)
+                _, sv, vt = np.linalg.svd(rows)
+                d = np.where((sv[:, -1] > 1e-12 * np.maximum(sv[:, 0], 1e-300))[:, None], vt[:, -1], 0.0)
+            norms = np.linalg.norm(d, axis=1)
+            d = d[norms > 1e-12] / norms[norms > 1e-12, None]
+            candidates = np.concatenate([d, -d])
+            self.rays = candidates[np.all(candidates @ self.G.T >= -1e-10, axis=1)]
+        else:
+            self.rays = np.zeros((0, r))
+        combos = _combinations(m, r)
+        self.vertices = np.zeros((0, r))
+        if combos.size:
+            blocks = self.G[combos]  # (C, r, r)
+            good = np.abs(np.linalg.det(blocks)) > 1e-12
+            if np.any(good):
+                vertices = np.linalg.solve(blocks[good], g[combos[good]][..., None])[..., 0]
+                self.vertices = vertices[np.all(vertices @ self.G.T >= g - tol, axis=1)]
+
+    def reach(self, c: np.ndarray, target: float, scale: float, counter: list[int]) -> np.ndarray | None:
+        """A point ``y`` of the closure with ``c y <= target`` (< 0), or None when there is none."""
+        if self.lineality.shape[1]:
+            along = self.lineality.T @ c
+            if float(np.linalg.norm(along)) > 1e-10 * float(np.linalg.norm(c)):  # unbounded along it
+                direction = -self.lineality @ along
+                return direction * (2 * target / float(c @ direction))
+        if self.basis.shape[1] == 0:
+            return None
+        cr = self.basis.T @ c
+        if not self.exact:
+            counter[1] += 1
+            z = _reach_clarabel(self.G, self.g, cr, target, scale)
+            return None if z is None else self.basis @ z
+        if self.interval is not None:
+            lo, hi = self.interval
+            end = lo if cr[0] > 0 else hi
+            if end is None:  # unbounded the way the objective points
+                return self.basis[:, 0] * (2 * target / float(cr[0]))
+            return self.basis[:, 0] * end if cr[0] * end <= target else None
+        improving = self.rays @ cr < -1e-10 * max(float(np.linalg.norm(cr)), 1e-300)
+        if np.any(improving):
+            ray = self.rays[int(np.flatnonzero(improving)[0])]
+            return self.basis @ (ray * (2 * target / float(cr @ ray)))
+        if self.vertices.shape[0] == 0:
+            return None
+        values = self.vertices @ cr
+        best = int(np.argmin(values))
+        return None if values[best] > target else self.basis @ self.vertices[best]
 
 
 def _subsets(m: int, k: int) -> int:
     return math.comb(m, min(k, m)) + math.comb(m, max(min(k - 1, m), 0))
-
-
-def _reach_exact(G: np.ndarray, g: np.ndarray, c: np.ndarray, target: float, tol: float) -> np.ndarray | None:
-    """``y`` with ``G y >= g`` and ``c y <= target`` by vertex and extreme-ray enumeration (the
-    origin is feasible: ``g < 0``), or None when the minimum of ``c y`` is above ``target``."""
-    basis = np.eye(len(c))  # G has full column rank here (see _without_lineality)
-    Gr, cr = G, c
-    r = basis.shape[1]
-    m = Gr.shape[0]
-    if r == 1:  # an interval: the minimum is at the end the objective points to
-        col = Gr[:, 0]
-        if cr[0] > 0:
-            ends = g[col > 0] / col[col > 0]
-            if ends.size == 0:
-                return basis[:, 0] * (2 * target / float(cr[0]))
-            z = float(np.max(ends))
-        else:
-            ends = g[col < 0] / col[col < 0]
-            if ends.size == 0:
-                return basis[:, 0] * (2 * target / float(cr[0]))
-            z = float(np.min(ends))
-        return basis[:, 0] * z if cr[0] * z <= target else None
-    # Extreme rays of the pointed cone {G d >= 0}: null vectors of r - 1 rows.
-    ray = _improving_ray(Gr, cr, r, m)
-    if ray is not None:
-        return basis @ (ray * (2 * target / float(cr @ ray)))
-    combos = _combinations(m, r)
-    if combos.size == 0:
-        return None
-    blocks = Gr[combos]  # (C, r, r)
-    dets = np.linalg.det(blocks)
-    good = np.abs(dets) > 1e-12
-    if not np.any(good):
-        return None
-    vertices = np.linalg.solve(blocks[good], g[combos[good]][..., None])[..., 0]
-    feasible = np.all(vertices @ Gr.T >= g - tol, axis=1)
-    if not np.any(feasible):
-        return None
-    values = vertices[feasible] @ cr
-    best = int(np.argmin(values))
-    if values[best] > target:
-        return None
-    return basis @ vertices[feasible][best]
 
 
 _COMBINATIONS: dict[tuple[int, int], np.ndarray] = {}
@@ -458,31 +500,6 @@ def _combinations(m: int, r: int) -> np.ndarray:
         combos.setflags(write=False)
         _COMBINATIONS[key] = combos
     return _COMBINATIONS[key]
-
-
-def _improving_ray(G: np.ndarray, c: np.ndarray, r: int, m: int) -> np.ndarray | None:
-    """An extreme ray ``d`` of ``{G d >= 0}`` (pointed, dimension r) with ``c d < 0``, or None."""
-    if r == 1:
-        candidates = np.array([[1.0], [-1.0]])
-    else:
-        combos = _combinations(m, r - 1)
-        if combos.size == 0:
-            return None
-        rows = G[combos]  # (C, r-1, r)
-        if r == 2:
-            d = np.stack([-rows[:, 0, 1], rows[:, 0, 0]], axis=1)
-        elif r == 3:
-            d = np.cross(rows[:, 0], rows[:, 1])
-        else:
-            _, _, vt = np.linalg.svd(rows)
-            d = vt[:, -1]
-        norms = np.linalg.norm(d, axis=1)
-        d = d[norms > 1e-12] / norms[norms > 1e-12, None]
-        candidates = np.concatenate([d, -d])
-    ok = np.all(candidates @ G.T >= -1e-10, axis=1) & (candidates @ c < -1e-10 * max(float(np.linalg.norm(c)), 1e-300))
-    if not np.any(ok):
-        return None
-    return candidates[int(np.flatnonzero(ok)[0])]
 
 
 def _reach_clarabel(G: np.ndarray, g: np.ndarray, c: np.ndarray, target: float, scale: float) -> np.ndarray | None:
