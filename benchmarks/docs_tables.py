@@ -232,6 +232,8 @@ TABLES: dict[str, Source] = {s.name: s for s in (
            liftability_table),
     Source("batched_lp", ("benchmarks/results/batched_lp.jsonl",), "python benchmarks/batched_lp.py --workers 2 --fresh",
            batched_lp_table),
+    Source("friction_scenes", ("benchmarks/results/friction_scenes.jsonl",), "python benchmarks/friction_scenes.py --fresh",
+           lambda records: _script("friction_scenes").markdown(records)),
 )}
 
 
