@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, load_records  # noqa: E402
+from _jsonl import append_record, interrupted_run, load_records, progress_bar, still_to_do  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "results" / "batched_lp.jsonl"
@@ -352,19 +352,15 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; returns the exit code (0, or 130 when interrupted)."""
     args = parse_args(argv)
-    from tqdm import tqdm
-
     import grasp_opt
 
     if args.fresh:
         args.out.unlink(missing_ok=True)
     records = load_records(args.out, key=record_key, schema=SCHEMA)
     wanted = {(args.seed, n, b, min(args.sample, b), args.workers): (n, b) for n, b in zip(args.contacts, args.batch, strict=True)}
-    todo = [row for key, row in wanted.items() if key not in {record_key(r) for r in records}]
-    if len(todo) < len(args.contacts):
-        print(f"resuming: {len(args.contacts) - len(todo)} finished record(s) in {args.out}", file=sys.stderr)
-    bar = tqdm(total=sum(min(args.sample, b) for _, b in todo), unit="clarabel solve", disable=args.no_progress or not todo,
-               file=sys.stderr, dynamic_ncols=True)
+    done = {record_key(r) for r in records}
+    todo = still_to_do([row for key, row in wanted.items() if key not in done], len(wanted), args.out, "record", None)
+    bar = progress_bar(sum(min(args.sample, b) for _, b in todo), "clarabel solve", shown=not args.no_progress)
     interrupted = False
     try:
         for n, bsz in todo:
@@ -394,8 +390,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(markdown([r for r in records if record_key(r) in wanted]))
     print(f"records: {args.out}")
     if interrupted:
-        print(f"interrupted: finished records are kept in {args.out}; rerun the same command to resume", file=sys.stderr)
-        return 130
+        return interrupted_run(args.out)
     return 0
 
 

@@ -52,7 +52,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, load_records  # noqa: E402
+from _jsonl import append_record, interrupted_run, load_records, progress_bar, still_to_do  # noqa: E402
 from resolve_vs_rebuild import _quiet_native_stdout  # noqa: E402
 from resolve_vs_rebuild import instances as grasps_2d  # noqa: E402
 
@@ -432,8 +432,6 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; returns the exit code (0, or 130 when interrupted)."""
     args = parse_args(argv)
-    from tqdm import tqdm
-
     with_drake = drake_available() and not args.no_drake
     if not with_drake and not args.no_drake:
         print("note: pydrake does not import, so no Drake row (pip install 'grasp-opt[peers]')", file=sys.stderr)
@@ -442,11 +440,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     records = load_records(args.records, schema=SCHEMA)
     done = {record_key(r) for r in records}
     todo = [(kind, n) for kind in args.kinds for n in args.contacts if (SOLVER, args.seed, args.repeats, kind, n, with_drake) not in done]
-    skipped = len(args.kinds) * len(args.contacts) - len(todo)
-    if skipped:
-        print(f"resuming: {skipped} finished record(s) found in {args.records}, {len(todo)} to go", file=sys.stderr)
+    todo = still_to_do(todo, len(args.kinds) * len(args.contacts), args.records, "record", None)
     interrupted = False
-    bar = tqdm(total=len(todo) * args.repeats, unit="instance", disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
+    bar = progress_bar(len(todo) * args.repeats, "instance", shown=not args.no_progress)
     try:
         with _quiet_native_stdout():
             for kind, n in todo:
@@ -473,8 +469,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.out.write_text("# Fast re-solve path\n\n" + text)
         print(f"table: {args.out}  records: {args.records}")
     if interrupted:
-        print(f"interrupted: finished records are kept in {args.records}; rerun the same command to resume", file=sys.stderr)
-        return 130
+        return interrupted_run(args.records)
     return 0
 
 

@@ -15,8 +15,10 @@ least power, the programs solved (``subproblems``), the per-mode programs and th
 
 The old methods are bounded by ``--time-limit`` seconds (a run past it is recorded as
 "time limit"). Results are JSON lines (resumable: a rerun skips the records already in ``--out``;
-``--fresh`` starts over); the table and the fitted growth exponent (least squares of log programs
-against log n) are printed at the end::
+``--limit K`` stops after K new solves, ``--fresh`` starts over); the table and the fitted growth
+exponent (:func:`grasp_opt.bench.growth.growth_exponent`: least squares of log programs against
+log n) are printed at the end. The scenes are :func:`grasp_opt.bench.problems.pushed_on_supports`,
+also the ``supports-2d`` / ``supports-3d`` instances of ``grasp-opt bench``'s mode-enumeration set::
 
     .venv/bin/python benchmarks/friction_scaling.py --dims 2 --out benchmarks/results/friction_scaling.jsonl
 """
@@ -24,7 +26,6 @@ against log n) are printed at the end::
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import sys
 import time
@@ -32,46 +33,25 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _jsonl import append_record, load_records  # noqa: E402
+from _jsonl import append_record, interrupted_run, load_records, progress_bar, still_to_do  # noqa: E402
 
 SCHEMA = 1
 METHODS = ("arrangement", "dfs", "brute", "mixed_integer")
 DEFAULT_OUT = Path(__file__).resolve().parent / "results" / "friction_scaling.jsonl"
 
 
-def scene(dim: int, n: int, mu: float = 0.5, frictionless: bool = False) -> Any:
-    """A box on a table with ``n - 1`` supports and a low frictionless finger pushing along +x."""
-    from grasp_opt import Contact, ConvexPolygon, MotionProblem
-
-    supports = n - 1
-    m = 0.0 if frictionless else mu
-    if dim == 2:
-        w, h = 0.2, 0.1
-        xs = np.linspace(-w / 2, w / 2, supports) if supports > 1 else np.array([0.0])
-        contacts = [Contact(f"s{k}", (float(x), 0.0), (0.0, 1.0), m) for k, x in enumerate(xs)]
-        contacts.append(Contact("finger", (-w / 2, 0.2 * h), (1.0, 0.0), 0.0, (0.01, 0.0)))
-        shape = ConvexPolygon([[-w / 2, 0], [w / 2, 0], [w / 2, h], [-w / 2, h]])
-        return MotionProblem(tuple(contacts), mass=1.0, shape=shape)
-    r = 0.1
-    angles = [2 * math.pi * k / supports + 0.3 for k in range(supports)]
-    contacts = [Contact(f"s{k}", (r * math.cos(a), r * math.sin(a), 0.0), (0.0, 0.0, 1.0), m) for k, a in enumerate(angles)]
-    contacts.append(Contact("finger", (-r, 0.0, 0.02), (1.0, 0.0, 0.0), 0.0, (0.01, 0.0, 0.0)))
-    return MotionProblem(tuple(contacts), mass=1.0, com=(0.0, 0.0, 0.05))
-
-
 def run_one(dim: int, n: int, method: str, args: argparse.Namespace) -> dict[str, Any]:
     """One solve, timed (the best of ``--repeat`` for the fast methods)."""
     import grasp_opt
+    from grasp_opt.bench.problems import pushed_on_supports
     from grasp_opt.friction import solve_with_friction
 
-    problem = scene(dim, n)
+    problem = pushed_on_supports(dim, n)
     # The time limit lifts MAX_MODE_ASSIGNMENTS (dfs, brute force) and MAX_ARRANGEMENT_FACES (the arrangement).
     kwargs: dict[str, Any] = {"directions": args.directions}
     if method == "frictionless":
-        flat = scene(dim, n, frictionless=True)
+        flat = pushed_on_supports(dim, n, mu=0.0)
         grasp_opt.solve(flat, solver="CLARABEL")  # warm the cached path
         times = []
         for _ in range(args.repeat):
@@ -109,15 +89,6 @@ def run_one(dim: int, n: int, method: str, args: argparse.Namespace) -> dict[str
             "brute_force_subproblems": result.brute_force_subproblems, "wall_time": wall}
 
 
-def growth_exponent(points: list[tuple[int, float]]) -> float | None:
-    """Least-squares slope of log(programs) against log(n)."""
-    pts = [(math.log(n), math.log(p)) for n, p in points if p and p > 0]
-    if len(pts) < 2:
-        return None
-    x, y = np.array(pts).T
-    return float(np.polyfit(x, y, 1)[0])
-
-
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--dims", type=int, nargs="+", default=[2, 3], choices=[2, 3])
@@ -130,15 +101,17 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     p.add_argument("--repeat", type=int, default=3, help="timed repeats of the fast methods (median)")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT)
     p.add_argument("--fresh", action="store_true", help="discard earlier records in --out")
+    p.add_argument("--limit", type=int, default=None, metavar="K", help="run at most K new solves (then stop; rerun to resume)")
     p.add_argument("--no-progress", action="store_true")
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    if args.limit is not None and args.limit < 0:
+        p.error("--limit must be nonnegative")
+    return args
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     import importlib.util
-
-    from tqdm import tqdm
 
     methods = [m for m in args.methods if m != "mixed_integer" or importlib.util.find_spec("grasp_opt.mixed_integer") is not None]
     if args.fresh and args.out.exists():
@@ -146,17 +119,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     key = lambda r: (r["dim"], r["n"], r["method"], r["directions"])  # noqa: E731
     records = load_records(args.out, key=key, schema=SCHEMA)
     done = {key(r) for r in records}
-    tasks = []
+    planned = []
     for dim in args.dims:
         lo, hi = args.n2 if dim == 2 else args.n3
         for n in range(lo, hi + 1):
             assignments = (4 if dim == 2 else 2 + args.directions) ** (n - 1) * 2
-            for method in ("frictionless", *methods):
-                if method in ("dfs", "brute") and assignments > args.brute_max:
-                    continue
-                if (dim, n, method, args.directions) not in done:
-                    tasks.append((dim, n, method))
-    bar = tqdm(total=len(tasks), unit="solve", disable=args.no_progress or not tasks, file=sys.stderr, dynamic_ncols=True)
+            planned += [(dim, n, method) for method in ("frictionless", *methods)
+                        if method not in ("dfs", "brute") or assignments <= args.brute_max]
+    tasks = still_to_do([t for t in planned if (*t, args.directions) not in done], len(planned), args.out, "solve", args.limit)
+    bar = progress_bar(len(tasks), "solve", shown=not args.no_progress)
+    interrupted = False
     try:
         for dim, n, method in tasks:
             bar.set_description(f"{dim}D n={n} {method}")
@@ -166,16 +138,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             records.append(record)
             bar.update(1)
     except KeyboardInterrupt:
+        interrupted = True
+    finally:
         bar.close()
-        print("interrupted: rerun to resume", file=sys.stderr)
-        return 130
-    bar.close()
     print(report(records, args.directions))
-    return 0
+    return interrupted_run(args.out) if interrupted else 0
 
 
 def report(records: list[dict[str, Any]], directions: int) -> str:
     """The table (per dim and n: programs and wall time per method, ratio to frictionless) and exponents."""
+    from grasp_opt.bench.growth import growth_exponent
+
     lines = []
     for dim in (2, 3):
         rows = [r for r in records if r["dim"] == dim and r["directions"] == directions]
@@ -203,7 +176,8 @@ def report(records: list[dict[str, Any]], directions: int) -> str:
                     r["status"] != ref["status"] or (r["power"] is not None and ref["power"] is not None
                                                      and abs(r["power"] - ref["power"]) > 1e-6 * max(1.0, abs(ref["power"]))))
                 per_mode = f" ({r['mode_programs']})" if r.get("mode_programs") else ""
-                cells.append(f"{r['programs']}{per_mode} / {1e3 * r['wall_time']:.1f}" + (" (limit)" if r["status"] == "time limit" else "")
+                programs = "—" if r["programs"] is None else r["programs"]  # the mixed-integer program counts none
+                cells.append(f"{programs}{per_mode} / {1e3 * r['wall_time']:.1f}" + (" (limit)" if r["status"] == "time limit" else "")
                              + (" DIFFERS" if differs else ""))
             flat, new = by.get((n, "frictionless")), by.get((n, "arrangement"))
             ratio = f"{new['wall_time'] / flat['wall_time']:.1f}" if flat and new else "—"

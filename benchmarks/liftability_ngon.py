@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record  # noqa: E402
+from _jsonl import append_record, interrupted_run, progress_bar, still_to_do  # noqa: E402
 from _jsonl import load_records as load_jsonl  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -470,17 +470,15 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; returns the exit code (0, or 130 when interrupted)."""
     args = parse_args(argv)
-    from tqdm import tqdm
-
     if args.fresh and args.out.exists():
         args.out.unlink()
     records = load_records(args.out)
     done = {record_key(r) for r in records}
     ns = sorted(set(args.ns))
     todo = [(v, n, m) for v in args.variants for n in ns for m in args.methods if (v, n, m, args.seed, repeats_for(n, args)) not in done]
-    skipped = len(args.variants) * len(ns) * len(args.methods) - len(todo)
-    if skipped:
-        print(f"resuming: {skipped} finished record(s) found in {args.out}, {len(todo)} to go", file=sys.stderr)
+    # --limit counts the records written, not the items taken: a method dropped on the way (over
+    # the budget, or raising) writes none and does not use up the limit.
+    todo = still_to_do(todo, len(args.variants) * len(ns) * len(args.methods), args.out, "record", None)
 
     notes: list[str] = []
     dropped: dict[tuple[str, str], str] = {}  # (variant, method) not run at larger N, and why
@@ -489,8 +487,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             dropped.setdefault((r["variant"], r["method"]), f"over the {args.budget:g} s budget at N = {r['n']}")
     interrupted = limited = False
     written = 0
-    bar = tqdm(total=sum(n * repeats_for(n, args) for _, n, _ in todo), unit="vertex", unit_scale=True,
-               disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
+    bar = progress_bar(sum(n * repeats_for(n, args) for _, n, _ in todo), "vertex", shown=not args.no_progress, unit_scale=True)
     cases: dict[tuple[str, int], Case] = {}
     try:
         for variant, n, method in todo:
@@ -544,8 +541,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.report.write_text(markdown_report(by, args, notes, profile))
         print(f"report: {args.report}  records: {args.out}")
     if interrupted:
-        print(f"interrupted: finished records are kept in {args.out}; rerun the same command to resume", file=sys.stderr)
-        return 130
+        return interrupted_run(args.out)
     if limited:
         print(f"stopped after {written} new record(s) (--limit); rerun without --limit to finish", file=sys.stderr)
     return 0

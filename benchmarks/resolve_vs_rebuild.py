@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import gc
-import json
 import os
 import platform
 import statistics
@@ -40,7 +39,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record  # noqa: E402
+from _jsonl import append_record, interrupted_run, load_records, progress_bar, still_to_do  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "results" / "resolve_vs_rebuild.md"
@@ -220,21 +219,6 @@ def record_key(record: dict[str, Any]) -> tuple:
     return (record["solver"], record["seed"], record["repeats"], record["formulation"], record["n_contacts"], record["path"])
 
 
-def load_records(path: Path) -> list[dict[str, Any]]:
-    """The records in ``path`` (JSON lines); a line cut short by an interruption is skipped."""
-    if not path.exists():
-        return []
-    out = []
-    for line in path.read_text().splitlines():
-        try:
-            record = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if isinstance(record, dict) and record.get("schema") == SCHEMA:
-            out.append(record)
-    return out
-
-
 # --- report -----------------------------------------------------------------------------------
 def summary_rows(records: Sequence[dict[str, Any]], solver: str, seed: int, repeats: int,
                  formulations: Sequence[str], counts: Sequence[int]) -> list[dict[str, Any]]:
@@ -328,8 +312,6 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; returns the exit code (0, or 130 when interrupted)."""
     args = parse_args(argv)
-    from tqdm import tqdm
-
     from grasp_opt.errors import GraspOptError
     from grasp_opt.solvers import get
 
@@ -340,16 +322,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     if args.fresh and args.records.exists():
         args.records.unlink()
-    records = load_records(args.records)
+    records = load_records(args.records, schema=SCHEMA)
     done = {record_key(r) for r in records}
     todo = [(form, n, path) for form in args.formulation for n in args.contacts for path in args.paths
             if (solver, args.seed, args.repeats, form, n, path) not in done]
-    skipped = len(args.formulation) * len(args.contacts) * len(args.paths) - len(todo)
-    if skipped:
-        print(f"resuming: {skipped} finished record(s) found in {args.records}, {len(todo)} to go", file=sys.stderr)
+    todo = still_to_do(todo, len(args.formulation) * len(args.contacts) * len(args.paths), args.records, "record", None)
 
     interrupted = False
-    bar = tqdm(total=len(todo) * args.repeats, unit="solve", disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
+    bar = progress_bar(len(todo) * args.repeats, "solve", shown=not args.no_progress)
     cache: dict[int, list[Any]] = {}
     try:
         with _quiet_native_stdout():
@@ -384,8 +364,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.out.write_text(markdown_table(rows, solver, args.seed, args.repeats))
         print(f"table: {args.out}  records: {args.records}")
     if interrupted:
-        print(f"interrupted: finished records are kept in {args.records}; rerun the same command to resume", file=sys.stderr)
-        return 130
+        return interrupted_run(args.records)
     return 0
 
 

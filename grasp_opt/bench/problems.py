@@ -25,7 +25,10 @@ makes ``q0`` satisfy (47).
 The form-closure set labels ``closure`` grasps **closure** and ``falling`` ones **not_closure**;
 a ``supported`` polygon with fingers all round may be either, and its reference decides. The
 friction sets put Coulomb friction on the supported scenes (and the box on its table) with ``q0``
-sliding the object along the table; their programs' outcomes come from the reference solves.
+sliding the object along the table; their programs' outcomes come from the reference solves. The
+mode enumerations also hold one box pushed across a table on ``n - 1`` supports per size
+(:func:`pushed_on_supports`, the scenes of ``benchmarks/friction_scaling.py``): programs solved
+against contacts, fitted by :func:`grasp_opt.bench.growth.growth_exponent`.
 
 The ``planning`` set has no generator here: its instances are the motion problems of recorded planning
 runs (:mod:`.plan_sequences`), shipped as fixed sets.
@@ -343,6 +346,35 @@ def pushed_box_3d(rng: np.random.Generator, n: int, directions: int = DIRECTIONS
                       None if blocked else mu * m * STANDARD_GRAVITY * v)]
 
 
+# --- boxes on n - 1 supports: how an enumeration grows with the contacts ----------------------
+#: The mode-enumeration families of :func:`pushed_on_supports` (the scenes of
+#: ``benchmarks/friction_scaling.py``), whose programs against contacts the report fits.
+SUPPORT_FAMILIES = ("supports-2d", "supports-3d")
+#: Contact counts of the 3D family: a tripod (3 supports and the finger) up to a hexapod.
+SUPPORTS_3D = range(4, 8)
+
+
+def pushed_on_supports(dim: int, n: int, mu: float = 0.5) -> MotionProblem:
+    """A 1 kg box on a table on ``n - 1`` supports (friction ``mu``), pushed along +x at 1 cm/s
+    by one frictionless finger low on its side, so that every support slides (deterministic). 2D:
+    a 0.2 x 0.1 m box, the supports spread along its bottom edge, the finger 0.02 m up its left
+    side. 3D: the supports on a 0.1 m circle under the centre of mass (0, 0, 0.05), the finger at
+    (-0.1, 0, 0.02)."""
+    supports = n - 1
+    if dim == 2:
+        w, h = 0.2, 0.1
+        xs = np.linspace(-w / 2, w / 2, supports) if supports > 1 else np.array([0.0])
+        contacts = [Contact(f"s{k}", (float(x), 0.0), (0.0, 1.0), mu) for k, x in enumerate(xs)]
+        contacts.append(Contact("finger", (-w / 2, 0.2 * h), (1.0, 0.0), 0.0, (0.01, 0.0)))
+        shape = ConvexPolygon([[-w / 2, 0], [w / 2, 0], [w / 2, h], [-w / 2, h]])
+        return MotionProblem(tuple(contacts), mass=1.0, shape=shape)
+    r = 0.1
+    angles = [2 * math.pi * k / supports + 0.3 for k in range(supports)]
+    contacts = [Contact(f"s{k}", (r * math.cos(a), r * math.sin(a), 0.0), (0.0, 0.0, 1.0), mu) for k, a in enumerate(angles)]
+    contacts.append(Contact("finger", (-r, 0.0, 0.02), (1.0, 0.0, 0.0), 0.0, (0.01, 0.0, 0.0)))
+    return MotionProblem(tuple(contacts), mass=1.0, com=(0.0, 0.0, 0.05))
+
+
 # --- contact modes ----------------------------------------------------------------------------
 def kinematic_mode(scene: Scene, directions: int = DIRECTIONS_3D) -> tuple[Mode, ...]:
     """The mode assignment that the generating twist ``q0`` satisfies: separating where its gap
@@ -369,7 +401,9 @@ Builder = Callable[[np.random.Generator, str, int, int], list[Instance]]
 @dataclass(frozen=True)
 class ProblemSet:
     """A named family of programs: what it holds, its kind and formulations, and its generator
-    (``build(rng, id_prefix, n, index)``); ``pending`` says why a set has no instances yet."""
+    (``build(rng, id_prefix, n, index)``); ``ladder(id_prefix, n)``, where a set has one, builds
+    its deterministic scenes at ``n`` contacts (no seed: one of each, however many draws);
+    ``pending`` says why a set has no instances yet."""
 
     name: str
     title: str
@@ -378,6 +412,7 @@ class ProblemSet:
     build: Builder | None = None
     pending: str = ""
     max_contacts: int = 64
+    ladder: Callable[[str, int], list[Instance]] | None = None
 
 
 def _instance(set_name: str, prefix: str, family: str, scene: Scene | MotionProblem, kind: str,
@@ -435,6 +470,18 @@ def _enumerations(rng: np.random.Generator, prefix: str, n: int, index: int) -> 
     return out
 
 
+def _supports_ladder(prefix: str, n: int) -> list[Instance]:
+    name, mu, mass, speed = "mode_enumeration", 0.5, 1.0, 0.01
+    # 2D: below the tipping height w/(2 mu) = 0.2 m the push translates the box, every support
+    # sliding (the pushed box of closed_form.py with supports between its corners).
+    out = [_instance(name, prefix, "supports-2d", pushed_on_supports(2, n, mu), "enumeration", ("contact_mode",), "optimal",
+                     closed_form={"outcome": "optimal", "objective": mu * mass * STANDARD_GRAVITY * speed})]
+    if n in SUPPORTS_3D:  # the sector relaxation (refine off) bounds the power from below: the reference decides
+        out.append(_instance(name, prefix, "supports-3d", pushed_on_supports(3, n, mu), "enumeration", ("contact_mode_3d",),
+                             directions=ENUMERATION_DIRECTIONS_3D))
+    return out
+
+
 def _closures(rng: np.random.Generator, prefix: str, n: int, index: int) -> list[Instance]:
     name, lp = "closure_lp", ("form_closure",)
     # Fingers all round a supported polygon may or may not close it: the reference decides.
@@ -464,8 +511,11 @@ SETS: dict[str, ProblemSet] = {s.name: s for s in (
                "modes, the reference decides), and pushed boxes whose translation mode has a closed-form answer (5+ contacts)",
                _mode_programs("friction_mode_socp3d", 3)),
     ProblemSet("mode_enumeration", "Whole mode enumerations (solve_with_friction, refine off)", "enumeration",
-               f"2D pushed polygons (3-6 contacts); 3D boxes on three contacts (k = {ENUMERATION_DIRECTIONS_3D}, exact and polyhedral cones)",
-               _enumerations, max_contacts=6),
+               f"2D pushed polygons (3-6 contacts); 3D boxes on three contacts (k = {ENUMERATION_DIRECTIONS_3D}, exact and polyhedral "
+               "cones); and how an enumeration grows with the contacts: a box pushed across a table on n - 1 supports (2D, "
+               f"translating at the closed-form mu m g v; 3D, a tripod up to a hexapod, k = {ENUMERATION_DIRECTIONS_3D}), the "
+               "scenes of benchmarks/friction_scaling.py, with the growth exponent of the programs solved",
+               _enumerations, max_contacts=8, ladder=_supports_ladder),
     ProblemSet("closure_lp", "Form-closure LPs (formulations/form_closure_lp.py, eq. 68)", "closure",
                "form-closed polygons and boxes (closure), falling grasps (not closure), supported polygons with fingers all "
                "round (either: the reference decides)", _closures),
@@ -476,6 +526,23 @@ SETS: dict[str, ProblemSet] = {s.name: s for s in (
 )}
 
 
+def _sizes(problem_set: ProblemSet, sizes: tuple[int, ...]) -> tuple[int, ...]:
+    """``sizes``, each checked against the set's range of contact counts."""
+    for n in sizes:
+        if not 3 <= n <= problem_set.max_contacts:
+            raise ValueError(f"{problem_set.name}: contact counts run from 3 to {problem_set.max_contacts}, not {n}")
+    return sizes
+
+
+def ladder(set_name: str, sizes: tuple[int, ...]) -> list[Instance]:
+    """The deterministic scenes of ``set_name`` at each contact count in ``sizes`` (none for a
+    set without a ladder)."""
+    problem_set = SETS[set_name]
+    if problem_set.ladder is None:
+        return []
+    return [i for n in _sizes(problem_set, sizes) for i in problem_set.ladder(f"{set_name}/n{n}", n)]
+
+
 def generate(set_name: str, sizes: tuple[int, ...], count: int, seed: int) -> list[Instance]:
     """``count`` draws of every family of ``set_name`` at each contact count in ``sizes`` (3–64;
     a family skips sizes it cannot build), deterministic in ``seed``."""
@@ -483,9 +550,7 @@ def generate(set_name: str, sizes: tuple[int, ...], count: int, seed: int) -> li
     if problem_set.build is None:
         return []
     out = []
-    for n in sizes:
-        if not 3 <= n <= problem_set.max_contacts:
-            raise ValueError(f"{set_name}: contact counts run from 3 to {problem_set.max_contacts}, not {n}")
+    for n in _sizes(problem_set, sizes):
         for index in range(count):
             rng = np.random.default_rng([seed, zlib.crc32(set_name.encode()), n, index])
             out += problem_set.build(rng, f"{set_name}/n{n}/s{seed}.{index}", n, index)

@@ -1,12 +1,13 @@
 """Resumable JSON-lines record files: every record is appended and flushed to disk as soon as it
 is finished, so an interrupted run loses nothing and a rerun skips what is there. One
 implementation for the bench sweep and the scripts in ``benchmarks/`` (``benchmarks/_jsonl.py``
-re-exports :func:`append_record`)."""
+re-exports it)."""
 
 from __future__ import annotations
 
 import json
 import os
+import sys
 from collections.abc import Callable, Hashable
 from pathlib import Path
 from typing import Any
@@ -56,8 +57,13 @@ def still_to_do(todo: list[Any], planned: int, path: Path, noun: str, limit: int
     """The items of ``todo`` (what of ``planned`` items has no record in ``path`` yet) this run
     solves: all of them, or the first ``limit``; says on stderr how many finished ones a resumed
     run found."""
-    import sys
-
     if len(todo) < planned:
         print(f"resuming: {planned - len(todo)} finished {noun}(s) found in {path}, {len(todo)} to go", file=sys.stderr)
     return todo if limit is None else todo[:limit]
+
+
+def interrupted_run(path: Path) -> int:
+    """Say on stderr that an interrupted run (Ctrl-C) kept its finished records in ``path`` and
+    that the same command resumes it; returns the exit code of an interruption, 130."""
+    print(f"interrupted: finished records are kept in {path}; rerun the same command to resume", file=sys.stderr)
+    return 130

@@ -41,7 +41,8 @@ from ..solvers.registry import get as get_backend
 from .document import Bullets, Code, Contents, Document, Heading, Image, Paragraph, Table, markdown_table, to_html, to_markdown
 from .environment import git_commit, machine, versions
 from .evaluate import CLAIMS, solver_options
-from .problems import SETS
+from .growth import GROWTH_ALIGN, GROWTH_HEADER, growth_rows
+from .problems import SETS, SUPPORT_FAMILIES
 from .stats import SHIFTS, percentile, performance_ratios, shifted_geometric_mean
 from .tasks import ACCURACY, is_bug
 
@@ -491,8 +492,13 @@ def _set_section(doc: Document, name: str, records: list[dict[str, Any]], out_di
     doc.add(Table(f"{name}: time per run (ms; failures at the time limit)", TIME_HEADER, tuple(time_rows(records))))
     doc.add(Table(f"{name}: accuracy of the correct runs with an optimum", ACCURACY_HEADER, tuple(accuracy_rows(records))))
     if any(r["kind"] == "enumeration" for r in records):
+        enumerations = [r for r in records if r["kind"] == "enumeration"]
         doc.add(Table(f"{name}: programs per enumeration and agreement of the least power", ENUMERATION_HEADER,
-                      tuple(enumeration_rows([r for r in records if r["kind"] == "enumeration"]))))
+                      tuple(enumeration_rows(enumerations))))
+        growth = growth_rows(enumerations, SUPPORT_FAMILIES)
+        if growth:
+            doc.add(Table(f"{name}: programs solved against contacts, boxes pushed on n - 1 supports (solve_with_friction, "
+                          "refine off; benchmarks/friction_scaling.py compares the methods)", GROWTH_HEADER, tuple(growth), GROWTH_ALIGN))
     if not figures:
         return
     solvers = list(backends())

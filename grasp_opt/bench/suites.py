@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 from ..data import sets_folder
 from ..solvers.base import PRESETS
 from .instances import Instance, load_set, with_references
-from .problems import SETS, generate
+from .problems import SETS, generate, ladder
 
 if TYPE_CHECKING:
     from importlib.resources.abc import Traversable
@@ -31,8 +31,10 @@ SETS_DIR = sets_folder()
 @dataclass(frozen=True)
 class Suite:
     """``sizes``: contact counts per problem set; ``count`` draws per family and size;
-    ``fixed``: shipped set files (in :data:`SETS_DIR`) to add; ``every``: of these files, take
-    only every k-th instance (file name -> k; the others whole); ``timeout`` per run (s)."""
+    ``ladders``: contact counts of a set's deterministic scenes (:func:`~.problems.ladder`: one
+    of each per size); ``fixed``: shipped set files (in :data:`SETS_DIR`) to add; ``every``: of
+    these files, take only every k-th instance (file name -> k; the others whole); ``timeout``
+    per run (s)."""
 
     name: str
     sizes: dict[str, tuple[int, ...]]
@@ -44,6 +46,7 @@ class Suite:
     description: str = ""
     sets: tuple[str, ...] = field(default=())
     every: dict[str, int] = field(default_factory=dict)
+    ladders: dict[str, tuple[int, ...]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.sets:
@@ -54,17 +57,17 @@ SUITES: dict[str, Suite] = {s.name: s for s in (
     Suite("quick", {"lp2d": (3, 8, 16, 64), "lp3d": (3, 8, 24), "friction_mode_lp2d": (3, 8, 32),
                     "friction_mode_socp3d": (4, 8, 16), "mode_enumeration": (3,), "closure_lp": (3, 8, 24)},
           count=1, seed=0, fixed=("closed_form.json", "frozen_small.json", "planning_fig18.json"), timeout=10.0,
-          every={"planning_fig18.json": 5},
-          description="one draw per family at a few sizes, the closed-form and small frozen sets, and every 5th step "
-                      "of the Fig. 18 planning run"),
+          every={"planning_fig18.json": 5}, ladders={"mode_enumeration": (3, 4)},
+          description="one draw per family at a few sizes, the boxes on 2-3 supports (2D) and 3 supports (3D), the "
+                      "closed-form and small frozen sets, and every 5th step of the Fig. 18 planning run"),
     Suite("full", {"lp2d": (3, 4, 6, 8, 12, 16, 24, 32, 48, 64), "lp3d": (3, 4, 6, 8, 12, 18, 24, 32, 48, 64),
                    "friction_mode_lp2d": (3, 4, 6, 8, 12, 16, 24, 32, 48, 64),
                    "friction_mode_socp3d": (3, 4, 6, 8, 12, 16, 24, 32, 48, 64),
                    "mode_enumeration": (3, 4, 5, 6), "closure_lp": (3, 4, 6, 8, 12, 18, 24, 32, 48, 64)},
           count=3, seed=0, fixed=("closed_form.json", "frozen_small.json", "frozen_large.json", "planning_fig18.json",
-                                  "planning_more.json"), timeout=60.0,
-          description="three draws per family at every size from 3 to 64 contacts, and every shipped set (all steps "
-                      "of every planning run)"),
+                                  "planning_more.json"), timeout=60.0, ladders={"mode_enumeration": (3, 4, 5, 6, 7, 8)},
+          description="three draws per family at every size from 3 to 64 contacts, the boxes on 2-7 supports (2D) and "
+                      "3-6 supports (3D), and every shipped set (all steps of every planning run)"),
 )}
 
 
@@ -78,7 +81,8 @@ def signature(suite: Suite, sets_dir: Traversable | None) -> str:
     files = {name: hashlib.sha1((sets_dir / name).read_bytes()).hexdigest()
              for name in suite.fixed if sets_dir is not None and (sets_dir / name).is_file()}
     code = hashlib.sha1(b"".join((Path(__file__).parent / m).read_bytes() for m in _SOURCES)).hexdigest()
-    body = [suite.name, suite.sizes, suite.count, suite.seed, suite.sets, files, code] + ([suite.every] if suite.every else [])
+    body = ([suite.name, suite.sizes, suite.count, suite.seed, suite.sets, files, code] + ([suite.every] if suite.every else [])
+            + ([suite.ladders] if suite.ladders else []))
     body = json.dumps(body, sort_keys=True)
     return hashlib.sha1(body.encode()).hexdigest()[:16]
 
@@ -89,7 +93,7 @@ def build_instances(suite: Suite, sets_dir: Traversable | None = SETS_DIR, progr
     with its references (computed here for the generated ones; the shipped ones carry theirs)."""
     instances: list[Instance] = []
     for name in suite.sets:
-        instances += generate(name, suite.sizes.get(name, ()), suite.count, suite.seed)
+        instances += generate(name, suite.sizes.get(name, ()), suite.count, suite.seed) + ladder(name, suite.ladders.get(name, ()))
     for file in suite.fixed:
         path = None if sets_dir is None else sets_dir / file
         if path is None or not path.is_file():
