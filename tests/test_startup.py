@@ -33,3 +33,26 @@ def test_import_grasp_opt_is_light_and_names_resolve_on_use():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "True"
+
+
+def test_help_builds_every_parser_without_the_planner_or_the_friction_search():
+    """The CLI's parsers come from the cli modules of planning, replay and bench; their packages
+    import the planner, MuJoCo's replay and the friction search only when a command uses them."""
+    heavy = ("grasp_opt.friction", "grasp_opt.planning.planner", "grasp_opt.planning.simulate", "grasp_opt.replay.replay")
+    code = "\n".join([
+        "import sys, contextlib, io", "import grasp_opt.cli as cli",
+        "with contextlib.redirect_stdout(io.StringIO()):", "    try:", "        cli.main(['--help'])",
+        "    except SystemExit:", "        pass", f"print(sorted(m for m in {heavy!r} if m in sys.modules))"])
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout
+
+
+@pytest.mark.parametrize("package", ["grasp_opt.planning", "grasp_opt.replay"])
+def test_lazy_packages_resolve_every_public_name(package):
+    code = (f"import importlib\nm = importlib.import_module({package!r})\n"
+            "assert set(m.__all__) <= set(dir(m))\n"
+            "print(all(getattr(m, n) is not None for n in m.__all__))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "True"

@@ -45,7 +45,6 @@ import numpy as np
 
 from ..contacts import Contact
 from ..conventions import STANDARD_GRAVITY, point_velocity, shift_twist, tangent_basis
-from ..friction import observed_modes
 from ..geometry import ConvexPolygon
 from ..modes import MAINTAINED_FRICTIONLESS, SEPARATING, SLIDING_POSITIVE, STICKING, ContactMode, Mode, candidate_modes
 from ..plane import rotation_matrix as _rotation_2d
@@ -380,6 +379,8 @@ def kinematic_mode(scene: Scene, directions: int = DIRECTIONS_3D) -> tuple[Mode,
     """The mode assignment that the generating twist ``q0`` satisfies: separating where its gap
     opens, sliding (in 3D, in the sector holding its direction) where it slips, else sticking."""
     p = scene.problem
+    from ..friction import observed_modes  # here: grasp-opt --help builds bench's parser from this module
+
     modes = observed_modes(p, shift_twist(scene.q0, p.com, p.reference), np.zeros(p.n_contacts))
     if p.dim == 2:
         return modes

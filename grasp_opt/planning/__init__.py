@@ -29,42 +29,67 @@ Jacobian and the closure tests.
   (matplotlib); :mod:`.cli_plan` — ``grasp-opt plan``.
 """
 
-from .closure import ClosureResult, LPPResult, force_closure, form_closure, friction_edges, lpp_columns, lpp_test
-from .contacts import (
-    DetectedContact,
-    Interference,
-    Support,
-    body_contacts,
-    detect_contacts,
-    interference,
-    penetration_depth,
-    signed_distance,
-    support_contacts,
-)
-from .hand import FINGER1, FINGER2, LINKS, PALM, HandConfiguration, PlanarHand, Segment
-from .hand_search import HandRanges, candidate_hands, default_ranges
-from .jacobian import grasp_problem, hand_velocity, normal_jacobian, point_jacobian, with_hand_velocities
-from .lifting import (
-    CombinedStrategy,
-    LiftingResult,
-    LiftingStep,
-    ObjectPose,
-    Outcome,
-    PusherStrategy,
-    RollStrategy,
-    SimulationSettings,
-    Strategy,
-    lift,
-)
-from .planner import PAPER_ORDER, Attempt, HandTrial, Plan, Primitive, default_hand, plan, resting_pose
-from .pre_liftoff import InitialGrasp, Robustness, plan_initial_grasps, squeeze
+from __future__ import annotations
 
-__all__ = [
-    "FINGER1", "FINGER2", "LINKS", "PALM", "PAPER_ORDER", "Attempt", "ClosureResult", "CombinedStrategy", "DetectedContact",
-    "HandConfiguration", "HandRanges", "HandTrial", "InitialGrasp", "Interference", "LPPResult", "LiftingResult", "LiftingStep", "ObjectPose", "Outcome",
-    "Plan", "PlanarHand", "Primitive", "PusherStrategy", "Robustness", "RollStrategy", "Segment", "SimulationSettings",
-    "Strategy", "Support", "body_contacts", "candidate_hands", "default_hand", "default_ranges", "detect_contacts", "force_closure", "form_closure", "friction_edges",
-    "grasp_problem", "hand_velocity", "interference", "lift", "lpp_columns", "lpp_test", "normal_jacobian", "penetration_depth",
-    "plan", "plan_initial_grasps", "point_jacobian", "resting_pose", "signed_distance", "squeeze", "support_contacts",
-    "with_hand_velocities",
-]
+import importlib
+from typing import TYPE_CHECKING, Any
+
+# Imported on first use (PEP 562): the CLI builds its parsers from this package's cli modules
+# without paying for the planner (and grasp_opt.friction, cvxpy) until a command runs.
+_LAZY: dict[str, str] = {
+    "ClosureResult": "closure", "LPPResult": "closure", "force_closure": "closure", "form_closure": "closure", "friction_edges": "closure", "lpp_columns": "closure", "lpp_test": "closure",
+    "DetectedContact": "contacts", "Interference": "contacts", "Support": "contacts", "body_contacts": "contacts", "detect_contacts": "contacts", "interference": "contacts", "penetration_depth": "contacts", "signed_distance": "contacts", "support_contacts": "contacts",
+    "FINGER1": "hand", "FINGER2": "hand", "LINKS": "hand", "PALM": "hand", "HandConfiguration": "hand", "PlanarHand": "hand", "Segment": "hand",
+    "HandRanges": "hand_search", "candidate_hands": "hand_search", "default_ranges": "hand_search",
+    "grasp_problem": "jacobian", "hand_velocity": "jacobian", "normal_jacobian": "jacobian", "point_jacobian": "jacobian", "with_hand_velocities": "jacobian",
+    "CombinedStrategy": "lifting", "LiftingResult": "lifting", "LiftingStep": "lifting", "ObjectPose": "lifting", "Outcome": "lifting", "PusherStrategy": "lifting", "RollStrategy": "lifting", "SimulationSettings": "lifting", "Strategy": "lifting", "lift": "lifting",
+    "PAPER_ORDER": "planner", "Attempt": "planner", "HandTrial": "planner", "Plan": "planner", "Primitive": "planner", "default_hand": "planner", "plan": "planner", "resting_pose": "planner",
+    "InitialGrasp": "pre_liftoff", "Robustness": "pre_liftoff", "plan_initial_grasps": "pre_liftoff", "squeeze": "pre_liftoff",
+}
+
+__all__ = ["FINGER1", "FINGER2", "LINKS", "PALM", "PAPER_ORDER", "body_contacts", "candidate_hands", "default_hand", "default_ranges", "detect_contacts", "force_closure", "form_closure", "friction_edges", "grasp_problem", "hand_velocity", "interference", "lift", "lpp_columns", "lpp_test", "normal_jacobian", "penetration_depth", "plan", "plan_initial_grasps", "point_jacobian", "resting_pose", "signed_distance", "squeeze", "support_contacts", "with_hand_velocities", "Attempt", "ClosureResult", "CombinedStrategy", "DetectedContact", "HandConfiguration", "HandRanges", "HandTrial", "InitialGrasp", "Interference", "LPPResult", "LiftingResult", "LiftingStep", "ObjectPose", "Outcome", "Plan", "PlanarHand", "Primitive", "PusherStrategy", "Robustness", "RollStrategy", "Segment", "SimulationSettings", "Strategy", "Support"]
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value  # later look-ups are plain attribute reads
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
+if TYPE_CHECKING:  # static checkers and IDEs see the eager imports
+    from .closure import ClosureResult, LPPResult, force_closure, form_closure, friction_edges, lpp_columns, lpp_test  # noqa: F401
+    from .contacts import (  # noqa: F401
+        DetectedContact,
+        Interference,
+        Support,
+        body_contacts,
+        detect_contacts,
+        interference,
+        penetration_depth,
+        signed_distance,
+        support_contacts,
+    )
+    from .hand import FINGER1, FINGER2, LINKS, PALM, HandConfiguration, PlanarHand, Segment  # noqa: F401
+    from .hand_search import HandRanges, candidate_hands, default_ranges  # noqa: F401
+    from .jacobian import grasp_problem, hand_velocity, normal_jacobian, point_jacobian, with_hand_velocities  # noqa: F401
+    from .lifting import (  # noqa: F401
+        CombinedStrategy,
+        LiftingResult,
+        LiftingStep,
+        ObjectPose,
+        Outcome,
+        PusherStrategy,
+        RollStrategy,
+        SimulationSettings,
+        Strategy,
+        lift,
+    )
+    from .planner import PAPER_ORDER, Attempt, HandTrial, Plan, Primitive, default_hand, plan, resting_pose  # noqa: F401
+    from .pre_liftoff import InitialGrasp, Robustness, plan_initial_grasps, squeeze  # noqa: F401

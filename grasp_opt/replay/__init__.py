@@ -13,12 +13,42 @@
 Importing this package does not import MuJoCo; the functions that need it do.
 """
 
-from ._mujoco import MujocoMissingError, mujoco_version
-from .measure import ReplayContact
-from .model import PlanarScene, PointPusher, build_scene
-from .plan_record import PlanRecord, read_plan
-from .replay import ReplayReport, replay_plan
-from .settings import ReplaySettings
+from __future__ import annotations
 
-__all__ = ["MujocoMissingError", "PlanRecord", "PlanarScene", "PointPusher", "ReplayContact", "ReplayReport", "ReplaySettings",
-           "build_scene", "mujoco_version", "read_plan", "replay_plan"]
+import importlib
+from typing import TYPE_CHECKING, Any
+
+# Imported on first use (PEP 562): the CLI builds its parsers from this package's cli modules
+# without paying for the planner (and grasp_opt.friction, cvxpy) until a command runs.
+_LAZY: dict[str, str] = {
+    "MujocoMissingError": "_mujoco", "mujoco_version": "_mujoco",
+    "ReplayContact": "measure",
+    "PlanarScene": "model", "PointPusher": "model", "build_scene": "model",
+    "PlanRecord": "plan_record", "read_plan": "plan_record",
+    "ReplayReport": "replay", "replay_plan": "replay",
+    "ReplaySettings": "settings",
+}
+
+__all__ = ["build_scene", "mujoco_version", "read_plan", "replay_plan", "MujocoMissingError", "PlanRecord", "PlanarScene", "PointPusher", "ReplayContact", "ReplayReport", "ReplaySettings"]
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value  # later look-ups are plain attribute reads
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
+if TYPE_CHECKING:  # static checkers and IDEs see the eager imports
+    from ._mujoco import MujocoMissingError, mujoco_version  # noqa: F401
+    from .measure import ReplayContact  # noqa: F401
+    from .model import PlanarScene, PointPusher, build_scene  # noqa: F401
+    from .plan_record import PlanRecord, read_plan  # noqa: F401
+    from .replay import ReplayReport, replay_plan  # noqa: F401
+    from .settings import ReplaySettings  # noqa: F401
