@@ -12,6 +12,13 @@ the same backend for one through a small *bounded* program on the canonical data
 Each is feasible and bounded by construction, declared once per canonical shape with Parameters
 (DPP) and cached per backend. Whatever they return is only a candidate: the verdict stands or
 falls with :mod:`grasp_opt.certificate`'s check of it on the data.
+
+A search gets at most :data:`SEARCH_TIME_LIMIT` seconds of a backend that has a time-limit option:
+a first-order solver asked for a ray of a degenerate program can otherwise run to its iteration
+limit (OSQP took 1.9 s per search, up to 12 s per run, on the bench's 64-contact jams, where its
+own solve took 0.2 ms). A search cut short finds nothing, and the next searcher (an
+interior-point solver, :func:`grasp_opt.program._searchers`) is asked: the verdict is unchanged,
+only found sooner.
 """
 
 from __future__ import annotations
@@ -27,6 +34,13 @@ from .solvers.base import Backend
 
 _CACHE: OrderedDict[tuple, tuple[Any, dict[str, Any], Any, Any]] = OrderedDict()
 _CACHE_SIZE = 128
+#: Wall-clock seconds a certificate search may take of a backend that can be limited (module docstring).
+SEARCH_TIME_LIMIT = 0.5
+
+
+def _search_settings(backend: Backend) -> dict[str, Any]:
+    budget = backend.time_limit_settings(SEARCH_TIME_LIMIT) if backend.time_limit is not None else None
+    return backend.settings("default", budget)
 
 
 def _in_cone(expr: Any, cones: tuple[tuple[str, int], ...]) -> list[Any]:
@@ -104,7 +118,7 @@ def _solve(kind: str, data: ConicData, backend: Backend) -> np.ndarray | None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)
             # No warm start: a certificate must not depend on which program was searched before.
-            problem.solve(solver=solver, warm_start=False, **backend.settings("default"))
+            problem.solve(solver=solver, warm_start=False, **_search_settings(backend))
     except cp.error.SolverError:
         return None
     status = backend.map_status(solver.last_raw_status) if solver.last_raw_status else None
