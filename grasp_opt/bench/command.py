@@ -36,7 +36,7 @@ EXIT_OK, EXIT_BUG, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--suite", default="quick", choices=sorted(SUITES), help="quick (142 instances, about 4,000 runs: minutes) or full (3-64 contacts: hours)")
+    p.add_argument("--suite", default="quick", choices=sorted(SUITES), help="quick (about 4,000 runs: minutes) or full (3-64 contacts: hours)")
     p.add_argument("--out", required=True, metavar="DIR", help="results.jsonl, instances.json, report.md/.html and PNGs go here")
     p.add_argument("--solvers", nargs="+", metavar="NAME", default=None, help="solvers to run (default: every installed one)")
     p.add_argument("--presets", nargs="+", choices=list(PRESETS), default=None, help="settings presets (default: all three)")
