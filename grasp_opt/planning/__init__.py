@@ -31,8 +31,9 @@ Jacobian and the closure tests.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_attributes
 
 # Imported on first use (PEP 562): the CLI builds its parsers from this package's cli modules
 # without paying for the planner (and grasp_opt.friction, cvxpy) until a command runs.
@@ -50,17 +51,7 @@ _LAZY: dict[str, str] = {
 __all__ = ["FINGER1", "FINGER2", "LINKS", "PALM", "PAPER_ORDER", "body_contacts", "candidate_hands", "default_hand", "default_ranges", "detect_contacts", "force_closure", "form_closure", "friction_edges", "grasp_problem", "hand_velocity", "interference", "lift", "lpp_columns", "lpp_test", "normal_jacobian", "penetration_depth", "plan", "plan_initial_grasps", "point_jacobian", "resting_pose", "signed_distance", "squeeze", "support_contacts", "with_hand_velocities", "Attempt", "ClosureResult", "CombinedStrategy", "DetectedContact", "HandConfiguration", "HandRanges", "HandTrial", "InitialGrasp", "Interference", "LPPResult", "LiftingResult", "LiftingStep", "ObjectPose", "Outcome", "Plan", "PlanarHand", "Primitive", "PusherStrategy", "Robustness", "RollStrategy", "Segment", "SimulationSettings", "Strategy", "Support"]
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value  # later look-ups are plain attribute reads
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, globals())
 
 
 if TYPE_CHECKING:  # static checkers and IDEs see the eager imports

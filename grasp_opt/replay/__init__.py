@@ -15,8 +15,9 @@ Importing this package does not import MuJoCo; the functions that need it do.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_attributes
 
 # Imported on first use (PEP 562): the CLI builds its parsers from this package's cli modules
 # without paying for the planner (and grasp_opt.friction, cvxpy) until a command runs.
@@ -32,17 +33,7 @@ _LAZY: dict[str, str] = {
 __all__ = ["build_scene", "mujoco_version", "read_plan", "replay_plan", "MujocoMissingError", "PlanRecord", "PlanarScene", "PointPusher", "ReplayContact", "ReplayReport", "ReplaySettings"]
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value  # later look-ups are plain attribute reads
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, globals())
 
 
 if TYPE_CHECKING:  # static checkers and IDEs see the eager imports
