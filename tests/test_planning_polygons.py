@@ -57,6 +57,24 @@ def test_the_issues_trapezoid_gets_a_plan():
     assert len(data["scene"]["hand"]["searched"]) >= 1 and data["scene"]["hand"]["ranges"]["palm_length"][0] > 0.1
 
 
+def test_a_flat_box_with_friction_is_planned_by_the_widened_pose_search():
+    """Sweep polygon 20 at mu = 0.1 (0.052 x 0.021 m, centre of mass off the centroid): T is only a
+    support vertex, reached with the fingertip by few palm poses. No hand of the ranges has an initial
+    grasp on the default grid, so the planner searches the hands again with the widened pose set
+    (pre_liftoff's "Widened search"), and that plan lifts the object into form closure."""
+    from grasp_opt.planning.pre_liftoff import plan_initial_grasps
+
+    box = [[0.0, 0.021210056], [0.0, 0.0], [0.051898459, 0.0], [0.051898459, 0.021210056]]
+    com = [0.022915131568453286, 0.008129981157693526]
+    p = plan(box, com, mu=0.1, mass=0.2)
+    assert p.success, p.reason
+    check_plan(json.loads(p.to_json()))
+    assert p.grasps[0].kind == "tip-vertex"
+    poly = go.ConvexPolygon(box)
+    assert not any(plan_initial_grasps(poly, h, com=com, mu=0.1, best=1) for h in candidate_hands(poly, default_ranges(poly), 12))
+    assert len(p.hand_trials) == 12 and default_ranges(poly).contains(p.hand)
+
+
 def test_an_object_without_a_translation_region_is_refused_by_the_fact_at_once():
     """Fig. 14: no (finger, edge) has T even along the whole edge, so no hand can help: the plan says
     so without trying any hand (no pre-liftoff search, no lifting attempt)."""
@@ -181,6 +199,66 @@ def test_force_closure_by_bases_agrees_with_the_lp():
         verdicts.add(by_bases)
         assert by_bases == force_closure(contacts, com=np.zeros(2), mass=0.2).closed, i
     assert decided >= 50 and verdicts == {True, False}
+
+
+def test_force_closure_by_bases_with_friction_agrees_with_the_lp():
+    """With friction the simulation decides force closure by the bases of the friction-cone edges
+    (eq. 79: the LP of force_closure(friction=True) on the edge columns) — against that LP, on random
+    planar grasps with mu in [0.05, 0.8]."""
+    from grasp_opt import Contact
+    from grasp_opt.planning.closure import _edge_problem, _problem, force_closure, force_closure_by_bases
+
+    rng = np.random.default_rng(11)
+    decided, verdicts = 0, set()
+    for i in range(60):
+        n = int(rng.integers(1, 5))
+        mu = float(rng.uniform(0.05, 0.8))
+        points = rng.normal(0.0, 0.05, (n, 2))
+        angles = rng.uniform(0.0, 2 * np.pi, n)
+        if i % 4 == 0 and n >= 2:
+            angles[1] = angles[0]
+        contacts = [Contact(f"c{k}", points[k], [np.cos(angles[k]), np.sin(angles[k])], mu=mu) for k in range(n)]
+        by_bases = force_closure_by_bases(_edge_problem(_problem(contacts, np.zeros(2), 0.2, None)))
+        if by_bases is None:
+            continue
+        decided += 1
+        verdicts.add(by_bases)
+        assert by_bases == force_closure(contacts, com=np.zeros(2), mass=0.2, friction=True).closed, i
+    assert decided >= 50 and verdicts == {True, False}
+
+
+def test_form_closure_by_bases_agrees_with_the_lp():
+    """The simulation's LP-free form-closure test (eq. 68: no extreme ray of {q : W_n^T q >= 0}, each
+    orthogonal to two independent columns) against the certified form-closure LP, on random planar
+    grasps of 3-7 contacts — enveloping grasps of random convex polygons (closed) and random contact
+    sets (mostly open); both verdicts must occur, and undecided cases (left to the LP) be rare."""
+    from grasp_opt import Contact
+    from grasp_opt.planning.closure import _problem, form_closure, form_closure_by_bases
+
+    rng = np.random.default_rng(5)
+    decided, verdicts = 0, set()
+    for i in range(80):
+        n = int(rng.integers(3, 8))
+        if i % 2:  # contacts on the edges of a convex polygon, inward normals: often form-closed
+            angles = np.sort(rng.uniform(0.0, 2 * np.pi, n))
+            verts = 0.05 * np.column_stack([np.cos(angles), np.sin(angles)])
+            contacts = []
+            for k in range(n):
+                a, b = verts[k], verts[(k + 1) % n]
+                e = b - a
+                contacts.append(Contact(f"c{k}", a + rng.uniform(0.2, 0.8) * e, np.array([-e[1], e[0]]) / np.linalg.norm(e)))
+        else:
+            points = rng.normal(0.0, 0.05, (n, 2))
+            normals = rng.normal(size=(n, 2))
+            contacts = [Contact(f"c{k}", points[k], normals[k] / np.linalg.norm(normals[k])) for k in range(n)]
+        problem = _problem(contacts, None, 1.0, None)
+        by_bases = form_closure_by_bases(problem)
+        if by_bases is None:
+            continue
+        decided += 1
+        verdicts.add(by_bases)
+        assert by_bases == form_closure(contacts).closed, i
+    assert decided >= 70 and verdicts == {True, False}
 
 
 @pytest.mark.parametrize("best", [1, 2])

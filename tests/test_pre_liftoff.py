@@ -455,3 +455,24 @@ def test_random_scenes_every_grasp_is_valid_and_lifts(scene):
         check_grasp(poly, hand, g, com)
     for g in grasps[:2]:
         check_lifts(poly, hand, g, com)
+
+
+def test_the_widened_search_finds_a_short_box_s_fingertip_grasp_the_default_grid_misses():
+    """A flat box (0.052 x 0.021 m, centre of mass off the centroid, mu = 0.1) whose T is only a
+    support vertex, touched with the fingertip within a narrow range of normals that only a few hinge
+    positions reach (issue 13: "the pre-liftoff search covers the palm poses the paper allows"). The
+    default grid finds nothing; the widened one (plan_initial_grasps(widen=True)) finds grasps, each a
+    real initial grasp: the flat finger along its edge, the tip at the vertex with a normal in T of the
+    detected contacts, and squeezing lifts the object off by translation."""
+    box = go.ConvexPolygon([[0.0, 0.021210056], [0.0, 0.0], [0.051898459, 0.0], [0.051898459, 0.021210056]])
+    com = np.array([0.022915131568453286, 0.008129981157693526])
+    hand = PlanarHand(0.0622781508, 0.031815084, 0.031815084)
+    assert plan_initial_grasps(box, hand, com=com, mu=0.1) == []
+    found = plan_initial_grasps(box, hand, com=com, mu=0.1, widen=True, verify=True)
+    assert found
+    for g in found:
+        assert g.feasible and g.kind == "tip-vertex"
+        assert all(g.region.label_at(p) is Label.T for p in g.other_points)
+        flat = [c for c in g.contacts if c.link == g.flat_link]
+        assert len(flat) == 2 and all(float(c.normal @ box.inward_normal(g.edge)) > 1 - 1e-9 for c in flat)
+        assert not interference(box, hand, g.config, TABLE).penetrating

@@ -68,7 +68,7 @@ from ..conventions import cross2, default_gravity
 from ..errors import ValidationError
 from ..formulation import get_formulation
 from ..formulations.force_closure_lp import unit_load
-from ..formulations.form_closure_lp import scaled_wrench_normal, verdict
+from ..formulations.form_closure_lp import full_rank, scaled_wrench_normal, verdict
 from ..plane import rotate as _rotate
 from ..problem import MotionProblem
 from ..program import ProgramStatus, attempts_summary, run_program, validate_tolerance
@@ -277,9 +277,10 @@ def force_closure_by_bases(problem: MotionProblem) -> bool | None:
     Carathéodory at most three loaded contacts): closed iff some set of linearly independent
     columns of ``W_n`` (moments over the length scale) solves ``W_n c = w`` with ``c >= 0``, and
     the LP's margin ``t* = 1 / (1 + min 1'c)`` is above :data:`BASIS_MIN_MARGIN`. A closed verdict is
-    checked by its basis (``c >= 0``, the residual); an open one by there being no nonnegative basic
-    solution at all. Returns None (undecided: use :func:`force_closure`) when a basis lies within
-    :data:`BASIS_MARGIN` of changing the verdict, or for anything but a 2D problem with gravity.
+    checked by its basis (``c >= 0``, the residual) and stands whatever the bases within round-off
+    of feasibility (they could only raise the margin); an open one by there being no nonnegative
+    basic solution at all. Returns None (undecided: use :func:`force_closure`) when an open verdict
+    has a basis within :data:`BASIS_MARGIN` of changing it, or for anything but a 2D problem with gravity.
     Microseconds, where the LP costs tens of milliseconds: the simulation asks at every trial state."""
     from itertools import combinations
 
@@ -291,6 +292,7 @@ def force_closure_by_bases(problem: MotionProblem) -> bool | None:
     if not np.any(w):
         return None
     best = np.inf
+    ambiguous = False  # a basis within round-off of solving W_n c = w with c >= 0: it could only lower ``best``
     for size in (1, 2, 3):
         subsets = np.array(list(combinations(range(problem.n_contacts), size)), dtype=int).reshape(-1, size)
         if not len(subsets):
@@ -304,19 +306,58 @@ def force_closure_by_bases(problem: MotionProblem) -> bool | None:
         c = np.einsum("bkm,m->bk", np.linalg.pinv(A), w)
         residual = np.max(np.abs(np.einsum("bmk,bk->bm", A, c) - w), axis=1)
         in_span = residual <= BASIS_MARGIN  # else w is not in this span
-        if np.any(in_span & (residual > 1e-10)):
-            return None
+        ambiguous |= bool(np.any(in_span & (residual > 1e-10)))
+        in_span &= residual <= 1e-10
         c, low = c[in_span], np.min(c[in_span], axis=1) if np.any(in_span) else np.zeros(0)
         scale = np.maximum(1.0, np.max(np.abs(c), axis=1)) if len(c) else np.zeros(0)
-        if np.any((low < 0) & (low >= -BASIS_MARGIN * scale)):
-            return None  # a force within round-off of 0: the LP decides
+        ambiguous |= bool(np.any((low < 0) & (low >= -BASIS_MARGIN * scale)))  # a force within round-off of 0
         feasible = low >= 0
         if np.any(feasible):
             best = min(best, float(np.min(np.sum(c[feasible], axis=1))))
-    if not np.isfinite(best):
-        return False
-    margin = 1.0 / (1.0 + best)
-    return True if margin > BASIS_MIN_MARGIN else None
+    # Closed needs one checked basis with the margin; an ambiguous basis could only add another
+    # (a smaller 1'c, a larger margin), so it leaves "closed" standing and only an open verdict undecided.
+    if np.isfinite(best) and 1.0 / (1.0 + best) > BASIS_MIN_MARGIN:
+        return True
+    if ambiguous or np.isfinite(best):
+        return None  # near a boundary, or a nearly singular grasp: the LP decides
+    return False
+
+
+def form_closure_by_bases(problem: MotionProblem) -> bool | None:
+    """Form closure (eq. 68) of a frictionless planar grasp, decided exactly without an LP: with
+    ``W_n`` of full rank (``full_rank`` of ``formulations/form_closure_lp.py``, the LP verdict's
+    own test) the cone ``{q : W_n^T q >= 0}`` is pointed, so it is ``{0}`` — form closure — iff it has
+    no extreme ray, and an extreme ray is orthogonal to two linearly independent columns. So the
+    grasp is open iff for some independent pair ``(i, j)`` the normal ``q = w_i x w_j`` (columns
+    normalised, moments over the length scale) or ``-q`` has ``w_k . q >= 0`` for every ``k``: that
+    ``q`` is the escaping motion, checked from the data; closed when no pair gives one. Returns
+    None (undecided: use :func:`form_closure`) when some ``w_k . q`` lies within
+    :data:`BASIS_MARGIN` of 0 and could decide the verdict, or for anything but a 2D problem.
+    Microseconds, where the LP needs cvxpy (seconds to import) and tens of milliseconds a solve."""
+    if problem.dim != 2:
+        return None
+    if problem.n_contacts < 4 or not full_rank(problem):
+        return False  # (68) needs m + 1 = 4 contacts and full rank, as the LP's verdict
+    W = scaled_wrench_normal(problem, problem.length_scale)
+    W = W / np.linalg.norm(W, axis=0)
+    m = W.shape[1]
+    i, j = np.triu_indices(m, 1)
+    q = np.cross(W[:, i].T, W[:, j].T)  # (pairs, 3)
+    norms = np.linalg.norm(q, axis=1)
+    keep = norms > 1e-9  # a dependent pair defines no ray
+    q, i, j = q[keep] / norms[keep, None], i[keep], j[keep]
+    s = q @ W  # (pairs, m): w_k . q
+    rows = np.arange(len(q))
+    s[rows, i] = 0.0  # exactly 0 by construction
+    s[rows, j] = 0.0
+    pos, neg = s > BASIS_MARGIN, s < -BASIS_MARGIN
+    both = np.any(pos, axis=1) & np.any(neg, axis=1)  # this pair's plane separates nothing
+    near = np.abs(s) <= BASIS_MARGIN
+    near[rows, i] = near[rows, j] = False
+    undecided = ~both & np.any(near, axis=1)
+    if np.any(undecided):
+        return None
+    return not bool(np.any(~both))  # a pair with every column on one side: q or -q escapes
 
 
 # --- the lifting phase plane ------------------------------------------------------------------

@@ -178,6 +178,11 @@ def body_contacts(polygon: ConvexPolygon, body: ConvexPolygon | np.ndarray, link
     support) within ``tol``; ``labels`` name the body's vertices (default ``"c<j>"``)."""
     va = polygon.vertices
     vb = _vertices(body)
+    # A contact puts a vertex of one body within sqrt(2) tol of the other (|gap| <= tol, and at most
+    # tol beyond a face's end), so bodies more than 2 tol apart along some face normal (SAT: a lower
+    # bound on their distance) have none — tens of microseconds, where the checks below take a millisecond.
+    if penetration_depth(va, vb) < -2 * tol:
+        return ()
     labels = labels or tuple(f"c{j}" for j in range(len(vb)))
     n_a = len(va)
     starts, ends, _ = _face_arrays(va)

@@ -33,6 +33,9 @@ from .grasp_ranking import _robustness
 from .grasp_records import InitialGrasp
 from .hand import PALM, PlanarHand
 
+#: How much denser the widened search's grids are (plan_initial_grasps' ``widen``).
+WIDEN = 4
+
 
 @dataclass
 class _Candidate:
@@ -61,6 +64,16 @@ class _Context:
     tol: float
     size: float
     regions: dict = field(default_factory=dict)
+    wide: bool = False  # the widened pose set (plan_initial_grasps' ``widen``): denser h and targets over the widest T
+
+    def h_grid(self, h_lo: float, h_hi: float) -> np.ndarray:
+        """The flat finger's hinge distances tried (m): ``samples`` values; widened, a grid four times
+        as dense that contains them."""
+        return np.linspace(h_lo, h_hi, WIDEN * (self.samples - 1) + 1 if self.wide else self.samples)
+
+    def target_fractions(self) -> np.ndarray:
+        """The fractions of a T interval targeted; widened, ``WIDEN`` times as many, nearer its ends."""
+        return np.linspace(0.025, 0.975, WIDEN * len(self.fractions)) if self.wide else self.fractions
 
     def finger_length(self, finger: int) -> float:
         return self.hand.finger1_length if finger == 1 else self.hand.finger2_length
@@ -99,7 +112,7 @@ def _candidates(ctx: _Context, line: _Line, f: int, o: int, h: float, h_range: t
             reasons["out of reach"] += 1
 
     for iv in intervals:
-        for frac in ctx.fractions:
+        for frac in ctx.target_fractions():
             param = iv.lo + frac * (iv.hi - iv.lo)
             if iv.kind == "vertex":
                 sols = _other_hinges(poly, hand, o, "vertex", iv.index, param, hinge_f)

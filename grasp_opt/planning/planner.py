@@ -21,7 +21,9 @@ first the one sizing rule of earlier versions (:func:`default_hand`: palm ``PALM
 the object's width, both fingers ``FINGER_FACTOR = 1.5`` x its height), then its neighbours in the
 ranges — each with the pre-liftoff search and at most ``max_grasps`` (default 2 for a searched
 hand) initial grasps under every strategy, until one succeeds. The plan reports the hand it used
-and every hand tried (:attr:`Plan.hand_trials`).
+and every hand tried (:attr:`Plan.hand_trials`). Only when no hand has an initial grasp are the hands
+searched again with the widened pose set (``plan_initial_grasps(widen=True)``: more palm poses, §3.1),
+in the same order, so a plan the default grid finds is never changed by it.
 
 **Reasons.** A plan that cannot be found says what decides it where a fact does: no edge of the
 object has a translation region for either finger (Fig. 14; for the whole edge, the widest window
@@ -523,14 +525,20 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
                       support_edge=support_edge, strategies=order, grasps=(), rejected=(), initial_config=None, name=name,
                       hand_trials=(), hand_ranges=ranges)
         return Plan(False, _no_grasp_reason(poly, c, float(mu), support, (), (), ranges), attempts=(), chosen=None, **common)
-    for h_index, hand_k in enumerate(hands):
+    # Two passes over the hands: the default pose grid, then — only if no hand had an initial grasp —
+    # the widened one (pre_liftoff's "Widened search"), so every plan the first pass finds is unchanged.
+    passes = [(False, h_index, hand_k) for h_index, hand_k in enumerate(hands)]
+    widened = initial is not None
+    while passes:
+        wide, h_index, hand_k = passes.pop(0)
         if late() and trials:
-            trials.extend(HandTrial(h, 0, 0, False, "not tried: time limit") for h in hands[h_index:])
+            if not wide:
+                trials.extend(HandTrial(h, 0, 0, False, "not tried: time limit") for h in hands[h_index:])
             break
         rejected: tuple[InitialGrasp, ...] = ()
         if initial is None:
             found = plan_initial_grasps(poly, hand_k, com=c, mu=float(mu), support=support, include_rejected=True, solver=solver,
-                                        deadline=sim.deadline, best=per_hand)
+                                        deadline=sim.deadline, best=per_hand, widen=wide)
             grasps = tuple(g for g in found if g.feasible)
             rejected = tuple(g for g in found if not g.feasible)
             starts = [(i, g.config) for i, g in enumerate(grasps[:per_hand])]
@@ -550,12 +558,18 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
             if attempts[-1].success:
                 break
         success = bool(attempts) and attempts[-1].success
-        trials.append(HandTrial(hand_k, len(grasps), len(attempts), success,
-                                attempts[-1].outcome if attempts else "no initial grasp"))
+        trial = HandTrial(hand_k, len(grasps), len(attempts), success, attempts[-1].outcome if attempts else "no initial grasp")
+        if wide:
+            trials[h_index] = trial  # the same hand, searched again: one trial per hand
+        else:
+            trials.append(trial)
         if best is None or attempts:
             best = (h_index, hand_k, grasps, rejected, starts, attempts)
         if success:
             break
+        if not passes and not widened and not any(t.grasps for t in trials):
+            widened = True
+            passes = [(True, i, h) for i, h in enumerate(hands)]
 
     h_index, hand_used, grasps, rejected, starts, attempts = best
     if ranges is None:

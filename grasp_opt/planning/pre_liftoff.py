@@ -55,6 +55,19 @@ support (except a finger touching a support vertex with its tip), the detected c
 on the flat finger with its edge's normal, the other finger's, the support's; none on the palm), and
 the other finger's contact(s) lie in the T of the *detected* flat-finger contacts.
 
+**Widened search** (``widen=True``). §3.1 fixes only that one finger lies along the edge; the palm
+pose is then free in a two-parameter family (the hinge distance ``h``, and the palm's turn about the
+flat hinge, fixed by the other finger's target). The default grid samples it at ``samples`` values of
+``h`` times ``targets`` points of the T of *that* ``h``'s span, which misses narrow families — a
+short box whose T is only the support vertex, touched with the fingertip within a small range of
+normals, reachable for a few ``h`` only. The widened search (the planner's second pass, run only
+when no hand has a grasp, so every plan the default grid finds is unchanged) tries ``h`` on a grid
+4x as dense (containing the default one) and 4x as many targets, over the T of that ``h``'s span
+(where a narrow family lies: often along T's fixed end) and over the T of the **widest** span (which
+holds every shorter span's T, Fig. 14), so the target and the hinge that reaches it need not come
+from the same grid point; each solution is checked against the T of its own detected contacts as
+before.
+
 **Position errors** (§3.1; canonical frame: flat finger on the right, ``cos psi1 < 0``, the pusher's
 ``cos psi2 > 0``; gravity line ``x = x_g``). The line of action of f2 through ``p2`` meets the
 gravity line at ``q2g``, height ``y2g = y2 + (x_g - x2) tan psi2``; T (eq. 21) is ``y1g < y2g < y5g``
@@ -151,7 +164,7 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
                         max_palm_tilt: float = np.pi / 2, clearance: float | None = None, min_span: float = 0.25,
                         samples: int = 7, targets: int = 5, dpsi1_cap: float = np.pi / 4, keep: str = "best",
                         include_rejected: bool = False, verify: bool = False, solver: str | None = None,
-                        deadline: float | None = None, best: int | None = None,
+                        deadline: float | None = None, best: int | None = None, widen: bool = False,
                         tol: float = TOLERANCE) -> list[InitialGrasp]:
     """The feasible initial grasps of ``polygon`` (resting on ``support`` along its lowest edge; with
     ``rest_on = k`` it is first placed on edge ``k``) for ``hand``, best first (see the module
@@ -167,6 +180,9 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
     that do not lift off. ``best``: return only the ``best`` highest-ranked feasible grasps (the same
     as the first ``best`` of the full list), computing Fig. 19's tilts only for the candidates that
     can still rank among them (the planner's path: the tilts are most of the search's cost).
+    ``widen``: search the widened pose set (module docstring, "Widened search"): a 4x denser grid of
+    hinge positions, 4x as many targets, also over the T of the widest span — more palm poses, at
+    about 30x the cost (the planner's second pass, only when the first finds nothing).
     """
     if keep not in ("best", "all"):
         raise ValidationError("keep", f"is {keep!r}", 'give "best" or "all"')
@@ -181,7 +197,8 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
     size = float(np.max(np.linalg.norm(poly.vertices - poly.centroid, axis=1)))
     ctx = _Context(poly, c, hand, float(mu), support, _support_edge(poly, support, size), tuple(map(float, joint_limits)), float(max_palm_tilt),
                    0.02 * size if clearance is None else float(clearance), float(min_span), max(int(samples), 2),
-                   np.linspace(0.1, 0.9, max(int(targets), 1)) if targets > 1 else np.array([0.5]), float(dpsi1_cap), float(tol), size)
+                   np.linspace(0.1, 0.9, max(int(targets), 1)) if targets > 1 else np.array([0.5]), float(dpsi1_cap), float(tol), size,
+                   wide=bool(widen))
     a, b = poly.edge(ctx.support_edge)
     if not (poly.distance_to_boundary(c) > 1e-9 * size and min(a[0], b[0]) < c[0] < max(a[0], b[0])):
         raise ValidationError("com", f"{np.asarray(c).tolist()} is not strictly inside the object above its support edge",
@@ -289,13 +306,30 @@ def _plan_edge(ctx: _Context, f: int, k: int, keep: str, lazy: bool = False) -> 
     reasons: Counter[str] = Counter()
     candidates: list[_Candidate] = []
     any_t = False
-    for h in np.linspace(h_lo, h_hi, ctx.samples):
-        region = ctx.region(k, *span(h))[1]
-        intervals = [iv for iv in region.of(Label.T) if not iv.is_point and not (iv.kind == "edge" and iv.index == k)]
+
+    def t_intervals(region: LiftabilityRegions) -> list:
+        return [iv for iv in region.of(Label.T) if not iv.is_point and not (iv.kind == "edge" and iv.index == k)]
+
+    widest_intervals = t_intervals(widest)
+    for h in ctx.h_grid(h_lo, h_hi):
+        intervals = t_intervals(ctx.region(k, *span(h))[1])
         any_t = any_t or bool(intervals)
+        if ctx.wide and intervals != widest_intervals:
+            # also T of the widest span, which holds every shorter span's (Fig. 14): a solution's own h and
+            # detected contacts decide (checked in _realize), not the grid point's T
+            intervals = intervals + widest_intervals
         candidates.extend(_candidates(ctx, line, f, o, float(h), (h_lo, h_hi), intervals, reasons))
     if not any_t:
         return [], f"T is empty for finger {f} along edge {k}: no line of action through the translation window points upward (Fig. 14)", widest
+    if ctx.wide:  # a target whose hinge does not depend on h ("tip-vertex") recurs at every h: check it once
+        seen: set[tuple] = set()
+        unique = []
+        for cand in candidates:
+            key = (cand.kind, cand.feature, round(cand.h, 12), *np.round(cand.hinge_o, 12), *np.round(cand.d_o, 12))
+            if key not in seen:
+                seen.add(key)
+                unique.append(cand)
+        candidates = unique
     found: dict[tuple, list[tuple[float, InitialGrasp]]] = {}
     for cand in candidates:
         grasp = _realize(ctx, line, f, o, cand, reasons)

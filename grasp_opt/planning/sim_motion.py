@@ -17,7 +17,7 @@ from ..modes import ContactMode
 from ..motion import _interactions, solve
 from ..problem import MotionProblem
 from ..status import Interaction, MotionStatus
-from .closure import force_closure, force_closure_by_bases, lpp_test
+from .closure import _edge_problem, force_closure, force_closure_by_bases, form_closure, form_closure_by_bases, lpp_test
 from .contacts import DetectedContact
 from .sim_settings import _Tolerances
 from .sim_state import LiftingObject
@@ -82,11 +82,28 @@ def _force_closed(contacts: Sequence[DetectedContact], obj: LiftingObject, poly:
     friction = mu > 0
     cs = tuple(c.with_velocity(np.zeros(2), mu) for c in contacts) if friction else tuple(contacts)
     problem = _problem(cs, obj, poly, com, tol.gravity)
-    if not friction and solver is None:  # a solver asked for by name decides every closure itself
-        by_bases = force_closure_by_bases(problem)  # exact and checked; None: near a boundary, the LP decides
+    if solver is None:  # a solver asked for by name decides every closure itself
+        # exact and checked; None: near a boundary, the LP decides. With friction the LP is the same one
+        # on the friction-cone edges (eq. 79, _edge_problem), so the bases are the edges' (Caratheodory
+        # holds for any finite set of columns).
+        by_bases = force_closure_by_bases(_edge_problem(problem) if friction else problem)
         if by_bases is not None:
             return by_bases
     return bool(force_closure(problem, solver, friction=friction).closed)
+
+
+def _form_closed(contacts: Sequence[DetectedContact], obj: LiftingObject, poly: ConvexPolygon, com: np.ndarray,
+                 tol: _Tolerances, solver: str | None) -> bool:
+    """Form closure (eq. 68) of the contacts: by bases (exact, no LP), else — near a boundary, or a
+    solver asked for by name — by the certified LP."""
+    if len(contacts) < 4:
+        return False
+    problem = _problem(contacts, obj, poly, com, tol.gravity)
+    if solver is None:
+        by_bases = form_closure_by_bases(problem)
+        if by_bases is not None:
+            return by_bases
+    return bool(form_closure(problem, solver).closed)
 
 
 def _instability(contacts: Sequence[DetectedContact], com: np.ndarray, gravity: np.ndarray) -> str:

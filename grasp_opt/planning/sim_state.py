@@ -114,7 +114,19 @@ class LiftingObject:
 
     def polygon(self, pose: ObjectPose) -> ConvexPolygon:
         """The object in the world at ``pose``."""
-        return ConvexPolygon(pose.apply(self.vertices))
+        return _moved(pose.apply(self.vertices))
+
+
+def _moved(vertices: np.ndarray) -> ConvexPolygon:
+    """The :class:`ConvexPolygon` of ``vertices`` (a fresh float array, shape (n, 2)), the body's
+    vertices moved rigidly, *without* re-running its validation: a rigid motion keeps a validated
+    polygon strictly convex, counter-clockwise and of the same size, and the checks were a tenth of
+    a lifting simulation's time (``polygon`` is called at every trial state of every bisection)."""
+    poly = object.__new__(ConvexPolygon)
+    vertices.setflags(write=False)
+    object.__setattr__(poly, "vertices", vertices)
+    object.__setattr__(poly, "field_name", "object.vertices")
+    return poly
 
 
 @dataclass(frozen=True)

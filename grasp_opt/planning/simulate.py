@@ -90,8 +90,9 @@ from typing import Any
 
 import numpy as np
 
+from ..geometry import ConvexPolygon
 from ..status import Interaction, MotionStatus
-from .closure import form_closure
+from .closure import form_closure as form_closure
 from .contacts import SUPPORT, TABLE, DetectedContact, Support
 from .hand import HandConfiguration, PlanarHand
 from .jacobian import with_hand_velocities
@@ -107,7 +108,7 @@ from .sim_geometry import _bodies as _bodies
 from .sim_geometry import _limit_dt, _max_speed, _penetration
 from .sim_geometry import _translation_to_contact as _translation_to_contact
 from .sim_motion import LOADED_FRACTION as LOADED_FRACTION
-from .sim_motion import _force_closed, _instability, _Motion, _problem, _solve
+from .sim_motion import _force_closed, _form_closed, _instability, _Motion, _problem, _solve
 from .sim_records import ContactRecord, Event, LiftingResult, LiftingStep, Outcome, StepView, _Here, step_record
 from .sim_scene import _Scene
 from .sim_settings import CONTACT_FACTOR as CONTACT_FACTOR
@@ -138,6 +139,8 @@ class _LoopState:
     guard_hit: str | None = None  # the label of the primitive whose guard ended the last step
     closed: bool | None = None  # force closure of this state, when the bisection already decided it
     depth: float | None = None  # its deepest overlap (m), likewise
+    poly: ConvexPolygon | None = None  # the object there and its contacts, when the step's trial state found them
+    contacts: tuple[DetectedContact, ...] | None = None
     phase: str | None = None  # the label of the last primitive
 
 
@@ -195,8 +198,12 @@ class _Run:
         and force closure, the deepest overlap; and whether the lifted object touches the support again."""
         scene = self.scene
         obj, tol, pose, config = scene.obj, scene.tol, loop.pose, loop.config
-        poly = obj.polygon(pose)
-        contacts = scene.detect(poly, config)
+        if loop.contacts is not None:  # the step's trial state is this state: its detection is this one's
+            poly, contacts = loop.poly, loop.contacts
+        else:
+            poly = obj.polygon(pose)
+            contacts = scene.detect(poly, config)
+        loop.poly, loop.contacts = None, None
         current = {c.name: c for c in contacts}
         events = list(loop.arrival)
         loop.arrival = []
@@ -208,7 +215,7 @@ class _Run:
         if not loop.lifted and not touching:
             loop.lifted = True
             events.append(lift_off(loop.time, k))
-        form = len(contacts) >= 4 and bool(form_closure(_problem(contacts, obj, poly, pose.com, tol.gravity), scene.settings.solver).closed)
+        form = _form_closed(contacts, obj, poly, pose.com, tol, scene.settings.solver)
         force = loop.closed if loop.closed is not None else _force_closed(contacts, obj, poly, pose.com, tol, scene.mu,
                                                                           scene.settings.solver)
         loop.closed = None
@@ -309,6 +316,7 @@ class _Run:
             loop.arrival.append(end)
         loop.pose, loop.config = trial.pose, trial.config
         loop.closed, loop.depth = trial.closed, trial.depth
+        loop.poly, loop.contacts = trial.poly, trial.contacts
         return None
 
     # --- records
