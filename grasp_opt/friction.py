@@ -309,8 +309,20 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         for mode in candidates[len(prefix)]:
             visit(prefix + (mode,))
 
+    def kinematic_root() -> Any:
+        # (47) alone, natively where the fast path takes it (0.3 ms against 4 ms through cvxpy).
+        nonlocal solved
+        fast = _fast_per_mode(kinematics, problem, backend, preset, settings)
+        if fast is not None:
+            result = fast.solve(problem, selectors=mode_selectors((None,) * n, mu, axes))
+            status = _FAST_TO_PROGRAM.get(result.status)
+            if status is not None:
+                solved += 1
+                return _Verdict(status, result.certificate)
+        return run(kinematics, (None,) * n)
+
     # Every mode implies (47), and any motion satisfying (47) fits some mode: (47) infeasible is JAM.
-    root = run(kinematics, (None,) * n)
+    root = kinematic_root()
     chooser = backend if backend.takes(get_formulation("mode_least_motion")) else next(
         (b for name in available() if (b := backends()[name]).takes(get_formulation("mode_least_motion"))), None)
     try:
@@ -321,7 +333,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             visit(())
         elif root.status is not ProgramStatus.INFEASIBLE:
             solved += _search_faces(problem, directions, dim == 3 and refine and cone == "soc", solve_leaf, leaves, known_twists,
-                                    lambda: _representative_twist(problem, chooser, preset, (None,) * n) if chooser else None,
+                                    lambda: _least_motion_of_47(problem, chooser, preset),
                                     on_time, relax_leaf, mu, refinements, max_faces)
             if not any(leaf[0] == (None,) * n for leaf in leaves):
                 proofs.pop((None,) * n, None)  # the relaxation decided nothing: its certificate is no mode's
@@ -499,6 +511,16 @@ def _solve_fast(program: Any, problem: MotionProblem, modes: tuple[Mode, ...], m
 
 _FAST_TO_SOLVER = {MotionStatus.OPTIMAL: SolverStatus.OPTIMAL, MotionStatus.JAM: SolverStatus.INFEASIBLE,
                    MotionStatus.UNSTABLE: SolverStatus.UNBOUNDED}
+_FAST_TO_PROGRAM = {MotionStatus.OPTIMAL: ProgramStatus.OPTIMAL, MotionStatus.JAM: ProgramStatus.INFEASIBLE,
+                    MotionStatus.UNSTABLE: ProgramStatus.UNBOUNDED}
+
+
+@dataclass(frozen=True)
+class _Verdict:
+    """A certified verdict of the fast path, read as a program outcome's ``status`` and ``certificate``."""
+
+    status: ProgramStatus
+    certificate: Any
 
 
 def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_leaf: Any, leaves: list,
@@ -719,6 +741,17 @@ def sliding_directions(problem: MotionProblem, modes: tuple[Mode, ...]) -> tuple
         d = m.tangent_direction
         out.append(None if d is None else sum(di * ai for di, ai in zip(d, tangent_basis(c.normal), strict=True)))
     return tuple(out)
+
+
+def _least_motion_of_47(problem: MotionProblem, chooser: Backend | None, preset: str) -> np.ndarray | None:
+    """``r0``, the least-motion twist of (47) alone: exactly by its KKT conditions
+    (:mod:`grasp_opt.least_motion_exact`, no program), else by the certified QP."""
+    from .least_motion_exact import least_motion_of_47
+
+    exact = least_motion_of_47(problem)
+    if exact is not None:
+        return exact
+    return _representative_twist(problem, chooser, preset, (None,) * problem.n_contacts) if chooser is not None else None
 
 
 def _representative_twist(problem: MotionProblem, chooser: Backend, preset: str, modes: tuple[Mode, ...]) -> np.ndarray | None:
