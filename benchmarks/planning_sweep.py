@@ -16,16 +16,29 @@ stable on (``rest_on``). Every third instance has its centre of mass moved away 
 (up to 35% of the way to the boundary, kept strictly above the support edge).
 
 Each instance is planned at each ``--mu`` (default 0; e.g. ``--mu 0 0.1 0.3`` through the
-planner's ``mu``), with the default hand search (:func:`grasp_opt.planning.hand_search.default_ranges`)
-and ``--time-limit`` seconds (default 60). One JSON line per (instance, mu) is appended to
-``--out`` as soon as it is planned (``benchmarks/_jsonl.py``); a rerun skips what is there
-(``--fresh`` discards it). The Markdown report (``--report``) gives the success rate per mu and per
-family, the reasons counted (by class: the planner's factual reasons, the lifting outcomes), and
-the time per plan (median / p90 / max, wall clock, successes and failures apart).
+planner's ``mu``: the friction forward problem at every step), with the default hand search
+(:func:`grasp_opt.planning.hand_search.default_ranges`) and ``--time-limit`` seconds of wall time
+(default 60). One JSON line per (instance, mu) is appended to ``--out`` as soon as it is planned
+(``benchmarks/_jsonl.py``); a rerun skips what is there (``--fresh`` discards it; ``--redo CLASS``
+plans the records of a reason class again, e.g. ``--redo "time limit"`` with a longer limit, and
+the newest record counts). Every successful plan's JSON is kept under ``--plans``.
+
+``--validate`` (the ``validate`` extra, MuJoCo) then replays the kept plans in MuJoCo
+(:func:`grasp_opt.replay.replay_plan`, ``--validate-speed``; the first ``--validate-limit N``
+successes per mu), one JSON line per replay in ``--replays`` (resumable the same way).
+
+The Markdown report (``--report``) has one column per mu, side by side: the success rate overall,
+per family and with the com off the centroid; the reasons counted by class (the planner's factual
+reasons, the lifting outcomes, the time limit); the time per plan (median / p90 / max, wall clock
+and CPU, successes and failures apart); the successful plans' penetration and form closure; and
+with replays, how many agree with the plan, hold the object at the end, their largest deviation
+from the plan (x the object's size L, rad) and at the end.
 
     python benchmarks/planning_sweep.py [--n 200] [--seed 0] [--mu 0 0.1 0.3] [--time-limit 60]
-                                        [--limit N] [--out JSONL] [--report MD] [--fresh]
-                                        [--executor inline|dask] [--workers 2] [--no-progress] [--report-only]
+                                        [--limit N] [--out JSONL] [--report MD] [--plans DIR] [--fresh]
+                                        [--redo CLASS ...] [--validate [--validate-limit N] [--validate-speed M/S]]
+                                        [--replays JSONL] [--executor inline|dask] [--workers 2]
+                                        [--no-progress] [--report-only]
 """
 
 from __future__ import annotations
@@ -47,7 +60,9 @@ from _jsonl import append_record, load_records  # noqa: E402
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "results" / "planning_sweep.jsonl"
 DEFAULT_REPORT = HERE / "results" / "planning_sweep.md"
+DEFAULT_PLANS = HERE / "results" / "planning_sweep_plans"
 SCHEMA = 1
+REPLAY_SCHEMA = 1
 FAMILIES = ("box", "trapezoid", "triangle", "regular", "irregular")
 
 
@@ -182,19 +197,58 @@ def plan_one(spec: dict[str, Any]) -> dict[str, Any]:
     t0, c0 = time.perf_counter(), time.process_time()
     try:
         p = plan(spec["vertices"], spec["com"], mu=spec["mu"], mass=0.2, time_limit=spec["time_limit"])
-    except Exception as exc:  # a bug: recorded, the sweep goes on
-        return {**spec, "schema": SCHEMA, "success": False, "reason": f"error: {type(exc).__name__}: {exc}", "class": "error",
+        return _record(spec, p, time.perf_counter() - t0, time.process_time() - c0)
+    except Exception as exc:  # a bug (in planning or reading the plan): recorded, the sweep goes on
+        import traceback
+
+        where = traceback.extract_tb(exc.__traceback__)[-1]
+        return {**spec, "schema": SCHEMA, "success": False, "reason": f"error: {type(exc).__name__}: {exc} "
+                f"({Path(where.filename).name}:{where.lineno} {where.name})", "class": "error",
                 "time_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0}
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+
+
+def _record(spec: dict[str, Any], p: Any, wall: float, cpu: float) -> dict[str, Any]:
     last = p.attempts[-1] if p.attempts else None
     steps = p.steps
-    return {**spec, "schema": SCHEMA, "success": p.success, "reason": p.reason,
+    plan_file = None
+    if p.success and spec.get("plans_dir"):  # kept for the replay pass (--validate), which needs the whole plan
+        from grasp_opt.planning.plan_output import write_json
+
+        plan_file = str(write_json(p, Path(spec["plans_dir"]) / plan_file_name(spec), indent=None))
+    return {**spec, "schema": SCHEMA, "success": p.success, "reason": p.reason, "plan_file": plan_file,
             "class": reason_class(p.success, p.reason, None if last is None else last.outcome),
             "time_s": wall, "cpu_s": cpu, "strategy": p.strategy, "steps": len(steps),
             "hand": [p.hand.palm_length, p.hand.finger1_length, p.hand.finger2_length],
             "hands_tried": len(p.hand_trials), "attempts": len(p.attempts),
             "max_penetration": max((s.penetration for s in steps), default=0.0),
             "form_closure": bool(p.final is not None and p.final.form_closure and p.final.lifted)}
+
+
+def plan_file_name(spec: dict[str, Any]) -> str:
+    """The file a successful plan of ``spec`` is kept in, under ``--plans``."""
+    return f"seed{spec['seed']}_i{spec['index']:04d}_mu{spec['mu']:g}.json"
+
+
+# --- replaying one in MuJoCo -------------------------------------------------------------------------
+def replay_one(record: dict[str, Any], speed: float | None = None) -> dict[str, Any]:
+    """Replay the kept plan of a successful ``record`` in MuJoCo (:func:`grasp_opt.replay.replay_plan`)
+    and return the replay's record: the largest deviation of the object's pose from the plan (m, x L,
+    rad), at the end, whether the final grasp holds, the contacts missing or extra at the end."""
+    from grasp_opt.replay import replay_plan
+
+    key = {k: record[k] for k in ("seed", "index", "mu", "family")}
+    t0 = time.perf_counter()
+    try:
+        rep = replay_plan(record["plan_file"], speed=speed)
+    except Exception as exc:  # a bug or a plan MuJoCo cannot take: recorded, the sweep goes on
+        return {**key, "schema": REPLAY_SCHEMA, "error": f"{type(exc).__name__}: {exc}", "time_s": time.perf_counter() - t0}
+    return {**key, "schema": REPLAY_SCHEMA, "error": None, "agrees": rep.agrees, "holds": rep.holds,
+            "max_position_deviation": rep.max_position_deviation, "max_position_deviation_relative": rep.max_position_deviation_relative,
+            "max_angle_deviation": rep.max_angle_deviation, "final_position_deviation": rep.final_position_deviation,
+            "final_angle_deviation": rep.final_angle_deviation, "first_divergence": rep.first_divergence,
+            "missing_contacts": list(rep.missing_contacts), "extra_contacts": list(rep.extra_contacts),
+            "max_penetration": rep.max_penetration, "size": rep.size, "speed": rep.settings.speed,
+            "simulated_time": rep.simulated_time, "time_s": time.perf_counter() - t0}
 
 
 # --- the report --------------------------------------------------------------------------------------
@@ -206,34 +260,104 @@ def _times(values: list[float]) -> str:
     return f"{statistics.median(v):.2f} / {p90:.2f} / {v[-1]:.2f}"
 
 
-def report(records: list[dict[str, Any]], command: str) -> str:
+def _pct(k: int, n: int) -> str:
+    return f"{k}/{n} ({100 * k / n:.0f}%)" if n else "–"
+
+
+def report(records: list[dict[str, Any]], command: str, replays: list[dict[str, Any]] | None = None,
+           replay_command: str | None = None) -> str:
+    """The Markdown report: one column per mu, side by side (success rate overall and by family,
+    the reasons by class, the time per plan), then the MuJoCo replays of the successes if any."""
     lines = ["# Planning sweep", "", f"`{command}` — {time.strftime('%Y-%m-%d')}, {len({r['index'] for r in records})} polygons.", ""]
     by_mu: dict[float, list[dict[str, Any]]] = defaultdict(list)
     for r in records:
         by_mu[r["mu"]].append(r)
-    lines += ["| mu | planned | success | time per plan, s (median / p90 / max): success | failure |", "|---:|---:|---:|---|---|"]
-    for mu, rs in sorted(by_mu.items()):
-        ok = [r for r in rs if r["success"]]
-        lines.append(f"| {mu:g} | {len(rs)} | {len(ok)} ({100 * len(ok) / len(rs):.0f}%) | {_times([r['time_s'] for r in ok])} | "
-                     f"{_times([r['time_s'] for r in rs if not r['success']])} |")
-    lines += ["", "## By family", "", "| mu | " + " | ".join(FAMILIES) + " |", "|---:|" + "---:|" * len(FAMILIES)]
-    for mu, rs in sorted(by_mu.items()):
-        cells = []
-        for fam in FAMILIES:
-            f = [r for r in rs if r["family"] == fam]
-            cells.append(f"{sum(r['success'] for r in f)}/{len(f)}" if f else "–")
-        lines.append(f"| {mu:g} | " + " | ".join(cells) + " |")
-    lines += ["", "## Reasons", "", "| mu | reason | count |", "|---:|---|---:|"]
-    for mu, rs in sorted(by_mu.items()):
-        for why, n in Counter(r["class"] for r in rs).most_common():
-            lines.append(f"| {mu:g} | {why} | {n} |")
-    ok = [r for r in records if r["success"]]
-    if ok:
-        lines += ["", f"Largest penetration in a successful plan: {max(r['max_penetration'] for r in ok):.3g} m; "
-                      f"final form closure in {sum(r['form_closure'] for r in ok)}/{len(ok)}; "
-                      f"hands tried per success: median {statistics.median(r['hands_tried'] for r in ok):g}, max {max(r['hands_tried'] for r in ok)}."]
+    mus = sorted(by_mu)
+    head = "| | " + " | ".join(f"mu = {mu:g}" for mu in mus) + " |"
+    rule = "|---|" + "---:|" * len(mus)
+
+    def row(label: str, cell) -> str:
+        return f"| {label} | " + " | ".join(cell(by_mu[mu]) for mu in mus) + " |"
+
+    ok = lambda rs: [r for r in rs if r["success"]]  # noqa: E731
+    lines += [head, rule, row("planned", lambda rs: str(len(rs))), row("success", lambda rs: _pct(len(ok(rs)), len(rs)))]
+    for fam in FAMILIES:
+        lines.append(row(fam, lambda rs, fam=fam: _pct(sum(r["success"] for r in rs if r["family"] == fam),
+                                                         sum(r["family"] == fam for r in rs))))
+    lines.append(row("com off the centroid", lambda rs: _pct(sum(r["success"] for r in rs if r["com"] is not None),
+                                                              sum(r["com"] is not None for r in rs))))
+    lines += ["", "## Reasons", "", head, rule]
+    classes = Counter(r["class"] for r in records)
+    for why, _ in classes.most_common():
+        lines.append(row(why, lambda rs, why=why: str(sum(r["class"] == why for r in rs))))
+    lines += ["", "## Time per plan, wall s (median / p90 / max)", "", head, rule,
+              row("success", lambda rs: _times([r["time_s"] for r in ok(rs)])),
+              row("failure", lambda rs: _times([r["time_s"] for r in rs if not r["success"]])),
+              row("success, CPU s", lambda rs: _times([r["cpu_s"] for r in ok(rs)])),
+              row("failure, CPU s", lambda rs: _times([r["cpu_s"] for r in rs if not r["success"]]))]
+    lines += ["", "## Successful plans", "", head, rule,
+              row("deepest penetration, m", lambda rs: f"{max((r['max_penetration'] for r in ok(rs)), default=0.0):.2g}"),
+              row("final form closure", lambda rs: _pct(sum(r["form_closure"] for r in ok(rs)), len(ok(rs)))),
+              row("hands tried (median / max)", lambda rs: f"{statistics.median(r['hands_tried'] for r in ok(rs)):g} / "
+                                                           f"{max(r['hands_tried'] for r in ok(rs))}" if ok(rs) else "–")]
+    if replays:
+        lines += _replay_section(replays, by_mu, mus, head, rule, replay_command)
     lines += ["", "Times are wall-clock on a 2-core machine shared with other jobs (CPU seconds are in the JSONL)."]
     return "\n".join(lines) + "\n"
+
+
+def _replay_section(replays: list[dict[str, Any]], by_mu: dict[float, list[dict[str, Any]]], mus: list[float], head: str, rule: str,
+                    command: str | None) -> list[str]:
+    by: dict[float, list[dict[str, Any]]] = defaultdict(list)
+    for r in replays:
+        by[r["mu"]].append(r)
+
+    def row(label: str, cell) -> str:
+        return f"| {label} | " + " | ".join(cell([r for r in by[mu] if not r.get("error")], by[mu], by_mu[mu]) for mu in mus) + " |"
+
+    def dev(rs: list[dict[str, Any]], key: str, fmt: str = ".2g") -> str:
+        v = sorted(r[key] for r in rs)
+        if not v:
+            return "–"
+        return f"{statistics.median(v):{fmt}} / {v[min(len(v) - 1, math.ceil(0.9 * len(v)) - 1)]:{fmt}} / {v[-1]:{fmt}}"
+
+    speeds = sorted({r["speed"] for r in replays if r.get("speed") is not None})
+    lines = ["", "## Replays in MuJoCo", ""]
+    if command:
+        lines += [f"`{command}`" + (f", at {', '.join(f'{v * 1e3:g}' for v in speeds)} mm/s" if speeds else "") + ".", ""]
+    lines += [head, rule,
+              row("replayed / successes", lambda good, rs, recs: f"{len(rs)}/{sum(r['success'] for r in recs)}"),
+              row("replay errors", lambda good, rs, recs: str(len(rs) - len(good))),
+              row("agrees (within 0.02 L, 0.05 rad, holds)", lambda good, rs, recs: _pct(sum(r["agrees"] for r in good), len(good))),
+              row("final grasp holds", lambda good, rs, recs: _pct(sum(r["holds"] for r in good), len(good))),
+              row("largest deviation, x L (median / p90 / max)", lambda good, rs, recs: dev(good, "max_position_deviation_relative")),
+              row("largest deviation, rad (median / p90 / max)", lambda good, rs, recs: dev(good, "max_angle_deviation")),
+              row("deviation at the end, m (median / p90 / max)", lambda good, rs, recs: dev(good, "final_position_deviation")),
+              row("final contacts as planned", lambda good, rs, recs: _pct(sum(not r["missing_contacts"] and not r["extra_contacts"] for r in good),
+                                                                             len(good))),
+              row("deepest overlap, m (max)", lambda good, rs, recs: f"{max((r['max_penetration'] for r in good), default=0.0):.2g}"),
+              row("replay wall s (median / max)", lambda good, rs, recs: f"{statistics.median(r['time_s'] for r in rs):.1f} / "
+                                                                         f"{max(r['time_s'] for r in rs):.1f}" if rs else "–")]
+    bad = [r for r in replays if r.get("error") or not r.get("agrees")]
+    if bad:
+        lines += ["", "Replays that do not agree: " + "; ".join(
+            f"#{r['index']} {r['family']} mu={r['mu']:g}: " + (r["error"] if r.get("error") else
+                                                               f"deviation {r['max_position_deviation_relative']:.2g} L, "
+                                                               f"{r['max_angle_deviation']:.2g} rad, {'holds' if r['holds'] else 'does not hold'}")
+            for r in bad[:20]) + ("; …" if len(bad) > 20 else "")]
+    return lines
+
+
+def _key(r: dict[str, Any]) -> tuple[int, float]:
+    return (r["index"], r["mu"])
+
+
+def _latest(path: Path, schema: int) -> list[dict[str, Any]]:
+    """The records in ``path``, the newest of each (polygon, mu) (a ``--redo`` appends a newer one)."""
+    latest: dict[tuple[int, float], dict[str, Any]] = {}
+    for r in load_records(path, schema=schema):
+        latest[(r.get("seed"), *_key(r))] = r
+    return list(latest.values())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -245,20 +369,29 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--limit", type=int, default=None, help="plan only the first N polygons")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT)
     p.add_argument("--report", type=Path, default=DEFAULT_REPORT)
-    p.add_argument("--fresh", action="store_true", help="discard --out first")
+    p.add_argument("--plans", type=Path, default=DEFAULT_PLANS, help="folder the successful plans' JSON is kept in (for --validate)")
+    p.add_argument("--fresh", action="store_true", help="discard --out (and --replays) first")
+    p.add_argument("--redo", nargs="+", default=[], metavar="CLASS",
+                   help='plan again the records of these reason classes (e.g. --redo "time limit" with a longer --time-limit); the newest record counts')
+    p.add_argument("--validate", action="store_true", help="replay every successful plan in MuJoCo (the validate extra) and report the deviations")
+    p.add_argument("--validate-limit", type=int, default=None, metavar="N", help="replay only the first N successes per mu")
+    p.add_argument("--validate-speed", type=float, default=None, metavar="M/S", help="the replay's hand speed (default 0.005)")
+    p.add_argument("--replays", type=Path, default=None, help="JSONL of the replays (default: --out with .replays.jsonl)")
     p.add_argument("--executor", choices=("inline", "dask"), default="inline", help="plan in this process, or on a Dask cluster")
     p.add_argument("--workers", type=int, default=2, help="Dask LocalCluster workers (--executor dask)")
     p.add_argument("--scheduler", default=None, help="a Dask scheduler address (--executor dask; default a LocalCluster)")
     p.add_argument("--no-progress", action="store_true")
-    p.add_argument("--report-only", action="store_true", help="plan nothing: write the report of the records in --out")
+    p.add_argument("--report-only", action="store_true", help="plan and replay nothing: write the report of the records there are")
     args = p.parse_args(argv)
     from tqdm import tqdm
 
-    if args.fresh and args.out.exists():
-        args.out.unlink()
+    replays_path = args.replays or args.out.with_suffix(".replays.jsonl")
+    if args.fresh:
+        for path in (args.out, replays_path):
+            if path.exists():
+                path.unlink()
     n = args.n if args.limit is None else min(args.n, args.limit)
-    done = {(r["index"], r["mu"]) for r in load_records(args.out, key=lambda r: (r["index"], r["mu"]), schema=SCHEMA)
-            if r.get("seed") == args.seed}
+    done = {_key(r) for r in _latest(args.out, SCHEMA) if r.get("seed") == args.seed and r["class"] not in args.redo}
     todo = []
     for i in range(0 if args.report_only else n):
         inst = None
@@ -266,7 +399,7 @@ def main(argv: list[str] | None = None) -> int:
             if (i, mu) in done:
                 continue
             inst = inst or instance(args.seed, i)
-            todo.append({**inst, "seed": args.seed, "mu": mu, "time_limit": args.time_limit})
+            todo.append({**inst, "seed": args.seed, "mu": mu, "time_limit": args.time_limit, "plans_dir": str(args.plans)})
     bar = tqdm(total=len(todo), unit="plan", disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
     try:
         for record in _run(todo, args):
@@ -277,14 +410,46 @@ def main(argv: list[str] | None = None) -> int:
         bar.close()
         return 130
     bar.close()
-    records = [r for r in load_records(args.out, key=lambda r: (r["index"], r["mu"]), schema=SCHEMA)
+    records = [r for r in _latest(args.out, SCHEMA)
                if r.get("seed") == args.seed and r["index"] < n and r["mu"] in args.mu]
+    replays = None
+    if args.validate or args.report_only:
+        replays = _replay_all(records, replays_path, args, tqdm) if args.validate and not args.report_only else \
+            [r for r in load_records(replays_path, key=_key, schema=REPLAY_SCHEMA)
+             if r.get("seed") == args.seed and r["index"] < n and r["mu"] in args.mu]
+        if replays is None:
+            return 130
     command = "python benchmarks/planning_sweep.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    text = report(records, command.strip())
+    text = report(records, command.strip(), replays, command.strip() if args.validate else None)
     args.report.parent.mkdir(parents=True, exist_ok=True)
     args.report.write_text(text)
     print(text)
     return 0
+
+
+def _replay_all(records: list[dict[str, Any]], path: Path, args: argparse.Namespace, tqdm) -> list[dict[str, Any]] | None:
+    """Replay the successful plans of ``records`` (the first ``--validate-limit`` per mu) that have
+    no replay in ``path`` yet, appending each; the replays of ``records``, or None if interrupted."""
+    have = {_key(r): r for r in load_records(path, key=_key, schema=REPLAY_SCHEMA) if r.get("seed") == args.seed}
+    chosen = []
+    for mu in sorted({r["mu"] for r in records}):
+        ok = sorted((r for r in records if r["mu"] == mu and r["success"]), key=lambda r: r["index"])
+        chosen += ok[:args.validate_limit] if args.validate_limit is not None else ok
+    todo = [r for r in chosen if _key(r) not in have and r.get("plan_file") and Path(r["plan_file"]).exists()]
+    bar = tqdm(total=len(todo), unit="replay", disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
+    try:
+        for r in todo:
+            rep = replay_one(r, args.validate_speed)
+            append_record(path, rep)
+            have[_key(rep)] = rep
+            bar.update(1)
+            bar.set_postfix_str(f"{r['family']} mu={r['mu']:g}: " + ("error" if rep.get("error") else
+                                                                     f"{rep['max_position_deviation_relative']:.2g} L"))
+    except KeyboardInterrupt:
+        bar.close()
+        return None
+    bar.close()
+    return [have[_key(r)] for r in chosen if _key(r) in have]
 
 
 def _run(todo: list[dict[str, Any]], args: argparse.Namespace):
