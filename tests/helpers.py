@@ -3,7 +3,13 @@ strategies live in :mod:`strategies`)."""
 
 from __future__ import annotations
 
+import contextlib
+import importlib.util
+import sys
+from collections.abc import Iterator
 from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 
@@ -167,3 +173,18 @@ def conic_lp_truth(data) -> Truth:
     t = _conic_lp_truth(data)
     assert t.status is not None, f"scipy could not decide the program: {t.note}"
     return t
+
+
+@contextlib.contextmanager
+def benchmark_script(script: str) -> Iterator[ModuleType]:
+    """``benchmarks/<script>.py`` imported as a module under test, registered in ``sys.modules``
+    while it is in use (dataclasses look their module up there)."""
+    name = f"{script}_benchmark_under_test"
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parents[1] / "benchmarks" / f"{script}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    try:
+        spec.loader.exec_module(module)
+        yield module
+    finally:
+        sys.modules.pop(name, None)

@@ -6,13 +6,12 @@ Wall-clock times are never asserted."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import benchmark_script
 
 from grasp_opt.bench import suites
 from grasp_opt.bench.document import Table, markdown_table
@@ -108,13 +107,8 @@ def test_the_growth_table_of_bench_runs_fits_a_polynomial_exponent(tmp_path):
 
 @pytest.fixture(scope="module")
 def friction_scaling():
-    name = "friction_scaling_benchmark_under_test"
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / "friction_scaling.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    yield module
-    sys.modules.pop(name, None)
+    with benchmark_script("friction_scaling") as module:
+        yield module
 
 
 def test_friction_scaling_runs_the_bench_scenes_and_resumes_after_limit(friction_scaling, tmp_path, capsys):

@@ -4,13 +4,11 @@ wrong verdict (exit code 1, the scene kept). Wall-clock times are never asserted
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import velocity_lp_truth
+from helpers import benchmark_script, velocity_lp_truth
 
 import grasp_opt
 from grasp_opt.bench.records import load_records
@@ -21,13 +19,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def fuzz():
-    name = "certified_fuzz_benchmark_under_test"
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / "certified_fuzz.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    yield module
-    sys.modules.pop(name, None)
+    with benchmark_script("certified_fuzz") as module:
+        yield module
 
 
 def _require(*names: str) -> None:

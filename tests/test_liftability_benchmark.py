@@ -4,14 +4,13 @@ Wall-clock times are never asserted."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import benchmark_script
 
 ROOT = Path(__file__).resolve().parents[1]
 LADDER = ["8", "16", "32"]
@@ -20,13 +19,8 @@ METHODS = ["grasp", "two_point", "three_point"]  # the graphical method is timed
 
 @pytest.fixture(scope="module")
 def bench():
-    name = "liftability_ngon_benchmark_under_test"
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / "liftability_ngon.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    yield module
-    sys.modules.pop(name, None)
+    with benchmark_script("liftability_ngon") as module:
+        yield module
 
 
 def argv(tmp_path: Path, *extra: str) -> list[str]:

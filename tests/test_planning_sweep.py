@@ -5,13 +5,12 @@ here (the sweep's numbers come from running it); wall-clock times are never asse
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import benchmark_script
 
 import grasp_opt as go
 
@@ -20,13 +19,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def sweep():
-    name = "planning_sweep_under_test"
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / "planning_sweep.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    yield module
-    sys.modules.pop(name, None)
+    with benchmark_script("planning_sweep") as module:
+        yield module
 
 
 def test_the_set_is_deterministic_and_every_polygon_rests_stably(sweep):
