@@ -9,8 +9,9 @@ convex, so the first active set ``S`` (rows independent, at most the twist's siz
 ``z = G_S^T lambda`` (``G_S G_S^T lambda = g_S``) is feasible with ``lambda >= 0`` gives the unique
 optimum: stationarity holds by construction, complementarity on ``S`` too, and primal and dual
 feasibility are checked from the data, within a tolerance relative to the data. When the active
-sets are too many (:data:`MAX_ACTIVE_SETS`) or none passes (round-off on a degenerate program)
-the result is None and the caller solves the QP through the program layer.
+sets are too many (:data:`MAX_ACTIVE_SETS`), none passes, or the one that passes is
+ill-conditioned (:data:`MAX_CONDITION`: round-off on a degenerate program) the result is None
+and the caller solves the QP through the program layer.
 """
 
 from __future__ import annotations
@@ -26,6 +27,9 @@ from .problem import MotionProblem
 MAX_ACTIVE_SETS = 4000
 #: Relative tolerance (of the data's velocity scale) of the KKT checks.
 KKT_TOLERANCE = 1e-9
+#: Largest condition number of the active rows' Gram matrix trusted (a finger normal 6e-6 rad off
+#: a support's gave a point with 2e-5 more motion than the QP's).
+MAX_CONDITION = 1e8
 
 
 def least_motion_of_47(problem: MotionProblem) -> np.ndarray | None:
@@ -57,8 +61,10 @@ def least_motion_of_47(problem: MotionProblem) -> np.ndarray | None:
         ok = np.all(lam >= -tol, axis=1) & np.all(z @ G.T >= g - tol, axis=1)
         if np.any(ok):
             best = int(np.flatnonzero(ok)[0])
+            if np.linalg.cond(gram[best]) > MAX_CONDITION:
+                return None  # nearly parallel active normals: round-off decides here, the QP decides better
             return np.linalg.solve(metric, z[best])
     return None
 
 
-__all__ = ["KKT_TOLERANCE", "MAX_ACTIVE_SETS", "least_motion_of_47"]
+__all__ = ["KKT_TOLERANCE", "MAX_ACTIVE_SETS", "MAX_CONDITION", "least_motion_of_47"]
