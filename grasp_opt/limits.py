@@ -45,9 +45,11 @@ MAX_CONTACTS = 10_000
 LP solves in a few; friction scenes are bounded far below this by their mode enumeration (see the
 friction section of the README)."""
 
-MAX_VERTICES = 1_000
+MAX_VERTICES = 10_000
 """Most vertices of a planar object. A 100-gon is within 0.05% of a circle's area; the liftability
-regions and the planner work per vertex and per edge pair."""
+regions of a 10^4-gon take about half a second (``benchmarks/liftability_ngon.py`` measures up to
+that, which a limit of 1,000 had broken); the planner works per edge pair and bounds itself by its
+time limit."""
 
 MAX_DIRECTIONS = 64
 """Largest ``--directions`` (sliding sectors per 3D frictional contact). The inscribed 64-gon of the
