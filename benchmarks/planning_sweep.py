@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import shlex
 import statistics
 import sys
 import time
@@ -419,7 +420,8 @@ def main(argv: list[str] | None = None) -> int:
              if r.get("seed") == args.seed and r["index"] < n and r["mu"] in args.mu]
         if replays is None:
             return 130
-    command = "python benchmarks/planning_sweep.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    # shlex.join: a --redo class such as "time limit" keeps its quotes, so the line can be pasted
+    command = "python benchmarks/planning_sweep.py " + shlex.join(argv if argv is not None else sys.argv[1:])
     text = report(records, command.strip(), replays, command.strip() if args.validate else None)
     args.report.parent.mkdir(parents=True, exist_ok=True)
     args.report.write_text(text)
