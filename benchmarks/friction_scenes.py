@@ -19,7 +19,6 @@ vertex enumerations and the certified programs), the per-mode programs, the IPOP
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import re
 import shlex
@@ -35,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from grasp_opt.bench.progress import progress_bar  # noqa: E402
-from grasp_opt.bench.records import interrupted_run, still_to_do  # noqa: E402
+from grasp_opt.bench.records import append_record, interrupted_run, load_records, still_to_do  # noqa: E402
 
 DEFAULT_OUT = ROOT / "benchmarks" / "results" / "friction_scenes.jsonl"
 EXAMPLES = ("pushed_box_3d_friction.toml", "cube_lift_3d.toml", "pushed_box_friction.toml", "incline.toml",
@@ -138,15 +137,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     if args.fresh and args.out.exists():
         args.out.unlink()
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    done = set()
-    if args.out.exists():
-        for line in args.out.read_text(encoding="utf-8").splitlines():
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError:
-                continue  # a line cut short by an interrupted run
-            done.add((record["scene"], record["method"]))
+    done = {(r["scene"], r["method"]) for r in load_records(args.out)}
     problems = scenes()
     planned = [(name, method) for name in problems for method in (("arrangement", "dfs") if args.reference else ("arrangement",))]
     todo = still_to_do([key for key in planned if key not in done], len(planned), args.out, "scene", args.limit)
@@ -154,16 +145,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         for name, method in todo:
             bar.set_description(name[:40])
-            record = run_one(name, problems[name], method, args.repeat)
-            with args.out.open("a", encoding="utf-8") as f:
-                f.write(json.dumps(record) + "\n")
+            append_record(args.out, run_one(name, problems[name], method, args.repeat))
             bar.update(1)
     except KeyboardInterrupt:
         bar.close()
         return interrupted_run(args.out)
     bar.close()
-    records = [json.loads(line) for line in args.out.read_text(encoding="utf-8").splitlines() if line.strip()]
-    print(markdown(records))
+    print(markdown(load_records(args.out)))
     if args.docs_table:
         import docs_tables  # benchmarks/docs_tables.py, beside this script
 

@@ -278,25 +278,31 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             failures.append(f"{'/'.join(map(str, modes))}: {attempts_summary(outcome.attempts) or outcome.raw.raw_status}")
         leaves.append((modes, status, None, None, None, None))
 
+    def certified(fast: Any, form: Any, modes: tuple[Mode | None, ...]) -> _Verdict:
+        # One program natively where the fast path takes it (certified there by the program
+        # layer's pipeline), else through run_program; it is no leaf, so nothing is recorded.
+        nonlocal solved
+        if fast is not None:
+            result = fast.solve(problem, selectors=mode_selectors(modes, mu, axes))
+            status = _FAST_TO_PROGRAM.get(result.status)
+            if status is not None:
+                solved += 1
+                return _Verdict(status, result.certificate, result.objective)
+        outcome = run(form, modes)
+        return _Verdict(outcome.status, outcome.certificate, outcome.raw.objective)
+
     def relax_leaf(modes: tuple[Mode, ...]) -> float | None:
         # A relaxation's certified least power (W; math.inf infeasible, -math.inf unbounded, None
-        # failed), natively where the fast path takes it; it is no leaf, so nothing is recorded but
-        # an infeasibility proof: it proves every face of the relaxed normal pattern infeasible
-        # (the JAM certificate's part for them).
-        nonlocal solved
+        # failed). Its infeasibility proof is kept: it proves every face of the relaxed normal
+        # pattern infeasible (the JAM certificate's part for them).
         on_time()
-        result = fast_solver.solve(problem, selectors=mode_selectors(modes, mu, axes)) if fast_solver is not None else None
-        status = None if result is None else _FAST_TO_SOLVER.get(result.status)
-        if status is not None:
-            solved += 1
-            value, certificate = (float(result.objective) if status is SolverStatus.OPTIMAL else None), result.certificate
-        else:
-            outcome = run(per_mode_form, modes)
-            status, certificate = _PROGRAM_TO_SOLVER[outcome.status], outcome.certificate
-            value = float(outcome.raw.objective) if status is SolverStatus.OPTIMAL else None
-        if status is SolverStatus.INFEASIBLE:
-            proofs[modes] = certificate
-        return {SolverStatus.INFEASIBLE: math.inf, SolverStatus.UNBOUNDED: -math.inf}.get(status, value)
+        verdict = certified(fast_solver, per_mode_form, modes)
+        if verdict.status is ProgramStatus.INFEASIBLE:
+            proofs[modes] = verdict.certificate
+            return math.inf
+        if verdict.status is ProgramStatus.UNBOUNDED:
+            return -math.inf
+        return float(verdict.objective) if verdict.status is ProgramStatus.OPTIMAL else None
 
     def visit(prefix: tuple[Mode, ...]) -> None:
         if prefix and len(prefix) < n:  # a full assignment's own program checks its velocities
@@ -309,20 +315,9 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         for mode in candidates[len(prefix)]:
             visit(prefix + (mode,))
 
-    def kinematic_root() -> Any:
-        # (47) alone, natively where the fast path takes it (0.3 ms against 4 ms through cvxpy).
-        nonlocal solved
-        fast = _fast_per_mode(kinematics, problem, backend, preset, settings)
-        if fast is not None:
-            result = fast.solve(problem, selectors=mode_selectors((None,) * n, mu, axes))
-            status = _FAST_TO_PROGRAM.get(result.status)
-            if status is not None:
-                solved += 1
-                return _Verdict(status, result.certificate)
-        return run(kinematics, (None,) * n)
-
     # Every mode implies (47), and any motion satisfying (47) fits some mode: (47) infeasible is JAM.
-    root = kinematic_root()
+    # (47) alone, natively where the fast path takes it (0.3 ms against 4 ms through cvxpy).
+    root = certified(_fast_per_mode(kinematics, problem, backend, preset, settings), kinematics, (None,) * n)
     chooser = backend if backend.takes(get_formulation("mode_least_motion")) else next(
         (b for name in available() if (b := backends()[name]).takes(get_formulation("mode_least_motion"))), None)
     try:
@@ -475,7 +470,7 @@ _FAST_PROGRAMS: dict[tuple, Any] = {}
 
 
 def _fast_per_mode(form: Any, problem: MotionProblem, backend: Backend, preset: str, settings: Mapping[str, Any] | None) -> Any:
-    """The per-mode program on the native fast path (Clarabel only; built once per shape)."""
+    """A program of the search (per-mode or the (47) check) on the native fast path (Clarabel only; built once per shape)."""
     from .fast import FAST_SOLVERS, FastProgram
 
     if backend.name not in FAST_SOLVERS:
@@ -517,10 +512,12 @@ _FAST_TO_PROGRAM = {MotionStatus.OPTIMAL: ProgramStatus.OPTIMAL, MotionStatus.JA
 
 @dataclass(frozen=True)
 class _Verdict:
-    """A certified verdict of the fast path, read as a program outcome's ``status`` and ``certificate``."""
+    """A certified verdict (fast path or program layer): ``status``, ``certificate`` and the
+    program's optimal ``objective`` (as a program outcome's)."""
 
     status: ProgramStatus
     certificate: Any
+    objective: float | None = None
 
 
 def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_leaf: Any, leaves: list,
