@@ -255,6 +255,55 @@ def coulomb_start(problem: MotionProblem, modes: Sequence[Mode], twist: np.ndarr
 
 #: ``NlpSolution.status`` of a relaxed point that already satisfies the Coulomb conditions.
 ALREADY_EXACT = "relaxed point satisfies the Coulomb conditions"
+#: ``NlpSolution.status`` of a structure solved as a convex program at its fixed twist.
+FIXED_TWIST = "convex program at the structure's kinematically fixed twist"
+#: ... where some of its sliding contacts do not slip, so they were solved as sticking.
+FIXED_TWIST_STICKING = FIXED_TWIST + " (its non-slipping sliding contacts as sticking)"
+#: A structure's equalities fix its twist when their smallest singular value is at least this
+#: times the largest (rows scaled to unit length; about 1e8 in condition number).
+FIXED_TWIST_CONDITION = 1e-8
+
+
+def structure_twist(problem: MotionProblem, modes: Sequence[Mode], twist_hint: np.ndarray | None = None) -> np.ndarray | None:
+    """The twist about the reference point that a mode structure's equalities fix, if they fix one.
+
+    Every maintained contact has ``v_n = 0`` (47 with equality) and every sticking one
+    ``v_tan = 0`` (48); when these rows have full column rank (6 in 3D, 3 in 2D), the structure
+    admits one twist only, so its sliding contacts' directions are known and the exact
+    conditions (60)-(64) make the rest a *convex* program in the forces: the sliding forces are
+    ``-mu c_n u`` with ``u`` the slip direction (the per-mode program with sectors of zero width).
+    None when the rows leave a twist free, or when ``twist_hint`` (the relaxed leaf's twist, which
+    satisfies the same rows) disagrees with it (numerical trouble: IPOPT decides)."""
+    rows, rhs = [], []
+    for i, (mode, m_mu) in enumerate(zip(modes, problem.friction, strict=True)):
+        if mode.kind is ContactMode.SEPARATING:
+            continue
+        rows.append(problem.wrench_normal[:, i])
+        rhs.append(problem.hand_normal_velocity[i])
+        if mode.kind is ContactMode.STICKING and m_mu > 0:
+            for w, b in zip(problem.tangent_wrenches, problem.hand_tangent_velocities, strict=True):
+                rows.append(w[:, i])
+                rhs.append(b[i])
+    size = problem.twist_size
+    if len(rows) < size:
+        return None
+    A, b = np.array(rows, float), np.array(rhs, float)
+    norms = np.linalg.norm(A, axis=1)
+    if np.any(norms == 0):
+        return None
+    A, b = A / norms[:, None], b / norms
+    sigma = np.linalg.svd(A, compute_uv=False)
+    if sigma[-1] < FIXED_TWIST_CONDITION * sigma[0]:
+        return None
+    twist = np.linalg.lstsq(A, b, rcond=None)[0]
+    _, v_tan = problem.relative_velocities(twist)
+    speeds = np.abs(np.concatenate([problem.hand_normal_velocity, *problem.hand_tangent_velocities]))
+    scale = max(float(np.max(speeds, initial=0.0)), 1e-3) * max(1.0, problem.object_size)
+    if float(np.max(np.abs(A @ twist - b), initial=0.0)) > 1e-9 * scale:
+        return None  # more rows than the twist's size, and they disagree: no twist at all
+    if twist_hint is not None and float(np.max(np.abs(np.asarray(twist_hint, float) - twist))) > 1e-6 * scale:
+        return None
+    return twist
 #: The key under which :func:`exact_leaves` keeps its starts in ``tried`` (friction.py's protocol).
 _STARTS = ("starts",)
 
@@ -273,7 +322,7 @@ def _as_exact(problem: MotionProblem, twist: Any, normal: np.ndarray, tangential
 
 def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarray, tried: dict | None = None,
                  max_refinements: int = MAX_REFINEMENTS, start_attempts: int = 3, ties: bool = True,
-                 max_iter: int = 500) -> tuple[list, str]:
+                 max_iter: int = 500, fixed_twist: Any = None) -> tuple[list, str]:
     """Exact powers for the relaxed 3D leaves, by bound order, until no bound can beat the best.
 
     A drop-in for ``friction._exact_leaves`` (same arguments and result): ``feasible`` holds the
@@ -297,6 +346,13 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
     an alternative of equal power (``optimal_modes``, ``ambiguous``). The default refines them,
     as ``friction._exact_leaves`` does. ``max_iter``: IPOPT's iteration limit per refinement (a
     start that has not converged by then counts as failed; most refinements end within 100).
+
+    ``fixed_twist(modes, twist, directions)``, when given, solves a structure whose equalities fix
+    its twist (:func:`structure_twist`) as the convex program it then is — the per-mode program
+    with each sliding contact's sector shrunk to its slip direction ``directions[i]`` (unit, tangent
+    coordinates; a zero row: the contact does not slip there, and is solved as sticking) — and returns ``("optimal", NlpSolution)``, ``("infeasible", None)`` (certified:
+    the structure has no exact point, and IPOPT is not run) or ``("failed", None)`` (IPOPT decides).
+    Its optimum is the structure's global exact optimum, where IPOPT's is a local one.
     """
     if not feasible:
         return [], ""
@@ -322,7 +378,8 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
         if not ties and bound >= settled - tol:
             continue  # can at best tie the settled power
         structure = tuple(m.kind for m in modes)
-        if structure in tried and (tried[structure] is not None or starts.get(structure, 0) >= start_attempts):
+        decided = starts.get((FIXED_TWIST, structure), False)
+        if structure in tried and (tried[structure] is not None or decided or starts.get(structure, 0) >= start_attempts):
             sol = tried[structure]
             if sol is not None and structure not in listed:
                 listed.add(structure)
@@ -332,6 +389,23 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
         if len(tried) - 1 >= max_refinements or modes in starts:
             continue
         sol = _as_exact(problem, twist, c_n, c_t, bound)
+        if sol is None and fixed_twist is not None and (fixed := structure_twist(problem, modes, twist)) is not None:
+            verdict, convex = fixed_twist(modes, fixed, _slip_directions(problem, fixed))
+            if verdict in ("optimal", "infeasible"):
+                starts[modes] = True
+                starts[(FIXED_TWIST, structure)] = True
+                # A sliding contact that does not slip there was solved as sticking (its force anywhere
+                # in the cone, not only on it): a valid exact point whose power is at most the
+                # structure's, which therefore need not respect this leaf's bound.
+                floor = bound if convex is None or convex.status == FIXED_TWIST else -math.inf
+                sol = convex if verdict == "optimal" and accepted(convex, floor, c_n)[0] else None
+                tried[structure] = sol
+                if sol is None:
+                    continue
+                listed.add(structure)
+                exact.append((modes, status, sol.power, sol.normal_forces, sol.tangential_forces, sol.twist))
+                best = min(best, sol.power)
+                continue
         if sol is None and have_casadi:
             starts[modes] = True
             starts[structure] = starts.get(structure, 0) + 1
@@ -349,13 +423,26 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
     return exact, _note(tried, have_casadi, max_refinements)
 
 
+def _slip_directions(problem: MotionProblem, twist: np.ndarray) -> np.ndarray:
+    """Each contact's unit slip direction at ``twist`` (tangent coordinates; zero where it does not
+    slip: below 1e-9 of the hand's speeds times the object's size, m/s)."""
+    _, v_tan = problem.relative_velocities(twist)
+    speeds = np.abs(np.concatenate([problem.hand_normal_velocity, *problem.hand_tangent_velocities]))
+    floor = 1e-9 * max(float(np.max(speeds, initial=0.0)), 1e-3) * max(1.0, problem.object_size)
+    speed = np.linalg.norm(v_tan, axis=1)
+    return np.divide(v_tan, speed[:, None], out=np.zeros_like(v_tan), where=speed[:, None] > floor)
+
+
 def _note(tried: dict, have_casadi: bool, max_refinements: int) -> str:
     structures = {k: v for k, v in tried.items() if k != _STARTS}
     starts = tried.get(_STARTS, {})
     failed = sum(1 for sol in structures.values() if sol is None)
     runs = sum(v for k, v in starts.items() if k in structures) if have_casadi else 0
     already = sum(1 for sol in structures.values() if sol is not None and sol.status == ALREADY_EXACT)
+    convex = sum(1 for k in structures if starts.get((FIXED_TWIST, k), False))
     why = f"; {runs} IPOPT refinements of {len(structures)} mode structures"
+    if convex:
+        why += f" ({convex} at a kinematically fixed twist, solved as convex programs)"
     if already:
         why += f" ({already} exact as relaxed, without IPOPT)"
     if failed:

@@ -25,6 +25,7 @@ predict different motions.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import time
@@ -304,6 +305,45 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             return -math.inf
         return float(verdict.objective) if verdict.status is ProgramStatus.OPTIMAL else None
 
+    def fixed_twist(modes: tuple[Mode, ...], twist: np.ndarray, directions: np.ndarray) -> tuple[str, Any]:
+        # A structure whose equalities fix its twist: with each sliding sector shrunk to the slip
+        # direction there, the per-mode program is exact (60-64) and convex, and its verdict is
+        # certified like every per-mode verdict (an infeasible one by its Farkas ray).
+        nonlocal solved
+        on_time()
+        selectors = mode_selectors(modes, mu, axes)
+        still = (selectors["sliding"] > 0) & ~np.any(directions, axis=1)  # no slip at the fixed twist: sticking
+        selectors["sliding"][still], selectors["sticking"][still] = 0.0, 1.0
+        sliding = selectors["sliding"] > 0
+        for key in ("slide", "sector_lo", "sector_hi"):
+            selectors[key][sliding] = directions[sliding]
+            selectors[key][still] = 0.0
+        selectors["slide_mu"] = selectors["slide"] * mu[:, None]
+        selectors["facet_mu"][sliding] = mu[sliding]
+        selectors["facet_mu"][still] = 0.0
+        c_n = c_t = None
+        if fast_solver is not None and (status := _FAST_TO_PROGRAM.get((result := fast_solver.solve(problem, selectors=selectors)).status)):
+            solved += 1
+            if status is ProgramStatus.OPTIMAL:
+                c_n, c_t = result.normal_forces, np.asarray(result.tangential_forces, float).reshape(n, -1)
+        else:
+            outcome = run_program(per_mode_form, problem, backend.name, preset, settings, selectors=selectors)
+            solved += len(outcome.attempts)
+            status = outcome.status
+            if status is ProgramStatus.OPTIMAL:
+                _, c_n = per_mode_form.read(outcome.program.declaration)
+                c_t = per_mode_form.read_tangential(outcome.program.declaration)
+        if status is ProgramStatus.INFEASIBLE:
+            return "infeasible", None
+        if status is not ProgramStatus.OPTIMAL or c_n is None or c_t is None:
+            return "failed", None
+        from .coulomb_nlp import FIXED_TWIST, FIXED_TWIST_STICKING, NlpSolution, coulomb_violation
+
+        return "optimal", NlpSolution(True, FIXED_TWIST_STICKING if np.any(still) else FIXED_TWIST, twist, c_n, c_t,
+                                      float(problem.hand_normal_velocity @ c_n), coulomb_violation(problem, twist, c_n, c_t))
+
+    exact_leaves = functools.partial(_exact_leaves, fixed_twist=fixed_twist if cone == "soc" else None)
+
     def visit(prefix: tuple[Mode, ...]) -> None:
         if prefix and len(prefix) < n:  # a full assignment's own program checks its velocities
             on_time()
@@ -329,7 +369,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         elif root.status is not ProgramStatus.INFEASIBLE:
             solved += _search_faces(problem, directions, dim == 3 and refine and cone == "soc", solve_leaf, leaves, known_twists,
                                     lambda: _least_motion_of_47(problem, chooser, preset),
-                                    on_time, relax_leaf, mu, refinements, max_faces)
+                                    on_time, relax_leaf, mu, refinements, exact_leaves, max_faces)
             if not any(leaf[0] == (None,) * n for leaf in leaves):
                 proofs.pop((None,) * n, None)  # the relaxation decided nothing: its certificate is no mode's
     except FaceLimitReached as reached:
@@ -397,7 +437,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         method = (f"polyhedral relaxation (k={directions}, soc cone): the power is a lower bound" if cone == "soc"
                   else f"polyhedral approximation (k={directions}, polyhedral cone)")
         if refine:
-            exact, why = _exact_leaves(problem, feasible, mu, refinements)
+            exact, why = exact_leaves(problem, feasible, mu, refinements)
             if exact:
                 feasible = exact
                 method = f"nlp (ipopt, exact sliding conditions 60-64) from the polyhedral relaxation (k={directions}, {cone} cone)"
@@ -522,7 +562,7 @@ class _Verdict:
 
 def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_leaf: Any, leaves: list,
                   known_twists: dict, least_motion: Any, on_time: Any, relax_leaf: Any, mu: np.ndarray,
-                  refinements: dict, max_faces: int | None = None) -> int:
+                  refinements: dict, exact_leaves: Any, max_faces: int | None = None) -> int:
     """Solve the per-mode programs the face search needs (:mod:`grasp_opt.mode_search`); the
     enumeration's LPs solved (their count is returned; the programs count themselves).
     ``max_faces``: the enumeration's face budget (:class:`~grasp_opt.mode_enumeration.FaceLimitReached` past it)."""
@@ -616,7 +656,7 @@ def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_
                 # climb again, until every face whose bound can beat the best exact power is solved.
                 while True:
                     feasible = [leaf for leaf in leaves if leaf[1].has_solution and leaf[2] is not None]
-                    exact, _why = _exact_leaves(problem, feasible, mu, refinements)
+                    exact, _why = exact_leaves(problem, feasible, mu, refinements)
                     best = min((leaf[2] for leaf in exact), default=math.inf)
                     margin = POWER_TIE_TOLERANCE * max(abs(least), 1.0)
                     if best <= least + margin:

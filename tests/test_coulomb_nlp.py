@@ -207,9 +207,9 @@ def relaxed_leaves(problem: MotionProblem, directions: int, monkeypatch) -> tupl
     captured = []
     original = friction._exact_leaves
 
-    def capture(p, feasible, mu, *rest):
+    def capture(p, feasible, mu, *rest, **options):
         captured.append(list(feasible))
-        return original(p, feasible, mu, *rest)
+        return original(p, feasible, mu, *rest, **options)
 
     monkeypatch.setattr(friction, "_exact_leaves", capture)
     result = friction.solve_with_friction(problem, directions=directions, brute_force=True)
@@ -324,3 +324,93 @@ def test_a_bad_structure_is_refused_naming_the_field():
         compiled_nlp(2, 3, ("sliding",))
     with pytest.raises(ValidationError, match="max_iter"):
         compiled_nlp(1, 3, ("sliding",), max_iter=0)
+
+
+# --- structures whose equalities fix the twist: a convex program instead of IPOPT -----------------
+
+def _pushed_box_3d() -> MotionProblem:
+    from pathlib import Path
+
+    from grasp_opt.scenario import load_scenario
+
+    return load_scenario(Path(__file__).resolve().parents[1] / "examples" / "pushed_box_3d_friction.toml")
+
+
+@pytest.fixture(scope="module")
+def pushed_box_refinement():
+    """The pushed 3D box's relaxed leaves as the search last handed them to the refinement, the
+    convex fixed-twist callback it was given, and the result."""
+    problem, captured = _pushed_box_3d(), []
+    original = friction._exact_leaves
+
+    def capture(p, feasible, mu, *rest, **options):
+        captured.append((list(feasible), options.get("fixed_twist")))
+        return original(p, feasible, mu, *rest, **options)
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(friction, "_exact_leaves", capture)
+    result = friction.solve_with_friction(problem)
+    mp.undo()
+    leaves, callback = captured[-1]
+    return problem, leaves, callback, result
+
+
+def test_a_fixed_twist_structures_convex_answer_is_exact_and_no_ipopt_start_beats_or_refutes_it(pushed_box_refinement):
+    """Where a structure's equalities fix its twist, the convex program there is its global exact
+    problem: an optimum satisfies the Coulomb conditions (checked independently) and no converged
+    IPOPT point of the structure has less power; a certified infeasible one has no IPOPT point
+    that converges to a Coulomb point, from the relaxed start or jittered ones."""
+    problem, leaves, callback, _ = pushed_box_refinement
+    mu, rng = problem.friction, np.random.default_rng(5)
+    outcomes = {"optimal": 0, "infeasible": 0}
+    for modes, _, bound, c_n, c_t, twist in leaves:
+        if not coulomb_nlp._slides(modes, mu) or (fixed := coulomb_nlp.structure_twist(problem, modes, twist)) is None:
+            continue
+        v_n, _ = problem.relative_velocities(fixed)
+        maintained = [i for i, m in enumerate(modes) if m.kind is not ContactMode.SEPARATING]
+        np.testing.assert_allclose(v_n[maintained], 0.0, atol=1e-9)
+        verdict, sol = callback(modes, fixed, coulomb_nlp._slip_directions(problem, fixed))
+        assert verdict in outcomes
+        outcomes[verdict] += 1
+        start = coulomb_nlp.coulomb_start(problem, modes, twist, c_n, c_t)
+        starts = [start] + [(start[0] * (1 + 0.1 * rng.normal(size=6)), start[1] * rng.uniform(0.8, 1.2, len(modes)),
+                             start[2] * rng.uniform(0.8, 1.2, start[2].shape)) for _ in range(2)]
+        ipopt = [s for s in (refine_sliding(problem, modes, b) for b in starts)
+                 if coulomb_nlp.accepted(s, -math.inf, c_n)[0]]
+        if verdict == "infeasible":
+            assert not ipopt, "IPOPT found a Coulomb point of a structure certified infeasible"
+            continue
+        residuals = independent_coulomb_residuals(problem, modes, sol.twist, sol.normal_forces, sol.tangential_forces) \
+            if sol.status == coulomb_nlp.FIXED_TWIST else {"violation": sol.violation}
+        assert max(residuals.values()) <= 1e-6 * max(1.0, float(np.max(sol.normal_forces))), residuals
+        if sol.status == coulomb_nlp.FIXED_TWIST:  # an exact point of the leaf's own sectors
+            assert sol.power >= bound - 1e-7 * max(1.0, abs(bound))
+        for s in ipopt:
+            assert s.power >= sol.power - 1e-7 * max(1.0, abs(sol.power))
+    assert outcomes["infeasible"] >= 1 and outcomes["optimal"] + outcomes["infeasible"] >= 2  # both paths exercised
+
+
+def test_the_fixed_twist_shortcut_changes_no_answer(pushed_box_refinement, monkeypatch):
+    """The pushed 3D box with every structure left to IPOPT: the same verdict, power and motion."""
+    problem, _, _, fast = pushed_box_refinement
+    monkeypatch.setattr(coulomb_nlp, "structure_twist", lambda *args, **kwargs: None)
+    slow = friction.solve_with_friction(problem)
+    assert "kinematically fixed twist" in fast.message and "kinematically fixed twist" not in slow.message
+    assert slow.status is fast.status is MotionStatus.OPTIMAL
+    assert fast.power == pytest.approx(slow.power, rel=1e-6)
+    np.testing.assert_allclose(fast.twist, slow.twist, atol=1e-7)
+    assert fast.modes == slow.modes and fast.optimal_modes == slow.optimal_modes
+
+
+def test_a_structure_twist_is_none_when_its_rows_leave_a_motion_free():
+    """Three supports of the lowered block, all sliding, and a frictionless finger: 4 rows for a
+    6-twist (the block may still slide and turn on the incline), so no fixed twist; with every
+    support sticking and the finger let go the rows fix it (rest); with the finger kept as well
+    they contradict each other (it retreats), so there is no twist at all."""
+    problem = lowered_block(0.5, 0.3)
+    slide = Mode(ContactMode.SLIDING, angle=0.0, sector=2 * math.pi / 3)
+    assert coulomb_nlp.structure_twist(problem, (slide, slide, slide, FREE)) is None
+    assert coulomb_nlp.structure_twist(problem, (STICKING, STICKING, STICKING, FREE)) is None
+    fixed = coulomb_nlp.structure_twist(problem, (STICKING, STICKING, STICKING, SEPARATING))
+    assert fixed is not None
+    np.testing.assert_allclose(fixed, 0.0, atol=1e-12)
