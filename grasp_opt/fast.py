@@ -298,6 +298,12 @@ class FastProgram:
         return _result(status=MotionStatus.OPTIMAL, twist=twist, normal_forces=forces, tangential_forces=tangential,
                        objective=objective, duality=report, energy=energy, certificate=cert, **common)
 
+    @property
+    def last_outcome(self) -> ProgramOutcome | None:
+        """The program-layer outcome of the last certified :meth:`solve` (its canonical vectors:
+        the solution, or the Farkas ray of an infeasible verdict), valid until the next solve."""
+        return self._last_outcome
+
     def _uncertified(self, problem: MotionProblem, solution: Any, status: SolverStatus, objective: float | None,
                      common: dict[str, Any]) -> FastResult:
         form, program = self.formulation, self._program

@@ -53,6 +53,7 @@ from .solvers.base import Backend
 from .solvers.registry import available, backends
 from .solvers.registry import get as get_backend
 from .status import Interaction, MotionStatus, SolverStatus
+from .wrench_rays import WrenchRays
 
 #: Relative power margin within which two modes count as attaining the same minimum.
 POWER_TIE_TOLERANCE = 1e-7
@@ -93,7 +94,8 @@ class FrictionResult(ResultMixin):
     several; ``subproblems``: programs solved (the arrangement's small twist-space LPs and bound
     relaxations, or the DFS's velocity checks of partial assignments, plus the per-mode programs:
     ``mode_programs``) against ``brute_force_subproblems`` (one per-mode program for each of the
-    prod_i |modes_i| assignments).
+    prod_i |modes_i| assignments); ``ray_proofs``: the mode assignments proved infeasible without
+    a program, by the wrench ray of an earlier one (:mod:`grasp_opt.wrench_rays`).
 
     The shared result protocol: ``twist`` at the centre of mass (world frame), ``normal_forces`` /
     ``forces``; ``interactions`` read from ``modes`` (separating, or maintained: sticking and
@@ -116,6 +118,7 @@ class FrictionResult(ResultMixin):
     subproblems: int = 0
     mode_programs: int = 0
     brute_force_subproblems: int = 0
+    ray_proofs: int = 0
     energy: EnergyReport | None = None
     twist_solver: str | None = None
     method: str | None = None
@@ -163,7 +166,7 @@ class FrictionResult(ResultMixin):
             energy=None if self.energy is None else self.energy.as_dict(),
             ambiguous=self.ambiguous, optimal_modes=[mode_dict(m) for m in self.optimal_modes],
             subproblems=self.subproblems, mode_programs=self.mode_programs,
-            brute_force_subproblems=self.brute_force_subproblems,
+            brute_force_subproblems=self.brute_force_subproblems, ray_proofs=self.ray_proofs,
             twist_solver=self.twist_solver, method=self.method, power_lower_bound=self.power_lower_bound,
             cause=self.cause,
         )
@@ -260,13 +263,31 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         if deadline is not None and time.perf_counter() > deadline:
             raise _TimeLimitReached
 
+    # The equilibrium part of each certified Farkas ray: it proves many later modes infeasible
+    # without a solve (grasp_opt.wrench_rays; the faces' kinematics are feasible by construction).
+    rays = WrenchRays(problem, backend.check_tolerance) if not exponential else None
+
+    def by_rays() -> int:
+        return 0 if rays is None else rays.proved
+
+    def learn(modes: tuple[Mode, ...], outcome: ProgramOutcome | None) -> None:
+        if rays is not None and outcome is not None and outcome.status is ProgramStatus.INFEASIBLE and None not in modes:
+            rays.add(outcome.named("z", "dual", "equilibrium"), modes)
+
     def solve_leaf(modes: tuple[Mode, ...]) -> None:
         nonlocal solved
         on_time()
+        if rays is not None and len(rays) and None not in modes and (proof := rays.proves(modes)) is not None:
+            proofs[modes] = proof
+            leaves.append((modes, SolverStatus.INFEASIBLE, None, None, None, None))
+            return
         if fast_solver is not None and _solve_fast(fast_solver, problem, modes, mu, axes, leaves, proofs, attempts):
             solved += 1
+            if leaves[-1][1] is SolverStatus.INFEASIBLE:
+                learn(modes, fast_solver.last_outcome)
             return
         outcome = run(per_mode_form, modes)
+        learn(modes, outcome)
         status = _PROGRAM_TO_SOLVER[outcome.status]
         proofs[modes] = outcome.certificate
         attempts.extend(outcome.attempts)
@@ -367,14 +388,17 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         elif root.status is not ProgramStatus.INFEASIBLE and enumeration == "dfs":
             visit(())
         elif root.status is not ProgramStatus.INFEASIBLE:
-            solved += _search_faces(problem, directions, dim == 3 and refine and cone == "soc", solve_leaf, leaves, known_twists,
-                                    lambda: _least_motion_of_47(problem, chooser, preset),
-                                    on_time, relax_leaf, mu, refinements, exact_leaves, max_faces)
+            # Not "solved += _search_faces(...)": that reads `solved` before the call, and loses the
+            # programs the search's callbacks count into it.
+            enumeration_lps = _search_faces(problem, directions, dim == 3 and refine and cone == "soc", solve_leaf, leaves,
+                                            known_twists, lambda: _least_motion_of_47(problem, chooser, preset),
+                                            on_time, relax_leaf, mu, refinements, exact_leaves, max_faces)
+            solved += enumeration_lps
             if not any(leaf[0] == (None,) * n for leaf in leaves):
                 proofs.pop((None,) * n, None)  # the relaxation decided nothing: its certificate is no mode's
     except FaceLimitReached as reached:
         return FrictionResult(MotionStatus.SOLVER_FAILED, backend.name, problem.contact_names, subproblems=solved,
-                              mode_programs=len(leaves), brute_force_subproblems=brute_count,
+                              mode_programs=len(leaves) - by_rays(), ray_proofs=by_rays(), brute_force_subproblems=brute_count,
                               wall_time=time.perf_counter() - start,
                               message=f"the mode arrangement has more than {reached.limit:,} faces (MAX_ARRANGEMENT_FACES; "
                               f"{reached.created:,} created): the enumeration is incomplete, so no motion is predicted; "
@@ -382,7 +406,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
                               "anyway, or fewer frictional contacts or directions")
     except _TimeLimitReached:
         return FrictionResult(MotionStatus.SOLVER_FAILED, backend.name, problem.contact_names, subproblems=solved,
-                              mode_programs=len(leaves), brute_force_subproblems=brute_count,
+                              mode_programs=len(leaves) - by_rays(), ray_proofs=by_rays(), brute_force_subproblems=brute_count,
                               wall_time=time.perf_counter() - start,
                               message=f"time limit reached after {solved} programs ({float(time_limit):g} s, "
                               f"{len(leaves)} of {brute_count:,} assignments solved): the enumeration is incomplete, "
@@ -390,12 +414,12 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     if root.status is ProgramStatus.INFEASIBLE:
         return FrictionResult(MotionStatus.JAM, backend.name, problem.contact_names, certificate=root.certificate, cause="kinematics",
                               subproblems=solved,
-                              mode_programs=len(leaves), brute_force_subproblems=brute_count,
+                              mode_programs=len(leaves) - by_rays(), ray_proofs=by_rays(), brute_force_subproblems=brute_count,
                               wall_time=time.perf_counter() - start,
                               message="no motion satisfies (47): the hand motion is kinematically inadmissible")
 
     base = dict(solver=backend.name, contact_names=problem.contact_names, subproblems=solved,
-                mode_programs=len(leaves), brute_force_subproblems=brute_count)
+                mode_programs=len(leaves) - by_rays(), ray_proofs=by_rays(), brute_force_subproblems=brute_count)
     note = ("; solver failures in some modes: " + ", ".join(failures[:5])) if failures else ""
     refused = tuple(a for a in attempts if not a.certified)
     base["attempts"] = refused
