@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, interrupted_run, load_records, progress_bar, still_to_do  # noqa: E402
+from _jsonl import ResumableRun  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "results" / "batched_lp.jsonl"
@@ -354,15 +354,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     import grasp_opt
 
-    if args.fresh:
-        args.out.unlink(missing_ok=True)
-    records = load_records(args.out, key=record_key, schema=SCHEMA)
-    wanted = {(args.seed, n, b, min(args.sample, b), args.workers): (n, b) for n, b in zip(args.contacts, args.batch, strict=True)}
-    done = {record_key(r) for r in records}
-    todo = still_to_do([row for key, row in wanted.items() if key not in done], len(wanted), args.out, "record", None)
-    bar = progress_bar(sum(min(args.sample, b) for _, b in todo), "clarabel solve", shown=not args.no_progress)
-    interrupted = False
-    try:
+    run = ResumableRun.open(args.out, key=record_key, schema=SCHEMA, fresh=args.fresh)
+    rows = list(dict.fromkeys(zip(args.contacts, args.batch, strict=True)))  # (contacts, batch size), each once
+
+    def row_key(row: tuple[int, int]) -> tuple:  # the key its record will have (record_key)
+        n, bsz = row
+        return (args.seed, n, bsz, min(args.sample, bsz), args.workers)
+
+    todo = run.still_to_do(rows, row_key, "record")
+    with run.loop(sum(min(args.sample, b) for _, b in todo), "clarabel solve", shown=not args.no_progress) as bar:
         for n, bsz in todo:
             bar.set_description(f"n={n} batch of {bsz:,}")
             data = grasps(args.seed, n, bsz)
@@ -379,19 +379,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                       "reasons": np.bincount(result.reason, minlength=5).tolist(), "kkt": kkt_residual(data, result), **stats,
                       "python": platform.python_version(), "numpy": np.__version__, "grasp_opt": grasp_opt.__version__,
                       "cpus": os.cpu_count(), "finished": time.strftime("%Y-%m-%dT%H:%M:%S")}
-            append_record(args.out, record)
-            records.append(record)
+            run.keep(record)
             bar.write(f"n={n}: {record['batched_per_s']:,.0f} inst/s batched vs {stats['clarabel_per_s']:,.0f}/s Clarabel; "
                       f"fallback {record['counts']['fallback']}, status agree {stats['status_agree_high']}/{stats['sample']}")
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        bar.close()
-    print(markdown([r for r in records if record_key(r) in wanted]))
+    wanted = {row_key(row) for row in rows}
+    print(markdown([r for r in run.records if record_key(r) in wanted]))
     print(f"records: {args.out}")
-    if interrupted:
-        return interrupted_run(args.out)
-    return 0
+    return run.exit_code(0)
 
 
 if __name__ == "__main__":

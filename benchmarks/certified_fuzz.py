@@ -62,7 +62,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, load_records, still_to_do  # noqa: E402
+from _jsonl import ResumableRun, still_to_do  # noqa: E402
 
 from grasp_opt._stdio import native_stdout_silenced  # noqa: E402
 from grasp_opt.bench.truth import Truth, conic_lp_truth, linprog_highs, velocity_lp_truth  # noqa: E402
@@ -550,50 +550,37 @@ def record_key(r: dict[str, Any]) -> tuple:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the fuzz; returns the exit code (0; 1 when a certified verdict is wrong or grasp-opt crashed; 130 when interrupted)."""
     args = parse_args(argv)
-    from tqdm import tqdm
-
     from grasp_opt.solvers import available, get
 
     backends = [get(b).name for b in args.backends] if args.backends else available()
-    if args.fresh and args.out.exists():
-        args.out.unlink()
-    records = load_records(args.out, key=record_key, schema=SCHEMA)
-    done = {record_key(r) for r in records}
+    run = ResumableRun.open(args.out, key=record_key, schema=SCHEMA, fresh=args.fresh)
     def wanted(i: int) -> list[str]:  # the backends still to solve instance i
         program, dim, _ = COMBINATIONS[i % len(COMBINATIONS)]
-        return [b for b in backends if (args.seed, i, b) not in done and takes(b, program, dim)]
+        return [b for b in backends if (args.seed, i, b) not in run.done and takes(b, program, dim)]
 
     indices = [i for i in range(args.per_backend) if COMBINATIONS[i % len(COMBINATIONS)][0] in args.programs]
-    todo = [i for i in indices if wanted(i)]
-    todo = still_to_do(todo, len(indices), args.out, "instance", args.limit)
-    interrupted = False
-    bar = tqdm(total=len(todo), unit="instance", disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
+    # An instance is to do while any of its backends is: one key per instance would not say that.
+    todo = still_to_do([i for i in indices if wanted(i)], len(indices), args.out, "instance", args.limit)
     start = time.perf_counter()
-    try:
-        with native_stdout_silenced():
-            for i, instance in _shape_ordered(args.seed, todo):
-                bar.set_description(f"{instance.program} {instance.dim}D {instance.family}")
-                truth = truth_of(instance)
-                base = {"schema": SCHEMA, "seed": args.seed, "index": i, "program": instance.program, "formulation": instance.formulation,
-                        "dim": instance.dim, "family": instance.family, "variant": instance.variant, "truth": truth.status,
-                        "truth_value": truth.value, "expected": instance.expected}
-                if truth.note:
-                    base["truth_note"] = truth.note
-                if instance.expected is not None and truth.status is not None and truth.status != instance.expected:
-                    base["truth_disagrees_with_construction"] = True  # scipy or the generator is wrong: look at it
-                for b in wanted(i):
-                    record = {**base, "backend": b, **judge(b, instance, truth)}
-                    if record["outcome"] in ("wrong", "error") or base.get("truth_disagrees_with_construction"):
-                        record.update(_scenario(instance))
-                    append_record(args.out, record)
-                    records.append(record)
-                bar.update(1)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        bar.close()
+    with run.loop(len(todo), "instance", shown=not args.no_progress) as bar, native_stdout_silenced():
+        for i, instance in _shape_ordered(args.seed, todo):
+            bar.set_description(f"{instance.program} {instance.dim}D {instance.family}")
+            truth = truth_of(instance)
+            base = {"schema": SCHEMA, "seed": args.seed, "index": i, "program": instance.program, "formulation": instance.formulation,
+                    "dim": instance.dim, "family": instance.family, "variant": instance.variant, "truth": truth.status,
+                    "truth_value": truth.value, "expected": instance.expected}
+            if truth.note:
+                base["truth_note"] = truth.note
+            if instance.expected is not None and truth.status is not None and truth.status != instance.expected:
+                base["truth_disagrees_with_construction"] = True  # scipy or the generator is wrong: look at it
+            for b in wanted(i):
+                record = {**base, "backend": b, **judge(b, instance, truth)}
+                if record["outcome"] in ("wrong", "error") or base.get("truth_disagrees_with_construction"):
+                    record.update(_scenario(instance))
+                run.keep(record)
+            bar.update(1)
     elapsed = time.perf_counter() - start
-    ours = [r for r in records if r["seed"] == args.seed and r["index"] < args.per_backend and r["backend"] in backends
+    ours = [r for r in run.records if r["seed"] == args.seed and r["index"] < args.per_backend and r["backend"] in backends
             and r["program"] in args.programs]
     table = markdown(ours, backends)
     header = (f"Certified fuzz: seed {args.seed}, {args.per_backend} instances, programs {', '.join(args.programs)}; "
@@ -614,10 +601,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.report.parent.mkdir(parents=True, exist_ok=True)
         args.report.write_text("# Certified fuzz\n\n" + header + "\n\n" + table + "\n")
     print(f"records: {args.out}")
-    if interrupted:
-        print(f"interrupted: finished records are kept in {args.out}; rerun the same command to resume", file=sys.stderr)
-        return 130
-    return 1 if wrong or errors else 0
+    return run.exit_code(1 if wrong or errors else 0)
 
 
 if __name__ == "__main__":

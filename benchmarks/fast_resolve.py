@@ -52,8 +52,8 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, interrupted_run, load_records, progress_bar, still_to_do  # noqa: E402
-from resolve_vs_rebuild import _quiet_native_stdout  # noqa: E402
+from _jsonl import ResumableRun  # noqa: E402
+from resolve_vs_rebuild import _quiet_native_stdout, parse_with_outputs  # noqa: E402
 from resolve_vs_rebuild import instances as grasps_2d  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -414,16 +414,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     p.add_argument("--contacts", type=int, nargs="+", default=list(CONTACT_COUNTS), metavar="N", help="contact counts (default 4 6 8 10 12)")
     p.add_argument("--kinds", nargs="+", default=list(KINDS), choices=list(KINDS), help="programs (default all)")
     p.add_argument("--no-drake", action="store_true", help="skip Drake even when pydrake imports")
-    p.add_argument("--quick", action="store_true", help=f"tiny run ({QUICK_REPEATS} instances per row) for smoke tests")
-    p.add_argument("--fresh", action="store_true", help="discard the records file first")
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="markdown table (default benchmarks/results/fast_resolve.md)")
-    p.add_argument("--records", type=Path, default=DEFAULT_RECORDS, help="JSON-lines records (default benchmarks/results/fast_resolve.jsonl)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    args = p.parse_args(argv)
-    if args.repeats is None:
-        args.repeats = QUICK_REPEATS if args.quick else DEFAULT_REPEATS
-    if args.repeats < 1:
-        p.error("--repeats must be at least 1")
+    args = parse_with_outputs(p, argv, quick=f"tiny run ({QUICK_REPEATS} instances per row) for smoke tests",
+                              repeats=(DEFAULT_REPEATS, QUICK_REPEATS), out=DEFAULT_OUT, records=DEFAULT_RECORDS)
     if min(args.contacts) < 4:
         p.error("--contacts must be at least 4")
     return args
@@ -435,26 +427,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     with_drake = drake_available() and not args.no_drake
     if not with_drake and not args.no_drake:
         print("note: pydrake does not import, so no Drake row (pip install 'grasp-opt[peers]')", file=sys.stderr)
-    if args.fresh and args.records.exists():
-        args.records.unlink()
-    records = load_records(args.records, schema=SCHEMA)
-    done = {record_key(r) for r in records}
-    todo = [(kind, n) for kind in args.kinds for n in args.contacts if (SOLVER, args.seed, args.repeats, kind, n, with_drake) not in done]
-    todo = still_to_do(todo, len(args.kinds) * len(args.contacts), args.records, "record", None)
-    interrupted = False
-    bar = progress_bar(len(todo) * args.repeats, "instance", shown=not args.no_progress)
-    try:
-        with _quiet_native_stdout():
-            for kind, n in todo:
-                bar.set_description(f"{kind} n={n:<2}")
-                record = time_kind(kind, n, args.seed, args.repeats, with_drake, bar)
-                append_record(args.records, record)
-                records.append(record)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        bar.close()
-    rows = summary_rows(records, args.seed, args.repeats, args.kinds, args.contacts, with_drake)
+    run = ResumableRun.open(args.records, key=record_key, schema=SCHEMA, fresh=args.fresh)
+    planned = [(kind, n) for kind in args.kinds for n in args.contacts]
+    todo = run.still_to_do(planned, lambda item: (SOLVER, args.seed, args.repeats, *item, with_drake), "record")
+    with run.loop(len(todo) * args.repeats, "instance", shown=not args.no_progress) as bar, _quiet_native_stdout():
+        for kind, n in todo:
+            bar.set_description(f"{kind} n={n:<2}")
+            run.keep(time_kind(kind, n, args.seed, args.repeats, with_drake, bar))
+    rows = summary_rows(run.records, args.seed, args.repeats, args.kinds, args.contacts, with_drake)
     text = header(args.seed, args.repeats) + "\n\n" + markdown_table(rows) + "\n"
     print(text)
     for r in rows:
@@ -468,9 +448,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text("# Fast re-solve path\n\n" + text)
         print(f"table: {args.out}  records: {args.records}")
-    if interrupted:
-        return interrupted_run(args.records)
-    return 0
+    return run.exit_code(0)
 
 
 if __name__ == "__main__":

@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _jsonl import append_record, interrupted_run, load_records, progress_bar, still_to_do  # noqa: E402
+from _jsonl import ResumableRun  # noqa: E402
 
 SCHEMA = 1
 METHODS = ("arrangement", "dfs", "brute", "mixed_integer")
@@ -114,11 +114,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     import importlib.util
 
     methods = [m for m in args.methods if m != "mixed_integer" or importlib.util.find_spec("grasp_opt.mixed_integer") is not None]
-    if args.fresh and args.out.exists():
-        args.out.unlink()
-    key = lambda r: (r["dim"], r["n"], r["method"], r["directions"])  # noqa: E731
-    records = load_records(args.out, key=key, schema=SCHEMA)
-    done = {key(r) for r in records}
+    run = ResumableRun.open(args.out, key=lambda r: (r["dim"], r["n"], r["method"], r["directions"]), schema=SCHEMA, fresh=args.fresh)
     planned = []
     for dim in args.dims:
         lo, hi = args.n2 if dim == 2 else args.n3
@@ -126,23 +122,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             assignments = (4 if dim == 2 else 2 + args.directions) ** (n - 1) * 2
             planned += [(dim, n, method) for method in ("frictionless", *methods)
                         if method not in ("dfs", "brute") or assignments <= args.brute_max]
-    tasks = still_to_do([t for t in planned if (*t, args.directions) not in done], len(planned), args.out, "solve", args.limit)
-    bar = progress_bar(len(tasks), "solve", shown=not args.no_progress)
-    interrupted = False
-    try:
+    tasks = run.still_to_do(planned, lambda t: (*t, args.directions), "solve", args.limit)
+    with run.loop(len(tasks), "solve", shown=not args.no_progress) as bar:
         for dim, n, method in tasks:
             bar.set_description(f"{dim}D n={n} {method}")
-            record = {"schema": SCHEMA, "dim": dim, "n": n, "method": method, "directions": args.directions,
-                      "date": time.strftime("%Y-%m-%d"), **run_one(dim, n, method, args)}
-            append_record(args.out, record)
-            records.append(record)
+            run.keep({"schema": SCHEMA, "dim": dim, "n": n, "method": method, "directions": args.directions,
+                      "date": time.strftime("%Y-%m-%d"), **run_one(dim, n, method, args)})
             bar.update(1)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        bar.close()
-    print(report(records, args.directions))
-    return interrupted_run(args.out) if interrupted else 0
+    print(report(run.records, args.directions))
+    return run.exit_code(0)
 
 
 def report(records: list[dict[str, Any]], directions: int) -> str:

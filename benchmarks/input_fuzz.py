@@ -69,7 +69,7 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, load_records, still_to_do  # noqa: E402
+from _jsonl import ResumableRun  # noqa: E402
 
 from grasp_opt.limits import (  # noqa: E402
     MAX_CONTACTS,
@@ -682,38 +682,24 @@ def record_key(r: dict[str, Any]) -> tuple:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the fuzz; returns the exit code (0; 1 when a failure outcome was seen; 130 when interrupted)."""
     args = parse_args(argv)
-    from tqdm import tqdm
-
-    if args.fresh and args.out.exists():
-        args.out.unlink()
-    records = load_records(args.out, key=record_key, schema=SCHEMA)
+    run = ResumableRun.open(args.out, key=record_key, schema=SCHEMA, fresh=args.fresh)
     plan = []
     for i in range(args.cases):
         command, family = args.commands[i % len(args.commands)], args.families[(i // len(args.commands)) % len(args.families)]
         plan.append((i, command, family))
-    done = {record_key(r) for r in records}
-    todo = [(i, c, f) for i, c, f in plan if (args.seed, i, c, f) not in done]
-    todo = still_to_do(todo, len(plan), args.out, "case", args.limit)
-    interrupted = False
-    bar = tqdm(total=len(todo), unit="case", disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
+    todo = run.still_to_do(plan, lambda item: (args.seed, *item), "case", args.limit)
     start = time.perf_counter()
-    try:
+    with run.loop(len(todo), "case", shown=not args.no_progress) as bar:
         for i, command, family in todo:
             case = case_of(args.seed, i, args.commands, args.families)
             bar.set_description(f"{command} {family}")
-            record = {"schema": SCHEMA, "seed": args.seed, "index": i, "command": command, "family": family,
+            run.keep({"schema": SCHEMA, "seed": args.seed, "index": i, "command": command, "family": family,
                       "mutation": case.mutation, "suffix": case.suffix, "flags": list(case.flags), "bad": case.bad,
-                      **run_case(case, args.timeout, args.source)}
-            append_record(args.out, record)
-            records.append(record)
+                      **run_case(case, args.timeout, args.source)})
             bar.update(1)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        bar.close()
     elapsed = time.perf_counter() - start
     wanted = {(args.seed, i, c, f) for i, c, f in plan}
-    ours = [r for r in records if record_key(r) in wanted]
+    ours = [r for r in run.records if record_key(r) in wanted]
     header = (f"Input fuzz{f' of {args.source}' if args.source else ''}: seed {args.seed}, {args.cases} cases, "
               f"commands {', '.join(args.commands)}; {len(ours)} recorded "
               f"({len(todo)} run in {elapsed:.0f} s this run, timeout {args.timeout:g} s)")
@@ -728,10 +714,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.report.parent.mkdir(parents=True, exist_ok=True)
         args.report.write_text("# Input fuzz\n\n" + header + "\n\n" + table + "\n")
     print(f"records: {args.out}")
-    if interrupted:
-        print(f"interrupted: finished records are kept in {args.out}; rerun the same command to resume", file=sys.stderr)
-        return 130
-    return 1 if any(r["outcome"] in FAILURES for r in ours) else 0
+    return run.exit_code(1 if any(r["outcome"] in FAILURES for r in ours) else 0)
 
 
 if __name__ == "__main__":

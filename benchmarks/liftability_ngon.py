@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, interrupted_run, progress_bar, still_to_do  # noqa: E402
+from _jsonl import ResumableRun  # noqa: E402
 from _jsonl import load_records as load_jsonl  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -470,29 +470,24 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; returns the exit code (0, or 130 when interrupted)."""
     args = parse_args(argv)
-    if args.fresh and args.out.exists():
-        args.out.unlink()
-    records = load_records(args.out)
-    done = {record_key(r) for r in records}
+    run = ResumableRun.open(args.out, key=record_key, schema=SCHEMA, fresh=args.fresh)
     ns = sorted(set(args.ns))
-    todo = [(v, n, m) for v in args.variants for n in ns for m in args.methods if (v, n, m, args.seed, repeats_for(n, args)) not in done]
+    planned = [(v, n, m) for v in args.variants for n in ns for m in args.methods]
     # --limit counts the records written, not the items taken: a method dropped on the way (over
     # the budget, or raising) writes none and does not use up the limit.
-    todo = still_to_do(todo, len(args.variants) * len(ns) * len(args.methods), args.out, "record", None)
+    todo = run.still_to_do(planned, lambda item: (*item, args.seed, repeats_for(item[1], args)), "record")
 
     notes: list[str] = []
     dropped: dict[tuple[str, str], str] = {}  # (variant, method) not run at larger N, and why
-    for r in records:  # a finished record over budget stops the method at larger N on resume too
+    for r in run.records:  # a finished record over budget stops the method at larger N on resume too
         if r["seconds"] > args.budget and r["method"] in args.methods:
             dropped.setdefault((r["variant"], r["method"]), f"over the {args.budget:g} s budget at N = {r['n']}")
-    interrupted = limited = False
-    written = 0
-    bar = progress_bar(sum(n * repeats_for(n, args) for _, n, _ in todo), "vertex", shown=not args.no_progress, unit_scale=True)
+    limited = False
     cases: dict[tuple[str, int], Case] = {}
-    try:
+    with run.loop(sum(n * repeats_for(n, args) for _, n, _ in todo), "vertex", shown=not args.no_progress, unit_scale=True) as bar:
         for variant, n, method in todo:
             weight = n * repeats_for(n, args)
-            if args.limit is not None and written >= args.limit:
+            if args.limit is not None and run.written >= args.limit:
                 limited = True
                 break
             if (variant, method) in dropped:
@@ -513,38 +508,30 @@ def main(argv: Sequence[str] | None = None) -> int:
                 bar.update(weight)
                 continue
             record = make_record(args, case, method, repeats, times, result)
-            append_record(args.out, record)
-            records.append(record)
-            written += 1
+            run.keep(record)
             bar.update(weight)
             if record["seconds"] > args.budget:
                 dropped[(variant, method)] = f"over the {args.budget:g} s budget at N = {n}"
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        bar.close()
     for (variant, method), why in dropped.items():
         if "budget" in why:
             notes.append(f"`{method}` on `{variant}`: {why}; larger N not run")
 
-    by = select(records, args)
+    by = select(run.records, args)
     print(f"liftability regions of an N-gon (R = {RADIUS} m), seed {args.seed}, best of R calls")
     print(text_report(by, args))
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     profile = ""
-    if args.profile is not None and not interrupted:
+    if args.profile is not None and not run.interrupted:
         profile = profile_methods(args, args.profile)
         print(profile, file=sys.stderr)
     if any(by.values()):
         args.report.parent.mkdir(parents=True, exist_ok=True)
         args.report.write_text(markdown_report(by, args, notes, profile))
         print(f"report: {args.report}  records: {args.out}")
-    if interrupted:
-        return interrupted_run(args.out)
-    if limited:
-        print(f"stopped after {written} new record(s) (--limit); rerun without --limit to finish", file=sys.stderr)
-    return 0
+    if limited:  # (a break, so never with an interruption)
+        print(f"stopped after {run.written} new record(s) (--limit); rerun without --limit to finish", file=sys.stderr)
+    return run.exit_code(0)
 
 
 if __name__ == "__main__":

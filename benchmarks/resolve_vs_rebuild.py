@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, interrupted_run, load_records, progress_bar, still_to_do  # noqa: E402
+from _jsonl import ResumableRun  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "results" / "resolve_vs_rebuild.md"
@@ -286,6 +286,25 @@ def _quiet_native_stdout() -> Iterator[None]:
 
 
 # --- command line -----------------------------------------------------------------------------
+def parse_with_outputs(p: argparse.ArgumentParser, argv: Sequence[str] | None, *, quick: str, repeats: tuple[int, int],
+                       out: Path, records: Path) -> argparse.Namespace:
+    """The options the re-solve benchmarks (this script and fast_resolve.py) share, added last to
+    ``p`` — ``--quick`` (help ``quick``), ``--fresh``, ``--out`` (the markdown table, default ``out``),
+    ``--records`` (the JSON lines, default ``records``), ``--no-progress`` — then ``argv`` parsed;
+    ``--repeats`` (which ``p`` has) defaults to ``repeats`` (without, with ``--quick``), at least 1."""
+    p.add_argument("--quick", action="store_true", help=quick)
+    p.add_argument("--fresh", action="store_true", help="discard the records file first")
+    p.add_argument("--out", type=Path, default=out, help=f"markdown table (default {out.relative_to(HERE.parent)})")
+    p.add_argument("--records", type=Path, default=records, help=f"JSON-lines records (default {records.relative_to(HERE.parent)})")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = p.parse_args(argv)
+    if args.repeats is None:
+        args.repeats = repeats[1] if args.quick else repeats[0]
+    if args.repeats < 1:
+        p.error("--repeats must be at least 1")
+    return args
+
+
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--solver", default="CLARABEL", help="a name from `grasp-opt solvers` (default CLARABEL)")
@@ -294,16 +313,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     p.add_argument("--contacts", type=int, nargs="+", default=list(CONTACT_COUNTS), metavar="N", help="contact counts (default 4 6 8 10 12)")
     p.add_argument("--formulation", nargs="+", default=["velocity", "force"], choices=["velocity", "force"], help="LPs to time (default both)")
     p.add_argument("--paths", nargs="+", default=list(PATHS), choices=list(PATHS), help="paths to time (default all; resolve and rebuild make the ratio)")
-    p.add_argument("--quick", action="store_true", help=f"tiny run ({QUICK_REPEATS} repeats) for smoke tests")
-    p.add_argument("--fresh", action="store_true", help="discard the records file first")
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="markdown table (default benchmarks/results/resolve_vs_rebuild.md)")
-    p.add_argument("--records", type=Path, default=DEFAULT_RECORDS, help="JSON-lines records (default benchmarks/results/resolve_vs_rebuild.jsonl)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    args = p.parse_args(argv)
-    if args.repeats is None:
-        args.repeats = QUICK_REPEATS if args.quick else DEFAULT_REPEATS
-    if args.repeats < 1:
-        p.error("--repeats must be at least 1")
+    args = parse_with_outputs(p, argv, quick=f"tiny run ({QUICK_REPEATS} repeats) for smoke tests",
+                              repeats=(DEFAULT_REPEATS, QUICK_REPEATS), out=DEFAULT_OUT, records=DEFAULT_RECORDS)
     if min(args.contacts) < 3:
         p.error("--contacts must be at least 3 (two support contacts and a finger)")
     return args
@@ -320,39 +331,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     except GraspOptError as exc:
         print(f"resolve_vs_rebuild: error: {exc}", file=sys.stderr)
         return 2
-    if args.fresh and args.records.exists():
-        args.records.unlink()
-    records = load_records(args.records, schema=SCHEMA)
-    done = {record_key(r) for r in records}
-    todo = [(form, n, path) for form in args.formulation for n in args.contacts for path in args.paths
-            if (solver, args.seed, args.repeats, form, n, path) not in done]
-    todo = still_to_do(todo, len(args.formulation) * len(args.contacts) * len(args.paths), args.records, "record", None)
+    run = ResumableRun.open(args.records, key=record_key, schema=SCHEMA, fresh=args.fresh)
+    planned = [(form, n, path) for form in args.formulation for n in args.contacts for path in args.paths]
+    todo = run.still_to_do(planned, lambda item: (solver, args.seed, args.repeats, *item), "record")
 
-    interrupted = False
-    bar = progress_bar(len(todo) * args.repeats, "solve", shown=not args.no_progress)
     cache: dict[int, list[Any]] = {}
-    try:
-        with _quiet_native_stdout():
-            for form, n, path in todo:
-                bar.set_description(f"{form} n={n:<2} {path}")
-                if n not in cache:  # the same grasps for every path and formulation
-                    cache[n] = instances(args.seed, n, args.repeats)
-                times, statuses = time_path(path, cache[n], solver, form, bar)
-                record = {
-                    "schema": SCHEMA, "solver": solver, "seed": args.seed, "repeats": args.repeats,
-                    "formulation": form, "n_contacts": n, "path": path,
-                    "median_s": statistics.median(times), "mean_s": statistics.fmean(times), "min_s": min(times),
-                    "p90_s": float(np.quantile(times, 0.9)), "statuses": dict(statuses),
-                    "finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
-                }
-                append_record(args.records, record)
-                records.append(record)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        bar.close()
+    with run.loop(len(todo) * args.repeats, "solve", shown=not args.no_progress) as bar, _quiet_native_stdout():
+        for form, n, path in todo:
+            bar.set_description(f"{form} n={n:<2} {path}")
+            if n not in cache:  # the same grasps for every path and formulation
+                cache[n] = instances(args.seed, n, args.repeats)
+            times, statuses = time_path(path, cache[n], solver, form, bar)
+            run.keep({
+                "schema": SCHEMA, "solver": solver, "seed": args.seed, "repeats": args.repeats,
+                "formulation": form, "n_contacts": n, "path": path,
+                "median_s": statistics.median(times), "mean_s": statistics.fmean(times), "min_s": min(times),
+                "p90_s": float(np.quantile(times, 0.9)), "statuses": dict(statuses),
+                "finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
+            })
 
-    rows = summary_rows(records, solver, args.seed, args.repeats, args.formulation, args.contacts)
+    rows = summary_rows(run.records, solver, args.seed, args.repeats, args.formulation, args.contacts)
     print(f"re-solve vs rebuild, solver {solver}, {args.repeats} solves per row, seed {args.seed} (median per solve)")
     print(text_table(rows))
     not_optimal = [(r["formulation"], r["n_contacts"], path, statuses) for r in rows for path, statuses in r["statuses"].items()
@@ -363,9 +361,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(markdown_table(rows, solver, args.seed, args.repeats))
         print(f"table: {args.out}  records: {args.records}")
-    if interrupted:
-        return interrupted_run(args.records)
-    return 0
+    return run.exit_code(0)
 
 
 if __name__ == "__main__":

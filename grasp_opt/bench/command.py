@@ -139,16 +139,10 @@ def _bugs_exit(records, code: int) -> int:
 
 
 def _instances(suite, out: Path, progress: bool, notes: list[str]):
-    bar = None
-    if progress:
-        try:
-            from tqdm import tqdm
+    from .progress import progress_bar
 
-            bar = tqdm(desc="instances and references", unit="instance", file=sys.stderr, dynamic_ncols=True)
-        except ImportError:
-            bar = None
+    bar = progress_bar(None, "instance", shown=progress, desc="instances and references")  # None: the count is not known
     try:
-        return cached_instances(suite, out / "instances.json", progress=None if bar is None else bar.update, notes=notes)
+        return cached_instances(suite, out / "instances.json", progress=bar.update, notes=notes)
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()

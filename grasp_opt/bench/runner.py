@@ -17,12 +17,12 @@ rerun of the same command measures those runs; the new record supersedes the bug
 from __future__ import annotations
 
 import logging
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .progress import progress_bar
 from .records import append_record, load_records
 from .tasks import SCHEMA, is_bug, record_key, task_keys
 
@@ -107,34 +107,24 @@ def run_sweep(tasks: list[dict[str, Any]], path: Path, executor: Any, fresh: boo
     if stale:
         log.warning("ignoring %d record(s) of another record schema in %s (this version writes schema %s): "
                     "their runs are run again", stale, path, SCHEMA)
-    bar = _bar(len(planned), resumed, progress and bool(todo))
+    # The bar counts every planned run, the resumed ones from the start (``initial``).
+    bar = progress_bar(len(planned), "run", shown=progress and bool(todo), initial=resumed, desc="bench")
     written, interrupted = 0, False
     stream = executor.imap(todo)
     try:
         for record in stream:
             append_record(path, record)
             written += 1
-            if bar is not None:
-                bar.set_postfix_str(f"{record['set']} {record['solver']}/{record['preset']}", refresh=False)
-                bar.update(1)
+            bar.set_postfix_str(f"{record['set']} {record['solver']}/{record['preset']}", refresh=False)
+            bar.update(1)
             if on_record is not None:
                 on_record(record)
     except KeyboardInterrupt:
         interrupted = True
     finally:
         stream.close()  # stops the executor's workers on an interruption
-        if bar is not None:
-            bar.close()
+        bar.close()
     # A run recorded under both digests counts once; a later measured record supersedes a bug record.
     records = [r for r in _one_per_key(read_results(path), key_of) if key_of(r) in planned]
     return Sweep(path, len(planned), resumed, written, records, interrupted, limited)
 
-
-def _bar(total: int, initial: int, enabled: bool) -> Any:
-    if not enabled:
-        return None
-    try:
-        from tqdm import tqdm
-    except ImportError:  # the bench extra brings tqdm; without it, no bar
-        return None
-    return tqdm(total=total, initial=initial, unit="run", file=sys.stderr, dynamic_ncols=True, desc="bench")
