@@ -33,8 +33,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from grasp_opt.bench.progress import progress_bar  # noqa: E402
-from grasp_opt.bench.records import append_record, interrupted_run, load_records, still_to_do  # noqa: E402
+from grasp_opt.bench.records import ResumableRun  # noqa: E402
 
 DEFAULT_OUT = ROOT / "benchmarks" / "results" / "friction_scenes.jsonl"
 EXAMPLES = ("pushed_box_3d_friction.toml", "cube_lift_3d.toml", "pushed_box_friction.toml", "incline.toml",
@@ -135,23 +134,18 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
-    if args.fresh and args.out.exists():
-        args.out.unlink()
-    done = {(r["scene"], r["method"]) for r in load_records(args.out)}
+    run = ResumableRun.open(args.out, key=lambda r: (r["scene"], r["method"]), fresh=args.fresh)
     problems = scenes()
     planned = [(name, method) for name in problems for method in (("arrangement", "dfs") if args.reference else ("arrangement",))]
-    todo = still_to_do([key for key in planned if key not in done], len(planned), args.out, "scene", args.limit)
-    bar = progress_bar(len(todo), "scene", shown=not args.no_progress)
-    try:
+    todo = run.still_to_do(planned, lambda key: key, "scene", args.limit)
+    with run.loop(len(todo), "scene", shown=not args.no_progress) as bar:
         for name, method in todo:
             bar.set_description(name[:40])
-            append_record(args.out, run_one(name, problems[name], method, args.repeat))
+            run.keep(run_one(name, problems[name], method, args.repeat))
             bar.update(1)
-    except KeyboardInterrupt:
-        bar.close()
-        return interrupted_run(args.out)
-    bar.close()
-    print(markdown(load_records(args.out)))
+    if run.interrupted:
+        return run.exit_code()
+    print(markdown(run.records))
     if args.docs_table:
         import docs_tables  # benchmarks/docs_tables.py, beside this script
 
