@@ -389,29 +389,22 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
         if len(tried) - 1 >= max_refinements or modes in starts:
             continue
         sol = _as_exact(problem, twist, c_n, c_t, bound)
+        decided = False
         if sol is None and fixed_twist is not None and (fixed := structure_twist(problem, modes, twist)) is not None:
             verdict, convex = fixed_twist(modes, fixed, _slip_directions(problem, fixed))
             if verdict in ("optimal", "infeasible"):
-                starts[modes] = True
-                starts[(FIXED_TWIST, structure)] = True
+                decided = starts[modes] = starts[(FIXED_TWIST, structure)] = True
                 # A sliding contact that does not slip there was solved as sticking (its force anywhere
                 # in the cone, not only on it): a valid exact point whose power is at most the
                 # structure's, which therefore need not respect this leaf's bound.
                 floor = bound if convex is None or convex.status == FIXED_TWIST else -math.inf
                 sol = convex if verdict == "optimal" and accepted(convex, floor, c_n)[0] else None
-                tried[structure] = sol
-                if sol is None:
-                    continue
-                listed.add(structure)
-                exact.append((modes, status, sol.power, sol.normal_forces, sol.tangential_forces, sol.twist))
-                best = min(best, sol.power)
-                continue
-        if sol is None and have_casadi:
+        if sol is None and not decided and have_casadi:
             starts[modes] = True
             starts[structure] = starts.get(structure, 0) + 1
             sol = refine_sliding(problem, modes, coulomb_start(problem, modes, twist, c_n, c_t), max_iter)
             sol = sol if accepted(sol, bound, c_n)[0] else None
-        elif sol is None:
+        elif sol is None and not decided:
             starts[modes] = True
             starts[structure] = start_attempts  # nothing to retry with
         tried[structure] = sol

@@ -106,6 +106,11 @@ class Arrangement:
             out.setdefault(int(self.contact[j]), []).append(int(j))
         return out
 
+    @cached_property
+    def tangential_indices(self) -> np.ndarray:
+        """The tangential functions' indices (read at every closure test of the face search)."""
+        return np.flatnonzero(~self.normal)
+
     @cached_property  # read at every split
     def central(self) -> bool:
         """Every function vanishes at the zero twist (no hand moves): the faces are cones."""
@@ -251,8 +256,10 @@ def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: A
         faces = out
         if not faces:
             break
-    result = tuple(ModeFace(f.signs, np.linalg.solve(arr.metric, f.point), f.hull.shape[1],
-                            _face_modes(problem, arr, f, directions)) for f in faces)
+    points = np.array([f.point for f in faces]).reshape(len(faces), d)
+    twists = np.linalg.solve(arr.metric, points.T).T  # q = M^-1 z, all faces at once
+    result = tuple(ModeFace(f.signs, q, f.hull.shape[1], _face_modes(problem, arr, f, q, directions))
+                   for f, q in zip(faces, twists, strict=True))
     return ModeEnumeration(result, arr, counter[0], counter[1], created)
 
 
@@ -525,10 +532,9 @@ def _reach_clarabel(G: np.ndarray, g: np.ndarray, c: np.ndarray, target: float, 
     return y
 
 
-def _face_modes(problem: MotionProblem, arr: Arrangement, face: _Face, directions: int) -> tuple[tuple[Mode, ...], ...]:
-    """The closed mode assignments of a face (module docstring)."""
+def _face_modes(problem: MotionProblem, arr: Arrangement, face: _Face, q: np.ndarray, directions: int) -> tuple[tuple[Mode, ...], ...]:
+    """The closed mode assignments of a face whose point is the twist ``q`` (module docstring)."""
     options: list[tuple[Mode, ...]] = []
-    q = np.linalg.solve(arr.metric, face.point)
     _, v_tan = problem.relative_velocities(q)
     width = 2 * math.pi / directions
     for i in range(problem.n_contacts):
@@ -538,16 +544,16 @@ def _face_modes(problem: MotionProblem, arr: Arrangement, face: _Face, direction
         if problem.friction[i] <= 0:
             options.append((MAINTAINED_FRICTIONLESS,))
             continue
-        tangential = face.signs[(arr.contact == i) & ~arr.normal]
+        tangential = face.signs[arr.contact_lines[i]].tolist()  # a handful: plain ints beat numpy here
         if problem.dim == 2:
-            options.append(({0: STICKING, 1: SLIDING_POSITIVE, -1: SLIDING_NEGATIVE}[int(tangential[0])],))
+            options.append(({0: STICKING, 1: SLIDING_POSITIVE, -1: SLIDING_NEGATIVE}[tangential[0]],))
             continue
-        if np.all(tangential == 0):
+        if not any(tangential):
             options.append((STICKING,))
             continue
         angle = math.atan2(float(v_tan[i, 1]), float(v_tan[i, 0])) % (2 * math.pi)
         sectors = [int(angle // width) % directions]
-        if np.any(tangential == 0):  # on a boundary ray: the two sectors that share it
+        if 0 in tangential:  # on a boundary ray: the two sectors that share it
             j = int(round(angle / width)) % directions
             sectors = [(j - 1) % directions, j]
         options.append(tuple(Mode(ContactMode.SLIDING, angle=(j + 0.5) * width, sector=width) for j in sectors))
@@ -558,11 +564,11 @@ def below(faces_signs: np.ndarray, signs: np.ndarray, n_contacts: int, arr: Arra
     """Which of ``faces_signs`` (F x H) lie in the closure of the face with ``signs``: each
     normal zero stays zero; under a maintained contact, each tangential sign stays or becomes zero;
     under a separating one anything goes."""
-    normal_ok = np.all((signs[None, :n_contacts] == 1) | (faces_signs[:, :n_contacts] == 0), axis=1)
-    tangential = ~arr.normal
-    free = signs[arr.contact] == 1  # the owner separates in the upper face
-    t_upper = signs[None, :]
-    t_lower = faces_signs
-    t_ok = free[None, :] | (t_lower == 0) | (t_lower == t_upper)
-    t_ok = np.all(t_ok[:, tangential], axis=1) if np.any(tangential) else np.ones(len(faces_signs), bool)
-    return normal_ok & t_ok
+    normal_ok = ((signs[None, :n_contacts] == 1) | (faces_signs[:, :n_contacts] == 0)).all(axis=1)
+    tangential = arr.tangential_indices
+    if not tangential.size:
+        return normal_ok
+    free = signs[arr.contact[tangential]] == 1  # the owner separates in the upper face
+    t_lower = faces_signs[:, tangential]
+    t_ok = free[None, :] | (t_lower == 0) | (t_lower == signs[None, tangential])
+    return normal_ok & t_ok.all(axis=1)

@@ -32,7 +32,7 @@ contacts, relative to ``y . g_ext``, must be within the backend's check toleranc
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 
@@ -83,7 +83,12 @@ class WrenchRays:
         drive = float(y @ p.external_wrench)  # y . g_ext: > 0 for a separating ray
         if not drive > 0.0:
             return None
-        leak = sum(max(0.0, -m) for m in contact_minima(p, y, modes))
+        leak = 0.0
+        for minimum in contact_minima(p, y, modes):
+            if minimum < 0.0:
+                leak -= minimum
+                if leak > self.tolerance * drive:
+                    return None  # most rays fail on an early contact: stop there
         residual = leak / drive
         if not residual <= self.tolerance:
             return None
@@ -92,30 +97,31 @@ class WrenchRays:
                            program="contact mode, static part")
 
 
-def contact_minima(problem: MotionProblem, y: np.ndarray, modes: Sequence[Mode]) -> list[float]:
+def contact_minima(problem: MotionProblem, y: np.ndarray, modes: Sequence[Mode]) -> Iterator[float]:
     """Per contact, the least ``y . W_i c`` over its mode's force set with unit normal force (N m
-    or N, as ``y``'s units): the test of the module docstring."""
-    y_n = y @ problem.wrench_normal  # (n,)
-    y_tan = np.column_stack([y @ w for w in problem.tangent_wrenches])  # (n, axes)
-    out = []
+    or N, as ``y``'s units): the test of the module docstring (lazily, contact by contact)."""
+    y_n = (y @ problem.wrench_normal).tolist()  # a handful of contacts: plain floats beat numpy here
+    y_tan = [(y @ w).tolist() for w in problem.tangent_wrenches]
+    mu = problem.friction.tolist()
     for i, mode in enumerate(modes):
-        mu = float(problem.friction[i])
         if mode.kind is ContactMode.SEPARATING:
-            out.append(0.0)
-        elif mu <= 0:
-            out.append(float(y_n[i]))
-        elif mode.kind is ContactMode.STICKING or (mode.sector is None and mode.direction == 0):
-            out.append(float(y_n[i]) - mu * float(np.linalg.norm(y_tan[i])))
-        elif y_tan.shape[1] == 1:
-            out.append(float(y_n[i]) - mode.direction * mu * float(y_tan[i, 0]))
+            yield 0.0
+        elif mu[i] <= 0:
+            yield y_n[i]
+        elif len(y_tan) == 1:
+            y_t = y_tan[0][i]
+            if mode.kind is ContactMode.STICKING or mode.direction == 0:
+                yield y_n[i] - mu[i] * abs(y_t)
+            else:
+                yield y_n[i] - mode.direction * mu[i] * y_t
+        elif mode.kind is ContactMode.STICKING or mode.sector is None:  # a sector-free mode: the whole cone
+            yield y_n[i] - mu[i] * math.hypot(y_tan[0][i], y_tan[1][i])
         else:
-            out.append(float(y_n[i]) - mu * _arc_max(y_tan[i], mode.angle - mode.sector / 2, mode.angle + mode.sector / 2))
-    return out
+            yield y_n[i] - mu[i] * _arc_max(y_tan[0][i], y_tan[1][i], mode.angle - mode.sector / 2, mode.angle + mode.sector / 2)
 
 
-def _arc_max(v: np.ndarray, lo: float, hi: float) -> float:
-    """The largest ``v . (cos phi, sin phi)`` for ``phi`` in ``[lo, hi]`` (rad, ``hi - lo < 2 pi``)."""
-    size = float(math.hypot(v[0], v[1]))
-    if (math.atan2(float(v[1]), float(v[0])) - lo) % (2 * math.pi) <= hi - lo:
-        return size
-    return max(float(v[0]) * math.cos(lo) + float(v[1]) * math.sin(lo), float(v[0]) * math.cos(hi) + float(v[1]) * math.sin(hi))
+def _arc_max(v_t: float, v_o: float, lo: float, hi: float) -> float:
+    """The largest ``(v_t, v_o) . (cos phi, sin phi)`` for ``phi`` in ``[lo, hi]`` (rad, ``hi - lo < 2 pi``)."""
+    if (math.atan2(v_o, v_t) - lo) % (2 * math.pi) <= hi - lo:
+        return math.hypot(v_t, v_o)
+    return max(v_t * math.cos(lo) + v_o * math.sin(lo), v_t * math.cos(hi) + v_o * math.sin(hi))

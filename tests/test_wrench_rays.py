@@ -66,7 +66,7 @@ def test_the_closed_form_minimum_is_the_sampled_one(dim):
         y = rng.normal(size=problem.twist_size)
         for i, mu in enumerate(problem.friction):
             for mode in candidate_modes(float(mu), dim, 8):
-                closed = wr.contact_minima(problem, y, [mode if k == i else mode for k in range(problem.n_contacts)])[i]
+                closed = list(wr.contact_minima(problem, y, [mode] * problem.n_contacts))[i]
                 sampled = _sampled_minimum(problem, y, i, mode, rng)
                 scale = max(1.0, float(np.linalg.norm(y)))
                 assert sampled >= closed - 1e-9 * scale  # no force of the set goes below it
