@@ -360,6 +360,42 @@ def form_closure_by_bases(problem: MotionProblem) -> bool | None:
     return not bool(np.any(~both))  # a pair with every column on one side: q or -q escapes
 
 
+def escape_motion(contacts: Sequence[Contact], com: Sequence[float], length: float | None = None) -> np.ndarray | None:
+    """A motion that escapes a frictionless grasp without form closure: a unit twist ``q = (v_x,
+    v_y, omega)`` at ``com`` (omega scaled by ``length``, default the largest distance from ``com`` to
+    a contact) with ``W_n^T q >= 0`` (eq. 68: no contact penetrates), checked from the data; None when
+    there is none (form closure) or the grasp is rank-deficient in a way no pair of columns shows.
+
+    It is the extreme ray of :func:`form_closure_by_bases` (normal to two independent columns), the
+    one separating the most contacts. Used to say *how* a final grasp fails, e.g. "the object can
+    still turn about vertex v2"."""
+    com = np.asarray(com, dtype=float)
+    pts = np.array([np.asarray(c.point, float) for c in contacts]).reshape(-1, 2)
+    if len(pts) < 2:
+        return None
+    scale = float(length) if length else max(float(np.max(np.linalg.norm(pts - com, axis=1))), 1e-12)
+    W = np.array([[c.normal[0], c.normal[1], float(cross2(np.asarray(c.point, float) - com, c.normal)) / scale] for c in contacts]).T
+    W = W / np.linalg.norm(W, axis=0)
+    best, most = None, -1
+    m = W.shape[1]
+    for i in range(m):
+        for j in range(i + 1, m):
+            q = np.cross(W[:, i], W[:, j])
+            norm = float(np.linalg.norm(q))
+            if norm <= 1e-9:
+                continue
+            for sign in (1.0, -1.0):
+                r = sign * q / norm
+                s = r @ W
+                if np.all(s >= -1e-9):
+                    opened = int(np.sum(s > 1e-6))
+                    if opened > most:
+                        best, most = r, opened
+    if best is None:
+        return None
+    return np.array([best[0], best[1], best[2] / scale])
+
+
 # --- the lifting phase plane ------------------------------------------------------------------
 @dataclass(frozen=True)
 class LPPResult:

@@ -27,7 +27,11 @@ in the same order, so a plan the default grid finds is never changed by it.
 
 **Reasons.** A plan that cannot be found says what decides it where a fact does: no edge of the
 object has a translation region for either finger (Fig. 14; for the whole edge, the widest window
-any flat finger can make), or no hand in the ranges reaches one; else the last attempt's outcome.
+any flat finger can make), or no hand in the ranges reaches one; else the last attempt's outcome,
+preceded, when one holds, by the fact that rules out the roll and the combined strategy
+(§3.2's necessary condition ``d1 d5 < 0``, :func:`_roll_fact`): the centre of mass projects inside
+none of the edges a flat finger has a translation region on (whatever the hand), or no hand tried
+has an initial grasp on the ones it does.
 
 **The object** rests on ``support`` (default the table ``y = 0``) along one edge; with ``rest_on
 = k`` it is first placed on edge ``k`` (:func:`resting_pose`). Its pose in the plan is that of its
@@ -517,6 +521,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
         return sim.deadline is not None and time.perf_counter() > sim.deadline
 
     trials: list[HandTrial] = []
+    laid: set[tuple[int, int]] = set()  # (flat finger, edge) of every initial grasp lifted from
     best: tuple | None = None  # (hand, grasps, rejected, starts, attempts) reported
     if initial is None and not any(translation_edges(poly, c, float(mu), support).values()):
         # A fact about the object decides it before any hand is tried (Fig. 14): no search.
@@ -542,6 +547,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
             grasps = tuple(g for g in found if g.feasible)
             rejected = tuple(g for g in found if not g.feasible)
             starts = [(i, g.config) for i, g in enumerate(grasps[:per_hand])]
+            laid.update((g.flat_finger, g.edge) for g in grasps[:per_hand])
         else:
             grasps, starts = (), [(None, initial)]
         attempts: list[Attempt] = []
@@ -597,6 +603,9 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
         with_hands = "" if len(trials) == 1 else f" of each of {sum(t.grasps > 0 for t in trials)} hands with grasps ({len(trials)} tried)"
         reason = (f"no strategy ({', '.join(order)}) reached form closure from {tried}{with_hands} ({len(attempts)} attempts"
                   f"{'' if len(trials) == 1 else ' with the last hand'}); the last, {last.strategy} from {start}: {last.reason}")
+        fact = _roll_fact(poly, c, float(mu), support, laid) if initial is None else None
+        if fact is not None:
+            reason = f"{fact}; {reason}"
     if not last.success and late():
         reason = f"time limit of {float(time_limit):g} s reached (plan(..., time_limit=...), --time-limit): " + reason
     return Plan(last.success, reason, attempts=tuple(attempts), chosen=len(attempts) - 1, **common)
@@ -619,6 +628,34 @@ def _no_grasp_reason(poly: ConvexPolygon, com: np.ndarray, mu: float, support: S
     return (f"no feasible initial grasp (pre-liftoff, §3.1): the translation region exists ({where}) but none of the "
             f"{len(trials)} hands tried in the ranges ({ranges.describe()}) reaches it without interference or a joint limit; "
             f"the last: {detail}")
+
+
+def _roll_fact(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support, laid: set[tuple[int, int]]) -> str | None:
+    """The fact that rules out the roll and the combined strategy, when one does. An object on a
+    horizontal finger along an edge the centre of mass does not project inside tips off (§3.2's
+    necessary condition, d1 and d5 of opposite signs: :func:`~grasp_opt.planning.strategies.roll_obstacle`),
+    and an initial grasp lays a finger only on an edge with a translation region (§3.1). So: none of
+    those edges has the centre of mass over it (whatever the hand); or some has, but no initial grasp
+    of the hands tried lies on it (``laid``: the (flat finger, edge) pairs lifted from). None otherwise."""
+    from .strategies import com_over_edge
+
+    pairs = sorted(key for key, ok in translation_edges(poly, com, mu, support).items() if ok)
+    edges = sorted({k for _, k in pairs})
+    if not edges:
+        return None
+    covered = [(f, k) for f, k in pairs if com_over_edge(poly, com, k)]
+    listed = ", ".join(str(k) for k in edges)
+    if not covered:
+        return (f"no roll is possible whatever the hand: the centre of mass projects inside none of the edges a flat finger has a "
+                f"translation region on (edge{'s' * (len(edges) > 1)} {listed}), so the object tips off a horizontal finger "
+                f"(§3.2: d1 and d5 must have opposite signs) and only the pusher strategy can reach form closure")
+    if laid and not any(com_over_edge(poly, com, k) for _, k in laid):
+        need = ", ".join(f"finger {f} on edge {k}" for f, k in covered)
+        found = ", ".join(f"finger {f} on edge {k}" for f, k in sorted(laid))
+        return (f"a roll needs a flat finger on an edge the centre of mass projects inside ({need}: it has a translation region), "
+                f"but no hand tried has an initial grasp there (they lay {found}, where the object tips off a horizontal finger, "
+                f"§3.2: d1 and d5 must have opposite signs)")
+    return None
 
 
 def _side_facts(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support) -> dict[tuple[int, int], str]:

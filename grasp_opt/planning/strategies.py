@@ -25,7 +25,24 @@ counter-clockwise, finger 1 clockwise.
   answer there is degenerate (the object may drift off the palm at no cost in power).
 * :class:`CombinedStrategy` (Fig. 24) — the pusher until the pusher's LPP vertex ``y2`` reaches
   the ``cos psi`` axis (``d2 = 0``, a guard), then the roll. If pushing moves ``d2`` away from 0 (or
-  ``d2`` is already 0) the roll starts at once.
+  ``d2`` is already 0) the roll starts at once. If the roll's necessary condition does not hold yet
+  (below) the push and the roll are *blended* first (label ``"push+roll"``): the pusher moves the
+  object along the flat finger toward the palm, so that the finger's tip passes the centre of mass,
+  while the palm turns just enough to keep the origin in the middle of the LPP triangle's cut by
+  the ``d`` axis (:func:`lpp_cut`) — pushing alone moves that cut away from the flat finger's
+  vertices and loses force closure on one side (Fig. 22), rolling alone moves it toward them and
+  loses it on the other (Fig. 23), so the two together keep it. The roll takes over once the arms
+  straddle the centre of mass by ``ROLL_MARGIN`` of the object's size.
+
+**The roll's necessary condition** (§3.2: "d1 and d3 [d5] have opposite signs"),
+:func:`roll_obstacle`: with the finger angles fixed the object does not move on the hand, the flat
+finger's moment arms are constant, and at the finger's horizontal its two LPP vertices reach the
+``d`` axis: the triangle contains the origin there only if ``d1 d5 < 0``. So a roll from arms of
+one sign loses force closure before the slide (frictionless: exactly, barring a new contact on the
+way; the guarded slide needs ``d1 d5 < 0`` at any ``mu``, and every successful roll of the
+generated set met it at its start). The roll strategy stops at its first step with that fact
+instead of rolling a hundred steps into it; when the centre of mass does not project inside the
+flat edge at all (:func:`com_over_edge`) no push can help either, a fact about the object.
 
 **Which contact breaks at a jump** (Fig. 21). With finger 1 vertical the valid region has a
 simple reading: finger 1's forces are horizontal, so the finger-2 force line must cross the
@@ -45,7 +62,9 @@ and the shared primitives); the concrete strategies are frozen dataclasses enter
 :class:`~grasp_opt.errors.ValidationError` listing the registered names.
 
 All three end with the *envelopment*: once the object touches the palm, every finger holding fewer
-than two contacts closes until the grasp has form closure (where the simulator stops).
+than two contacts closes until the grasp has form closure (where the simulator stops). When both
+fingers lie flat without it, the stop says how the object can still move (:func:`escape_text`:
+the extreme ray of eq. 68's cone, e.g. a turn about the vertex in the palm's corner).
 
 **The roll's sufficient condition** (§3.2, OCR "d1 and d3" read d1 and d5, the contacts on finger
 1). In this package's LPP (``cos psi`` to the right, ``d`` up; finger 1 on the right so
@@ -76,6 +95,7 @@ import numpy as np
 
 from ..conventions import cross2
 from ..errors import ValidationError
+from .closure import escape_motion
 from .contacts import DetectedContact
 from .hand import FINGER1, FINGER2, PALM
 from .jacobian import hand_velocity
@@ -150,11 +170,127 @@ def rise_rate(snapshot: Snapshot, rates: tuple[float, ...], band: float) -> floa
     return need + max(0.0, band / 2 - lowest) * spin
 
 
+def flat_pair(view: StepView) -> tuple[str, tuple[DetectedContact, ...], tuple[float, ...]] | None:
+    """The flat finger, its two contacts and their moment arms ``d_i`` (m, eq. 70) about the centre
+    of mass, or None when no finger holds exactly two contacts of a common normal."""
+    flat = view.flat_link
+    if flat is None:
+        return None
+    pair = view.snapshot.on(flat)
+    if len(pair) != 2 or float(pair[0].normal @ pair[1].normal) < math.cos(1e-3):
+        return None
+    com = view.snapshot.com
+    return flat, pair, tuple(moment_arm(c, com) for c in pair)
+
+
+def _flat_edge(pair: tuple[DetectedContact, ...], n_vertices: int) -> int | None:
+    """The object's edge lying on the flat finger: the edge of an edge contact, or the edge between
+    two consecutive vertex contacts."""
+    edges = [c.feature for c in pair if "@edge" in c.name]
+    if edges:
+        return edges[0]
+    a, b = sorted(c.feature for c in pair)
+    if (b - a) == 1:
+        return a
+    if (a, b) == (0, n_vertices - 1):
+        return b
+    return None
+
+
+def com_over_edge(polygon: Any, com: np.ndarray, edge: int, margin: float = 0.0) -> bool:
+    """Does the centre of mass project strictly inside ``edge`` (by more than ``margin``, m)? The
+    object can rest on a horizontal finger along that edge only if it does (gravity's line must pass
+    between the supporting contacts, §3.2)."""
+    a, b = polygon.edge(edge)
+    e = b - a
+    length = float(np.linalg.norm(e))
+    t = float((com - a) @ e) / length
+    return margin < t < length - margin
+
+
+def roll_obstacle(view: StepView) -> tuple[str, str] | None:
+    """Why a roll from this state cannot end with the object sliding down the flat finger (§3.2:
+    "a condition of necessity is that d1 and d5 have opposite signs"), or None when it can.
+
+    During the roll the finger angles are fixed, so the object does not move relative to the hand
+    and the moment arms ``d1``, ``d5`` of the flat finger's contacts are constant; as the finger
+    reaches the horizontal its LPP vertices reach the ``d`` axis, and the LPP triangle contains the
+    origin there only if ``d1 d5 < 0``. With ``d1 d5 >= 0`` force closure is therefore lost before the
+    slide (frictionless: exactly, unless a new contact is made on the way; the guarded slide itself
+    requires ``d1 d5 < 0`` at any ``mu``). Returns ``(kind, why)``: ``kind`` is ``"object"`` when the
+    centre of mass does not project inside the flat edge at all (a fact about the object: no push
+    can help), ``"push"`` when it projects beyond the finger's tip (pushing the object along the
+    finger toward the palm moves the tip's contact past it)."""
+    found = flat_pair(view)
+    if found is None:
+        return None
+    flat, pair, arms = found
+    tol = view.contact_tol
+    if min(arms) < -tol and max(arms) > tol:
+        return None
+    snap = view.snapshot
+    text = ", ".join(f"{c.name} {1e3 * d:.3g} mm" for c, d in zip(pair, arms, strict=True))
+    edge = _flat_edge(pair, snap.polygon.n_vertices)
+    if edge is not None and not com_over_edge(snap.polygon, snap.com, edge, tol):
+        return "object", (f"the centre of mass does not project inside edge {edge}, which lies on {flat} (moment arms {text}): "
+                          f"the object tips off {flat} when it is horizontal, whatever the push (§3.2: d1 and d5 must have opposite signs)")
+    return "push", (f"the moment arms of {flat}'s contacts about the centre of mass have one sign ({text}): rolled with "
+                    f"the fingers fixed, the object would tip before it slides down {flat} (§3.2: d1 and d5 must have opposite signs)")
+
+
+def escape_text(view: StepView) -> str:
+    """How the object can still leave the grasp of ``view`` (eq. 68 fails): the escaping motion of
+    :func:`~grasp_opt.planning.closure.escape_motion` as a turn about a point (named after the
+    object's vertex there, if any) or a slide, and the contacts it opens; "" when there is none."""
+    snap = view.snapshot
+    q = escape_motion(view.contacts, snap.com)
+    if q is None:
+        return ""
+    v, w = q[:2], float(q[2])
+    opened = [c.name for c in view.contacts
+              if float(c.normal @ (v + w * np.array([-(c.point - snap.com)[1], (c.point - snap.com)[0]]))) > 1e-6 * float(np.linalg.norm(q))]
+    opens = f", opening {', '.join(opened)}" if opened else ""
+    if abs(w) * view.size <= 1e-6 * float(np.linalg.norm(v)):
+        angle = math.degrees(math.atan2(v[1], v[0]))
+        return f"it can still slide toward {angle:.0f} deg{opens}"
+    centre = snap.com + np.array([-v[1], v[0]]) / w
+    gaps = np.linalg.norm(snap.polygon.vertices - centre, axis=1)
+    k = int(np.argmin(gaps))
+    at = f" (near vertex v{k})" if gaps[k] <= 0.15 * view.size else ""
+    sense = "counter-clockwise" if w > 0 else "clockwise"
+    return f"it can still turn {sense} about ({centre[0]:.4g}, {centre[1]:.4g}) m{at}{opens}"
+
+
+def lpp_cut(contacts: tuple[DetectedContact, ...], com: np.ndarray) -> tuple[float, float] | None:
+    """The LPP triangle's cut by the ``d`` axis (``cos psi = 0``): ``(lo, hi)`` (m), or None when it
+    does not cross it (eq. 70; gravity along -y). Force closure of three contacts needs the origin
+    inside, ``lo < 0 < hi`` (and eq. 19)."""
+    points = [(float(c.normal[0]), moment_arm(c, com)) for c in contacts]
+    cuts = []
+    for i in range(len(points)):
+        (x1, d1), (x2, d2) = points[i], points[(i + 1) % len(points)]
+        if x1 == x2:
+            if x1 == 0.0:
+                cuts += [d1, d2]
+            continue
+        if min(x1, x2) <= 0.0 <= max(x1, x2):
+            cuts.append(d1 + (d2 - d1) * (0.0 - x1) / (x2 - x1))
+    if len(cuts) < 2:
+        return None
+    return min(cuts), max(cuts)
+
+
+#: How far (a fraction of the object's size) the blended push takes the flat finger's tip past the
+#: centre of mass before the roll takes over, so that the slide down the finger starts with margin.
+ROLL_MARGIN = 0.02
+
+
 @dataclass(frozen=True)
 class Memory:
-    """A strategy's memory: its ``phase``, the roll's ``sense`` (+1 CCW, -1 CW), the palm angle
-    ``target`` of the over-roll and, in the combined strategy, the last ``(contact, d2)`` seen on the
-    pusher."""
+    """A strategy's memory: its ``phase`` (``start``, ``liftoff``, ``push``, ``blend`` — the combined
+    strategy's push and roll together —, ``roll``, ``overroll``, ``envelop``), the roll's ``sense`` (+1
+    CCW, -1 CW), the palm angle ``target`` of the over-roll and, in the combined strategy, the last
+    ``(contact, d2)`` seen on the pusher."""
 
     phase: str = "start"
     sense: int = 0
@@ -182,7 +318,9 @@ class Strategy(ABC):
     def _envelop(self, view: StepView, memory: Memory) -> Decision:
         motion = envelop(view, self.rate)
         if motion is None:
-            return None, memory, "the object touches the palm and both fingers lie flat on it, without form closure"
+            escape = escape_text(view)
+            return None, memory, ("the object touches the palm and both fingers lie flat on it, without form closure"
+                                  + (f": {escape}" if escape else ""))
         return motion, replace(memory, phase="envelop"), None
 
     def _push(self, view: StepView, memory: Memory, guard=None) -> Decision:
@@ -306,6 +444,10 @@ class RollStrategy(Strategy):
         lift = self._lift(view, memory, self.liftoff, self.lift_clearance or 0.01 * view.size)
         if lift is not None:
             return lift
+        if memory.phase in ("start", "liftoff"):
+            obstacle = roll_obstacle(view)  # the arms are constant during the roll: decided here, not 100 steps on
+            if obstacle is not None:
+                return None, memory, f"no roll: {obstacle[1]}"
         return self._roll(view, memory, band)
 
 
@@ -328,6 +470,8 @@ class CombinedStrategy(Strategy):
             return self._envelop(view, memory)
         if memory.phase == "roll":
             return self._roll(view, memory, band)
+        if memory.phase == "blend":
+            return self._blend(view, memory, band)
         flat = view.flat_link
         if flat is None:
             return None, memory, "no finger lies flat on the object: there is no pusher strategy"
@@ -341,7 +485,7 @@ class CombinedStrategy(Strategy):
             reached = view.guard_hit is not None or abs(d2) <= view.contact_tol
             away = self._moving_away(memory, contact, d2, pusher, view.snapshot.com, view.contact_tol)
             if reached or away:
-                return self._roll(view, replace(memory, phase="roll"), band)
+                return self._blend(view, memory, band)
 
         def guard(s: Snapshot) -> float:
             mine = s.on(pusher)
@@ -350,6 +494,41 @@ class CombinedStrategy(Strategy):
 
         motion, new, why = self._push(view, memory, guard if view.lifted else None)
         return motion, replace(new, last=(contact.name, d2)), why
+
+    def _blend(self, view: StepView, memory: Memory, band: float) -> Decision:
+        """The roll, once its necessary condition holds (:func:`roll_obstacle`); before that, the
+        push and the roll blended: the pusher moves the object along the flat finger toward the palm
+        until the finger's tip passes the centre of mass (``d1 d5 < 0``), while the palm turns just
+        enough to keep the origin near the middle of the LPP triangle's cut by the ``d`` axis (the
+        push moves the cut away from the flat finger's vertices, the roll toward them: Fig. 23)."""
+        obstacle = roll_obstacle(view)
+        found = flat_pair(view)
+        if memory.phase == "blend" and found is None:  # a jump under way (Fig. 21): the push goes on until one finger is flat again
+            motion, memory, why = self._push(view, memory)
+            return (None if motion is None else HandMotion(motion.rates, "push+roll")), replace(memory, phase="blend"), why
+        if memory.phase == "blend" and obstacle is None:
+            margin = ROLL_MARGIN * view.size  # blended until the tip is clearly past the centre of mass
+            if not (min(found[2]) < -margin and max(found[2]) > margin):
+                obstacle = ("push", "")
+        if obstacle is None:
+            return self._roll(view, replace(memory, phase="roll", sense=0), band)
+        kind, why = obstacle
+        if kind == "object":
+            return None, memory, f"no roll: {why}"
+        flat, pair, arms = found  # type: ignore[misc]  # roll_obstacle found the pair
+        pusher = other(flat)
+        on = view.snapshot.on(pusher)
+        sense = -1 if flat == FINGER1 else 1
+        push = 1.0  # the pusher alone while a jump is under way (four contacts)
+        if len(on) == 1 and len(view.contacts) == 3:
+            cut = lpp_cut(pair + on, view.snapshot.com)
+            if cut is not None and cut[1] > cut[0]:
+                lo, hi = cut
+                side = -1.0 if sum(arms) < 0 else 1.0  # the flat finger's LPP vertices (mostly) below / above the axis
+                push = min(1.0, max(0.0, 0.5 + 2.0 * side * 0.5 * (lo + hi) / (hi - lo)))
+        q = np.array(closing(pusher, push * self.rate)) + np.array((0.0, 0.0, (1.0 - push) * sense * self.rate, 0.0, 0.0))
+        q[1] = rise_rate(view.snapshot, tuple(q), band)
+        return HandMotion(tuple(q), "push+roll"), replace(memory, phase="blend", sense=sense), None  # type: ignore[arg-type]
 
     def _moving_away(self, memory: Memory, contact: DetectedContact, d2: float, pusher: str, com: np.ndarray, tol: float) -> bool:
         """Does pushing move ``d2`` away from 0? From the last step on the same contact; else, for
@@ -372,5 +551,6 @@ def strategy(name: str | Strategy, **options: Any) -> Strategy:
     return strategy_class(name)(**options)
 
 
-__all__ = ["CombinedStrategy", "Memory", "PusherStrategy", "RollStrategy", "STRATEGIES", "Strategy", "clearance", "closing",
-           "envelop", "moment_arm", "other", "register", "rise_rate", "strategy", "strategy_class", "touches_palm"]
+__all__ = ["CombinedStrategy", "Memory", "PusherStrategy", "ROLL_MARGIN", "RollStrategy", "STRATEGIES", "Strategy", "clearance", "closing",
+           "com_over_edge", "envelop", "escape_text", "flat_pair", "lpp_cut", "moment_arm", "other", "register", "rise_rate",
+           "roll_obstacle", "strategy", "strategy_class", "touches_palm"]
