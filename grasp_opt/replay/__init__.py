@@ -6,7 +6,8 @@
   the final grasp holds;
 * :class:`ReplaySettings` (:mod:`.settings`): speeds, model stiffness and tolerances;
 * :mod:`.model`: the MuJoCo model of a planar scene (:class:`PlanarScene`, :func:`build_scene`);
-* :mod:`.drive`: the plan's hand path re-timed to a quasi-static speed;
+* :mod:`.drive`: the plan's hand path re-timed to a quasi-static speed; :mod:`.slide`: a guarded
+  slide's wait and how it went (:class:`SlideRecord`);
 * :mod:`.measure`: contacts, overlap and pose differences; :mod:`.plan_record`: reading a plan;
 * :mod:`.cli`: ``grasp-opt plan --validate``.
 
@@ -28,9 +29,10 @@ _LAZY: dict[str, str] = {
     "PlanRecord": "plan_record", "read_plan": "plan_record",
     "ReplayReport": "replay", "replay_plan": "replay",
     "ReplaySettings": "settings",
+    "SlideRecord": "slide",
 }
 
-__all__ = ["build_scene", "mujoco_version", "read_plan", "replay_plan", "MujocoMissingError", "PlanRecord", "PlanarScene", "PointPusher", "ReplayContact", "ReplayReport", "ReplaySettings"]
+__all__ = ["build_scene", "mujoco_version", "read_plan", "replay_plan", "MujocoMissingError", "PlanRecord", "PlanarScene", "PointPusher", "ReplayContact", "ReplayReport", "ReplaySettings", "SlideRecord"]
 
 
 __getattr__, __dir__ = lazy_attributes(__name__, _LAZY, globals())
@@ -43,3 +45,4 @@ if TYPE_CHECKING:  # static checkers and IDEs see the eager imports
     from .plan_record import PlanRecord, read_plan  # noqa: F401
     from .replay import ReplayReport, replay_plan  # noqa: F401
     from .settings import ReplaySettings  # noqa: F401
+    from .slide import SlideRecord  # noqa: F401

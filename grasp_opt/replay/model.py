@@ -20,6 +20,15 @@ so the plan's coordinates, angles (CCW about ``+z``) and the hand's joint values
   (issue 13's check found mesh-to-capsule contact less faithful). The corner spheres touch the
   support and the links; the inset hull touches only the fingertips and pushers (a link's end on
   an object edge).
+* **Fingertips and pushers are ten times smaller** (radius ``tip_radius_factor`` x L, the hull
+  inset by that radius). The hull grown by a tip's sphere is the polygon with its corners rounded
+  to the tip's radius, so where a flush edge's end vertex crosses a fingertip (a guarded slide
+  down a finger, paper §3.2) a tip of the corner spheres' radius ``r`` let the object dip into a
+  notch between the rounded corner and the end of the link's box (``r tan^2(phi/2) / 8`` deep for
+  an exterior angle ``phi``, ~5 micrometres; a flank of slope ``tan(phi/2) / 2``, ~0.24) that
+  held the object until the hand had turned ~0.1 rad further; with the tip at ``r / 10`` the notch
+  is ~40 times shallower, its flank ~7 times less steep, and the next step of the plan frees the
+  object (docs/guide/planning.md).
 * **The hand** is heavy (each link ``hand_mass_ratio`` x the object's mass), gravity-compensated,
   and driven joint by joint (``x``, ``y``, ``theta_p`` of the palm, ``theta1``, ``theta2`` of the
   fingers, the signs of :mod:`grasp_opt.planning.hand`) by critically damped position servos of
@@ -156,7 +165,7 @@ def _inertial(mass: float, at: tuple[float, float], izz: float) -> str:
     return f'<inertial pos="{_vec(at[0], at[1], 0.0)}" mass="{_f(mass)}" diaginertia="{_vec(izz, izz, izz)}"/>'
 
 
-def _hand_xml(hand: PlanarHand, mass: float, depth: float, thick: float, r: float) -> str:
+def _hand_xml(hand: PlanarHand, mass: float, depth: float, thick: float, r: float, tip: float) -> str:
     """The hand's bodies in the palm frame (palm along +x, grasp side -y; fingers hang along -y at
     zero joint angle; finger 1's grasp side is -x, finger 2's +x)."""
     lp, l1, l2 = hand.palm_length, hand.finger1_length, hand.finger2_length
@@ -170,9 +179,9 @@ def _hand_xml(hand: PlanarHand, mass: float, depth: float, thick: float, r: floa
     # A fingertip is the link's vertex nearest the object: the tip of its segment, or the
     # rectangle's inner corner; a sphere of radius r on it.
     f1 = (_geom(FINGER1, "box", (mid, -0.5 * l1), (0.5 * depth_of_box, 0.5 * l1, depth), "0.12 0.47 0.71 1")
-          + _geom(f"{FINGER1}_tip", "sphere", (-face, -l1), (r,), "0.12 0.47 0.71 1"))
+          + _geom(f"{FINGER1}_tip", "sphere", (-face, -l1), (tip,), "0.12 0.47 0.71 1"))
     f2 = (_geom(FINGER2, "box", (-mid, -0.5 * l2), (0.5 * depth_of_box, 0.5 * l2, depth), "0.84 0.15 0.16 1")
-          + _geom(f"{FINGER2}_tip", "sphere", (face, -l2), (r,), "0.84 0.15 0.16 1"))
+          + _geom(f"{FINGER2}_tip", "sphere", (face, -l2), (tip,), "0.84 0.15 0.16 1"))
     return (f'<body name="palm_body" gravcomp="1">'
             f'<joint name="hand_x" type="slide" axis="1 0 0"/><joint name="hand_y" type="slide" axis="0 1 0"/>'
             f'<joint name="hand_theta_p" type="hinge" axis="0 0 1"/>{_inertial(mass, (0.0, 0.0), mass * lp * lp / 12)}{palm}'
@@ -188,6 +197,7 @@ def scene_xml(scene: PlanarScene, settings: ReplaySettings) -> tuple[str, float]
     body = np.asarray(scene.body_vertices, float)
     size = object_size(body)
     r = settings.sphere_radius_factor * size
+    tip = settings.tip_radius_factor * size  # fingertips and pushers, against the hull inset by it
     if not inset_fits(body, r):
         raise ValidationError("replay.sphere_radius_factor", f"gives spheres of {r:.3g} m too large for the object's edges",
                               "give a smaller sphere_radius_factor (the outline inset by the radius must keep every edge)")
@@ -195,7 +205,7 @@ def scene_xml(scene: PlanarScene, settings: ReplaySettings) -> tuple[str, float]
     thick = settings.link_thickness_factor * size
     heavy = settings.hand_mass_ratio * scene.mass
     corners = "".join(_geom(f"obj_v{i}", "sphere", tuple(v), (r,), "0.2 0.29 0.37 1") for i, v in enumerate(body))
-    inset = corner_sphere_centres(body, r)  # the outline moved in by r: the spheres on the hand touch it
+    inset = corner_sphere_centres(body, tip)  # the outline moved in by the tips' radius: the fingertips and pushers touch it
     hull_vertices = " ".join(_vec(x, y, z) for x, y in inset for z in (-depth, depth))
     needs_hull = scene.hand is not None or bool(scene.pushers)
     hull = '<geom name="obj_hull" type="mesh" mesh="object_hull" contype="0" conaffinity="0" rgba="0.91 0.93 0.95 0.5"/>' if needs_hull else ""
@@ -216,13 +226,13 @@ def scene_xml(scene: PlanarScene, settings: ReplaySettings) -> tuple[str, float]
             world.append(_geom(SUPPORT, "box", (0.5 * (lo + hi), h - size), (0.5 * (hi - lo), size, depth), "0.6 0.6 0.6 1"))
         pairs += [_pair(f"obj_v{i}", SUPPORT, scene.support_mu, settings) for i in range(len(body))]
     if scene.hand is not None:
-        world.append(_hand_xml(scene.hand, heavy, depth, thick, r))
+        world.append(_hand_xml(scene.hand, heavy, depth, thick, r, tip))
         pairs += [_pair(f"obj_v{i}", link, scene.hand_mu, settings) for link in (PALM, FINGER1, FINGER2) for i in range(len(body))]
         pairs += [_pair("obj_hull", f"{link}_tip", scene.hand_mu, settings) for link in (FINGER1, FINGER2)]
     for p in scene.pushers:
         world.append(f'<body name="{p.name}_body" pos="{_vec(p.position[0], p.position[1], 0.0)}" gravcomp="1">'
                      f'<joint name="{p.name}_x" type="slide" axis="1 0 0"/><joint name="{p.name}_y" type="slide" axis="0 1 0"/>'
-                     f'{_inertial(heavy, (0.0, 0.0), heavy * r * r)}{_geom(p.name, "sphere", (0.0, 0.0), (r,), "0.8 0.4 0.1 1")}</body>')
+                     f'{_inertial(heavy, (0.0, 0.0), heavy * tip * tip)}{_geom(p.name, "sphere", (0.0, 0.0), (tip,), "0.8 0.4 0.1 1")}</body>')
         pairs.append(_pair("obj_hull", p.name, p.mu, settings))
     joints = (list(HAND_JOINTS) if scene.hand is not None else []) + [f"{p.name}_{a}" for p in scene.pushers for a in "xy"]
     actuators = "".join(f'<position name="servo_{jn}" joint="{jn}" kp="1"/>' for jn in joints)

@@ -8,7 +8,9 @@ Every default below was chosen by checking the MuJoCo set-up against closed form
 * ``sphere_radius_factor`` 0.5% of the object's size: every vertex that touches a face (the
   object's corners, the fingertips, a pusher) is a sphere of that radius on the vertex, and every
   face steps back by the radius, so a vertex-face contact is exact at any orientation and a flush
-  edge has its two contact points (:mod:`.model`);
+  edge has its two contact points (:mod:`.model`); ``tip_radius_factor`` a tenth of that for the
+  fingertips and pushers (against the outline inset by their radius), so that the object's corners
+  they see are rounded by 0.05% L only (a larger tip caught a guarded slide in a notch at the tip);
 * ``contact_timeconst`` 1 ms (``solref``), 5 time steps of 0.2 ms: stiff contacts (a few
   micrometres of overlap under the grasp's forces) that the step still resolves;
 * ``impratio`` 100 with elliptic cones: static friction that holds (creep under a micrometre in
@@ -35,33 +37,44 @@ class ReplaySettings:
     size ``L``, the largest distance from its centre of mass to a vertex).
 
     Driving: ``speed`` (m/s), the fastest hand or object point's speed; ``settle_time`` (s) at the
-    initial grasp before the hand moves; ``slide_time_limit`` (s): during a plan's guarded slide the
-    hand stays still until the object has slid and come to rest, at most this long (just past
-    horizontal, gravity's pull along the finger is small); ``hold_time`` (s) the hand stays still
-    at the end.
+    initial grasp before the hand moves; a plan's guarded slide (:mod:`.slide`): the hand stays
+    still at the slide's knot until the object has come to rest — its fastest point slower than
+    ``rest_speed_factor`` x L per second for ``rest_time`` (s) — or for ``slide_time_factor`` x the
+    plan's free slide time ``sqrt(2 d / a)``, at most ``slide_time_limit`` (s) (the plan slides at
+    a pull ``a`` of ~1e-5 g); if the object stalled, the hand follows the plan on and waits so at
+    each knot until the object is back within the tolerances; ``hold_time`` (s) the hand stays
+    still at the end.
     Model: ``timestep`` (s), ``contact_timeconst`` (s, MuJoCo's ``solref``), ``contact_dampratio``,
-    ``impratio``, ``sphere_radius_factor`` (corner spheres, x L), ``link_thickness_factor`` (collision
+    ``impratio``, ``sphere_radius_factor`` (corner spheres, x L), ``tip_radius_factor`` (fingertip and
+    pusher spheres, x L), ``link_thickness_factor`` (collision
     boxes of zero-thickness links, x L), ``hand_mass_ratio`` (each link's mass / the object's),
     ``servo_frequency`` (Hz) and ``servo_damping`` (ratio). Verdicts: ``agreement_tolerance`` (largest
-    position deviation, x L) and ``angle_tolerance`` (rad) for :attr:`ReplayReport.agrees`;
+    position deviation, x L) and ``angle_tolerance`` (rad) for :attr:`ReplayReport.agrees`, and ``slide_lag_tolerance`` (rad): how much
+    further a hand angle may turn along the plan's path than the plan before a stalled guarded slide
+    has happened (the knots in between, the slide's transit, are reported, not compared);
     ``hold_tolerance`` (x L) and ``hold_angle_tolerance`` (rad): the most the object may move during
     the last half of the hold for the grasp to hold it."""
 
     speed: float = 0.005
     settle_time: float = 0.2
     slide_time_limit: float = 5.0
+    slide_time_factor: float = 2.0
+    rest_speed_factor: float = 2e-3
+    rest_time: float = 0.25
     hold_time: float = 1.0
     timestep: float = 2e-4
     contact_timeconst: float = 0.001
     contact_dampratio: float = 1.0
     impratio: float = 100.0
     sphere_radius_factor: float = 0.005
+    tip_radius_factor: float = 0.0005
     link_thickness_factor: float = 0.1
     hand_mass_ratio: float = 1000.0
     servo_frequency: float = 20.0
     servo_damping: float = 1.0
     agreement_tolerance: float = 0.02
     angle_tolerance: float = 0.05
+    slide_lag_tolerance: float = 0.05
     hold_tolerance: float = 1e-3
     hold_angle_tolerance: float = 1e-2
 
@@ -71,7 +84,7 @@ class ReplaySettings:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
                 raise ValidationError(f"replay.{f.name}", f"is {value!r}", "give a finite number")
             object.__setattr__(self, f.name, float(value))
-            zero_ok = f.name in ("settle_time", "slide_time_limit")
+            zero_ok = f.name in ("settle_time", "slide_time_limit", "slide_lag_tolerance")
             if float(value) < 0 or (float(value) == 0 and not zero_ok):
                 raise ValidationError(f"replay.{f.name}", f"is {value!r}", "give a positive number" + (" or 0" if zero_ok else ""))
         if self.contact_timeconst < 2 * self.timestep:
