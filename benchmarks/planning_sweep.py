@@ -188,6 +188,10 @@ def reason_class(success: bool, reason: str, outcome: str | None) -> str:
         return "no hand in the ranges reaches the translation region"
     if "no feasible initial grasp" in reason:
         return "no feasible initial grasp (given hand)"
+    if reason.startswith("no roll is possible whatever the hand"):
+        return "no roll possible: the centre of mass is over no edge a flat finger can take (§3.2)"
+    if reason.startswith("a roll needs a flat finger"):
+        return "no hand tried lays a finger on the edge a roll needs (§3.2)"
     return f"lifting failed: {outcome or 'unknown'}"
 
 
@@ -244,6 +248,8 @@ def replay_one(record: dict[str, Any], speed: float | None = None) -> dict[str, 
     except Exception as exc:  # a bug or a plan MuJoCo cannot take: recorded, the sweep goes on
         return {**key, "schema": REPLAY_SCHEMA, "error": f"{type(exc).__name__}: {exc}", "time_s": time.perf_counter() - t0}
     return {**key, "schema": REPLAY_SCHEMA, "error": None, "agrees": rep.agrees, "holds": rep.holds,
+            "agrees_at_every_step": rep.agrees_at_every_step, "slides": [slide.as_dict() for slide in rep.slides],
+            "transit_steps": list(rep.transit_steps),
             "max_position_deviation": rep.max_position_deviation, "max_position_deviation_relative": rep.max_position_deviation_relative,
             "max_angle_deviation": rep.max_angle_deviation, "final_position_deviation": rep.final_position_deviation,
             "final_angle_deviation": rep.final_angle_deviation, "first_divergence": rep.first_divergence,
@@ -329,7 +335,11 @@ def _replay_section(replays: list[dict[str, Any]], by_mu: dict[float, list[dict[
     lines += [head, rule,
               row("replayed / successes", lambda good, rs, recs: f"{len(rs)}/{sum(r['success'] for r in recs)}"),
               row("replay errors", lambda good, rs, recs: str(len(rs) - len(good))),
-              row("agrees (within 0.02 L, 0.05 rad, holds)", lambda good, rs, recs: _pct(sum(r["agrees"] for r in good), len(good))),
+              row("agrees (within 0.02 L, 0.05 rad, holds; a stalled slide's transit not compared, its lag <= 0.05 rad)",
+                  lambda good, rs, recs: _pct(sum(r["agrees"] for r in good), len(good))),
+              row("agrees at every step, a slide's transit included",  # replays recorded before 2026-12-17 lack it
+                  lambda good, rs, recs: _pct(sum(bool(r["agrees_at_every_step"]) for r in good if "agrees_at_every_step" in r),
+                                              sum("agrees_at_every_step" in r for r in good))),
               row("final grasp holds", lambda good, rs, recs: _pct(sum(r["holds"] for r in good), len(good))),
               row("largest deviation, x L (median / p90 / max)", lambda good, rs, recs: dev(good, "max_position_deviation_relative")),
               row("largest deviation, rad (median / p90 / max)", lambda good, rs, recs: dev(good, "max_angle_deviation")),

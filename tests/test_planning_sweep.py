@@ -78,7 +78,7 @@ def test_records_are_keyed_by_polygon_and_mu_resumed_and_reported_side_by_side(s
     assert "| | mu = 0.1 | mu = 0.3 |" in text
     assert "| success | 2/4 (50%) | 0/4 (0%) |" in text
     assert "| no translation region for either finger (Fig. 14) | 2 | 4 |" in text
-    assert "| replayed / successes | 1/2 | 0/0 |" in text and "| agrees (within 0.02 L, 0.05 rad, holds) | 1/1 (100%) | – |" in text
+    assert "| replayed / successes | 1/2 | 0/0 |" in text and "| agrees (within 0.02 L, 0.05 rad, holds; a stalled slide's transit not compared, its lag <= 0.05 rad) | 1/1 (100%) | – |" in text
     replayed.clear()
     assert sweep.main(args + ["--validate"]) == 0  # the rest of the replays, none twice
     assert replayed == [(2, 0.1)]
@@ -89,3 +89,12 @@ def test_records_are_keyed_by_polygon_and_mu_resumed_and_reported_side_by_side(s
     assert sorted(planned) == sorted([(1, 0.1), (3, 0.1)] + [(i, 0.3) for i in range(4)])
     assert "| success | 2/4 (50%) | 0/4 (0%) |" in (tmp_path / "r.md").read_text()
     capsys.readouterr()
+
+
+def test_the_planners_roll_facts_are_classes_of_their_own(sweep):
+    """The two facts the planner puts ahead of the last attempt's reason (planner._roll_fact) are
+    counted as what they are, not as the last attempt's outcome."""
+    fact = sweep.reason_class(False, "no roll is possible whatever the hand: the centre of mass ...; no strategy ...", "strategy_exhausted")
+    reach = sweep.reason_class(False, "a roll needs a flat finger on an edge ...; no strategy ...", "unstable")
+    assert fact.startswith("no roll possible") and reach.startswith("no hand tried lays a finger")
+    assert sweep.reason_class(False, "no strategy (pusher, roll, combined) reached form closure ...", "jam") == "lifting failed: jam"
