@@ -184,6 +184,8 @@ def reason_class(success: bool, reason: str, outcome: str | None) -> str:
         return "time limit"
     if "no edge of the object has a translation region" in reason:
         return "no translation region for either finger (Fig. 14)"
+    if "translation region exists" in reason and "over the whole ranges" in reason:
+        return "no hand in the ranges reaches the translation region (proved over the whole ranges)"
     if "translation region exists" in reason:
         return "no hand in the ranges reaches the translation region"
     if "no feasible initial grasp" in reason:

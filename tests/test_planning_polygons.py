@@ -59,9 +59,10 @@ def test_the_issues_trapezoid_gets_a_plan():
 
 def test_a_flat_box_with_friction_is_planned_by_the_widened_pose_search():
     """Sweep polygon 20 at mu = 0.1 (0.052 x 0.021 m, centre of mass off the centroid): T is only a
-    support vertex, reached with the fingertip by few palm poses. No hand of the ranges has an initial
-    grasp on the default grid, so the planner searches the hands again with the widened pose set
-    (pre_liftoff's "Widened search"), and that plan lifts the object into form closure."""
+    support vertex, reached with the fingertip by few palm poses. No hand of the default grid has an
+    initial grasp, so the planner looks again: at the hands the reach bound designs for the region
+    (hand_search.reach_analysis, pre_liftoff.reach_grasps), then the grid's hands with the widened
+    pose set (pre_liftoff's "Widened search"); the plan lifts the object into form closure."""
     from grasp_opt.planning.pre_liftoff import plan_initial_grasps
 
     box = [[0.0, 0.021210056], [0.0, 0.0], [0.051898459, 0.0], [0.051898459, 0.021210056]]
@@ -72,7 +73,7 @@ def test_a_flat_box_with_friction_is_planned_by_the_widened_pose_search():
     assert p.grasps[0].kind == "tip-vertex"
     poly = go.ConvexPolygon(box)
     assert not any(plan_initial_grasps(poly, h, com=com, mu=0.1, best=1) for h in candidate_hands(poly, default_ranges(poly), 12))
-    assert len(p.hand_trials) == 12 and default_ranges(poly).contains(p.hand)
+    assert len(p.hand_trials) >= 12 and default_ranges(poly).contains(p.hand)  # the grid's 12, then designed ones
 
 
 def test_an_object_without_a_translation_region_is_refused_by_the_fact_at_once():

@@ -98,3 +98,6 @@ def test_the_planners_roll_facts_are_classes_of_their_own(sweep):
     reach = sweep.reason_class(False, "a roll needs a flat finger on an edge ...; no strategy ...", "unstable")
     assert fact.startswith("no roll possible") and reach.startswith("no hand tried lays a finger")
     assert sweep.reason_class(False, "no strategy (pusher, roll, combined) reached form closure ...", "jam") == "lifting failed: jam"
+    proved = sweep.reason_class(False, "no feasible initial grasp (pre-liftoff, §3.1): a translation region exists for the whole edge "
+                                "(finger 1 on edge 0) but no hand in the ranges (...) reaches one, over the whole ranges (not a sample): ...", None)
+    assert proved.endswith("(proved over the whole ranges)")

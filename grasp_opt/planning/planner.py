@@ -63,9 +63,9 @@ from ..liftability import EdgePoint, place_on_edge
 from ..limits import MAX_FRICTION, MAX_MASS, MIN_MASS, check_range, real_array, real_scalar
 from .contacts import SUPPORT, TABLE, Support, support_contacts
 from .hand import HandConfiguration, PlanarHand
-from .hand_search import HandRanges, candidate_hands, default_ranges, rule_hand
+from .hand_search import FlatReach, HandRanges, candidate_hands, default_ranges, reach_analysis, rule_hand
 from .lifting import LiftingResult, LiftingStep, SimulationSettings, lift
-from .pre_liftoff import InitialGrasp, _support_edge, plan_initial_grasps, translation_edges
+from .pre_liftoff import InitialGrasp, _support_edge, plan_initial_grasps, reach_grasps, translation_edges
 from .strategies import STRATEGIES, strategy_class
 
 #: The default hand's palm length, as a multiple of the object's width (its x extent at rest).
@@ -531,17 +531,23 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
                       hand_trials=(), hand_ranges=ranges)
         return Plan(False, _no_grasp_reason(poly, c, float(mu), support, (), (), ranges), attempts=(), chosen=None, **common)
     # Two passes over the hands: the default pose grid, then — only if no hand had an initial grasp —
-    # the widened one (pre_liftoff's "Widened search"), so every plan the first pass finds is unchanged.
-    passes = [(False, h_index, hand_k) for h_index, hand_k in enumerate(hands)]
+    # the reach bound over the whole ranges (hand_search.reach_analysis): a certificate that no hand
+    # reaches T ends the search; else the hands designed from its poses (pre_liftoff.reach_grasps),
+    # then the widened grid (pre_liftoff's "Widened search"). Every plan the first pass finds is unchanged.
+    passes: list[tuple[Any, int, PlanarHand, InitialGrasp | None]] = [(False, h_index, hand_k, None) for h_index, hand_k in enumerate(hands)]
     widened = initial is not None
+    reach: tuple[FlatReach, ...] | None = None
     while passes:
-        wide, h_index, hand_k = passes.pop(0)
+        wide, h_index, hand_k, designed = passes.pop(0)
         if late() and trials:
             if not wide:
                 trials.extend(HandTrial(h, 0, 0, False, "not tried: time limit") for h in hands[h_index:])
             break
         rejected: tuple[InitialGrasp, ...] = ()
-        if initial is None:
+        if designed is not None:  # a hand designed for this grasp
+            grasps, starts = (designed,), [(0, designed.config)]
+            laid.add((designed.flat_finger, designed.edge))
+        elif initial is None:
             found = plan_initial_grasps(poly, hand_k, com=c, mu=float(mu), support=support, include_rejected=True, solver=solver,
                                         deadline=sim.deadline, best=per_hand, widen=wide)
             grasps = tuple(g for g in found if g.feasible)
@@ -565,7 +571,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
                 break
         success = bool(attempts) and attempts[-1].success
         trial = HandTrial(hand_k, len(grasps), len(attempts), success, attempts[-1].outcome if attempts else "no initial grasp")
-        if wide:
+        if wide is True:
             trials[h_index] = trial  # the same hand, searched again: one trial per hand
         else:
             trials.append(trial)
@@ -575,7 +581,14 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
             break
         if not passes and not widened and not any(t.grasps for t in trials):
             widened = True
-            passes = [(True, i, h) for i, h in enumerate(hands)]
+            designed_hands: list = []
+            if ranges is not None:
+                reach = reach_analysis(poly, c, float(mu), ranges, support)
+                if all(r.certified for r in reach):
+                    break  # a fact over the whole ranges: no widened grid can find what no hand reaches
+                designed_hands = reach_grasps(poly, c, float(mu), ranges, support, reach=reach)
+            passes = ([("designed", len(trials) + i, h, g) for i, (h, g) in enumerate(designed_hands)]
+                      + [(True, i, h, None) for i, h in enumerate(hands)])
 
     h_index, hand_used, grasps, rejected, starts, attempts = best
     if ranges is None:
@@ -590,6 +603,8 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     if not attempts and late():
         return Plan(False, f"time limit of {float(time_limit):g} s reached during the pre-liftoff search (§3.1)",
                     attempts=(), chosen=None, **common)
+    if not attempts and reach is not None and ranges is not None and all(r.certified for r in reach):
+        return Plan(False, _unreachable_reason(reach, ranges), attempts=(), chosen=None, **common)
     if not attempts:
         return Plan(False, _no_grasp_reason(poly, c, float(mu), support, rejected, trials, ranges), attempts=(), chosen=None, **common)
     last = attempts[-1]
@@ -656,6 +671,14 @@ def _roll_fact(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support
                 f"but no hand tried has an initial grasp there (they lay {found}, where the object tips off a horizontal finger, "
                 f"§3.2: d1 and d5 must have opposite signs)")
     return None
+
+
+def _unreachable_reason(reach: Sequence[FlatReach], ranges: HandRanges) -> str:
+    """Why no hand in ``ranges`` has an initial grasp when the reach bound certifies every (finger, edge) with a translation region."""
+    where = ", ".join(f"finger {r.finger} on edge {r.edge}" for r in reach)
+    facts = "; ".join(r.fact for r in reach)
+    return (f"no feasible initial grasp (pre-liftoff, §3.1): a translation region exists for the whole edge ({where}) but no hand in "
+            f"the ranges ({ranges.describe()}) reaches one, over the whole ranges (not a sample): {facts}")
 
 
 def _side_facts(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support) -> dict[tuple[int, int], str]:

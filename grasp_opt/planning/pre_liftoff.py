@@ -124,8 +124,10 @@ error), :func:`self_correcting_tilts` (the ``dpsi1`` bounds).
 :func:`close_finger`, :func:`tilted_flat_finger`), :mod:`.grasp_candidates` (the search's context,
 the candidates and their checks), :mod:`.grasp_ranking` (robustness, Fig. 19's tilts, the lazy
 best-first selection), :mod:`.grasp_squeeze` (:func:`squeeze`); this module is the search driver
-(:func:`plan_initial_grasps`, per (flat finger, edge)) and the Fig. 14 facts (:func:`side_fact`,
-:func:`translation_edges`). Their names are importable from here as before.
+(:func:`plan_initial_grasps`, per (flat finger, edge)), the Fig. 14 facts (:func:`side_fact`,
+:func:`translation_edges`) and :func:`reach_grasps` (hands designed inside the ranges for the poses
+:func:`~grasp_opt.planning.hand_search.reach_analysis` admits, each checked like a grid candidate).
+Their names are importable from here as before.
 """
 
 from __future__ import annotations
@@ -353,7 +355,78 @@ def _plan_edge(ctx: _Context, f: int, k: int, keep: str, lazy: bool = False) -> 
     return out, "", widest
 
 
+def reach_grasps(polygon: ConvexPolygon, com: Sequence[float], mu: float, ranges, support: Support = TABLE, *, reach=None,
+                 limit: int = 2, joint_limits: tuple[float, float] = JOINT_LIMITS, max_palm_tilt: float = np.pi / 2,
+                 clearance: float | None = None, min_span: float = 0.25, dpsi1_cap: float = np.pi / 4,
+                 tol: float = TOLERANCE) -> list[tuple[PlanarHand, InitialGrasp]]:
+    """Initial grasps with hands **designed** for them inside ``ranges`` (a
+    :class:`~grasp_opt.planning.hand_search.HandRanges`), best first, at most ``limit``: for each pose
+    the reach bound admits (:func:`~grasp_opt.planning.hand_search.reach_analysis`, or ``reach``: its
+    result), the hand whose palm is exactly that pose's ``|H_1 - H_2|`` and whose other finger ends
+    at (or holds) the contact, the flat finger covering as much of its edge as the clearance allows;
+    then the same checks as every grid candidate (``_realize``: palm tilt, joint limits, clearance,
+    interference, the exact contacts, T of the detected contacts) and Fig. 19's tilts. The polygon
+    rests on the support (see :func:`plan_initial_grasps`; no ``rest_on`` here)."""
+    from .hand_search import reach_analysis
+
+    poly = polygon if isinstance(polygon, ConvexPolygon) else ConvexPolygon(polygon)
+    c = np.asarray(com, dtype=float)
+    size = float(np.max(np.linalg.norm(poly.vertices - poly.centroid, axis=1)))
+    clear = 0.02 * size if clearance is None else float(clearance)
+    if reach is None:
+        reach = reach_analysis(poly, c, float(mu), ranges, support, joint_limits=joint_limits, max_palm_tilt=max_palm_tilt,
+                               clearance=clear, min_span=min_span, tol=tol)
+    se = _support_edge(poly, support, size)
+    th = ranges.thickness
+    best_of: dict[tuple, tuple] = {}
+    for flat in reach:
+        for wit in flat.witnesses:
+            fam = wit.family
+            f, k, o = fam.finger, fam.edge, 3 - fam.finger
+            line = _Line.of(poly, k, f, th)
+            lam_clear = math.inf
+            if line.direction[1] < 0:
+                lowest = line.origin[1] - 0.5 * th * abs(line.direction[0])
+                lam_clear = (lowest - support.height - clear) / -line.direction[1]
+            f_lo, f_hi = ranges.finger1_length if f == 1 else ranges.finger2_length
+            o_lo, o_hi = ranges.finger1_length if o == 1 else ranges.finger2_length
+            # the flat finger: over the whole edge if the clearance and the range allow (h + span <= L_f <= h + lam_clear)
+            lower_vertex = k if f == 1 else (k + 1) % poly.n_vertices
+            # a flat contact exactly on a support vertex is T's degenerate limit (side_fact): end just short of it
+            cover = line.length * (0.99 if lower_vertex in (se, (se + 1) % poly.n_vertices) else 1.0)
+            Lf = float(np.clip(wit.h + cover, max(f_lo, wit.h + min_span * line.length), min(f_hi, wit.h + lam_clear)))
+            if fam.kind == "vertex":  # the contact in the middle of the link, within its 5-95% (the grid's rule)
+                Lo = float(np.clip(2 * wit.ell, max(o_lo, wit.ell / 0.95), min(o_hi, wit.ell / 0.05)))
+            elif fam.kind == "flush":
+                length_j = _Line.of(poly, fam.feature, o, th).length
+                Lo = float(np.clip(wit.ell + length_j, max(o_lo, wit.ell + min_span * length_j), o_hi))
+            else:
+                Lo = float(np.clip(wit.ell, o_lo, o_hi))
+            Lp = float(np.clip(wit.palm_length, *ranges.palm_length))
+            hand = PlanarHand(Lp, Lf if f == 1 else Lo, Lo if f == 1 else Lf, th)
+            ctx = _Context(poly, c, hand, float(mu), support, se, tuple(map(float, joint_limits)), float(max_palm_tilt), clear,
+                           float(min_span), 2, np.array([0.5]), float(dpsi1_cap), float(tol), size)
+            cand = _Candidate(fam.kind, fam.feature, float(wit.h), np.asarray(wit.hinge_o, float), np.asarray(wit.direction_o, float))
+            grasp = _realize(ctx, line, f, o, cand, Counter())
+            if grasp is None:
+                continue
+            key = (f, k, fam.kind, fam.feature)
+            if key not in best_of or grasp.score > best_of[key][0]:
+                best_of[key] = (grasp.score, hand, grasp, ctx)
+    # Fig. 19's tilts (most of the cost) only for the best of each (flat finger, edge, kind, feature),
+    # while they can still rank among the first ``limit``: a grasp's final score is at most its score before them
+    ranked = sorted(best_of.values(), key=lambda item: item[0], reverse=True)
+    out: list[tuple[float, PlanarHand, InitialGrasp]] = []
+    for score, hand, grasp, ctx in ranked:
+        if len(out) >= limit and score <= out[limit - 1][0]:
+            break
+        grasp = _with_self_correction(ctx, grasp)
+        out.append((grasp.score, hand, grasp))
+        out.sort(key=lambda item: item[0], reverse=True)
+    return [(hand, g) for _, hand, g in out[:limit]]
+
+
 __all__ = [
-    "InitialGrasp", "JOINT_LIMITS", "KINDS", "Robustness", "SqueezeCheck", "close_finger", "plan_initial_grasps",
+    "InitialGrasp", "JOINT_LIMITS", "KINDS", "Robustness", "SqueezeCheck", "close_finger", "plan_initial_grasps", "reach_grasps",
     "self_correcting_tilts", "side_fact", "squeeze", "squeeze_rates", "tilted_flat_finger", "translation_edges",
 ]
