@@ -1,4 +1,4 @@
-"""The reach bound over the hand's whole ranges (hand_search.reach_analysis) and the hands designed
+"""The reach bound over the hand's whole ranges (hand_reach.reach_analysis) and the hands designed
 from its poses (pre_liftoff.reach_grasps), on polygons of the generated sweep set
 (benchmarks/planning_sweep.py, seed 0) where the 12 sampled hands found nothing."""
 
@@ -16,7 +16,8 @@ from grasp_opt.planning.contacts import TABLE, interference
 from grasp_opt.planning.grasp_candidates import _support_edge
 from grasp_opt.planning.grasp_kinematics import _configuration, _Line
 from grasp_opt.planning.hand import PlanarHand
-from grasp_opt.planning.hand_search import HandRanges, ReachFamily, _branch_and_bound, _ReachProblem, default_ranges, reach_analysis
+from grasp_opt.planning.hand_reach import ReachFamily, _branch_and_bound, _ReachProblem, reach_analysis
+from grasp_opt.planning.hand_search import HandRanges, default_ranges
 from grasp_opt.planning.pre_liftoff import plan_initial_grasps, reach_grasps, squeeze
 
 # instance 2 (a triangle, com off the centroid): T only at a support vertex, reached with unequal fingers

@@ -61,7 +61,7 @@ def test_a_flat_box_with_friction_is_planned_by_the_widened_pose_search():
     """Sweep polygon 20 at mu = 0.1 (0.052 x 0.021 m, centre of mass off the centroid): T is only a
     support vertex, reached with the fingertip by few palm poses. No hand of the default grid has an
     initial grasp, so the planner looks again: at the hands the reach bound designs for the region
-    (hand_search.reach_analysis, pre_liftoff.reach_grasps), then the grid's hands with the widened
+    (hand_reach.reach_analysis, pre_liftoff.reach_grasps), then the grid's hands with the widened
     pose set (pre_liftoff's "Widened search"); the plan lifts the object into form closure."""
     from grasp_opt.planning.pre_liftoff import plan_initial_grasps
 

@@ -63,7 +63,8 @@ from ..liftability import EdgePoint, place_on_edge
 from ..limits import MAX_FRICTION, MAX_MASS, MIN_MASS, check_range, real_array, real_scalar
 from .contacts import SUPPORT, TABLE, Support, support_contacts
 from .hand import HandConfiguration, PlanarHand
-from .hand_search import FlatReach, HandRanges, candidate_hands, default_ranges, reach_analysis, rule_hand
+from .hand_reach import FlatReach, reach_analysis
+from .hand_search import HandRanges, candidate_hands, default_ranges, rule_hand
 from .lifting import LiftingResult, LiftingStep, SimulationSettings, lift
 from .pre_liftoff import InitialGrasp, _support_edge, plan_initial_grasps, reach_grasps, translation_edges
 from .strategies import STRATEGIES, strategy_class
@@ -531,7 +532,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
                       hand_trials=(), hand_ranges=ranges)
         return Plan(False, _no_grasp_reason(poly, c, float(mu), support, (), (), ranges), attempts=(), chosen=None, **common)
     # Two passes over the hands: the default pose grid, then — only if no hand had an initial grasp —
-    # the reach bound over the whole ranges (hand_search.reach_analysis): a certificate that no hand
+    # the reach bound over the whole ranges (hand_reach.reach_analysis): a certificate that no hand
     # reaches T ends the search; else the hands designed from its poses (pre_liftoff.reach_grasps),
     # then the widened grid (pre_liftoff's "Widened search"). Every plan the first pass finds is unchanged.
     passes: list[tuple[Any, int, PlanarHand, InitialGrasp | None]] = [(False, h_index, hand_k, None) for h_index, hand_k in enumerate(hands)]

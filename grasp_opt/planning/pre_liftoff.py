@@ -126,7 +126,7 @@ the candidates and their checks), :mod:`.grasp_ranking` (robustness, Fig. 19's t
 best-first selection), :mod:`.grasp_squeeze` (:func:`squeeze`); this module is the search driver
 (:func:`plan_initial_grasps`, per (flat finger, edge)), the Fig. 14 facts (:func:`side_fact`,
 :func:`translation_edges`) and :func:`reach_grasps` (hands designed inside the ranges for the poses
-:func:`~grasp_opt.planning.hand_search.reach_analysis` admits, each checked like a grid candidate).
+:func:`~grasp_opt.planning.hand_reach.reach_analysis` admits, each checked like a grid candidate).
 Their names are importable from here as before.
 """
 
@@ -361,13 +361,13 @@ def reach_grasps(polygon: ConvexPolygon, com: Sequence[float], mu: float, ranges
                  tol: float = TOLERANCE) -> list[tuple[PlanarHand, InitialGrasp]]:
     """Initial grasps with hands **designed** for them inside ``ranges`` (a
     :class:`~grasp_opt.planning.hand_search.HandRanges`), best first, at most ``limit``: for each pose
-    the reach bound admits (:func:`~grasp_opt.planning.hand_search.reach_analysis`, or ``reach``: its
+    the reach bound admits (:func:`~grasp_opt.planning.hand_reach.reach_analysis`, or ``reach``: its
     result), the hand whose palm is exactly that pose's ``|H_1 - H_2|`` and whose other finger ends
     at (or holds) the contact, the flat finger covering as much of its edge as the clearance allows;
     then the same checks as every grid candidate (``_realize``: palm tilt, joint limits, clearance,
     interference, the exact contacts, T of the detected contacts) and Fig. 19's tilts. The polygon
     rests on the support (see :func:`plan_initial_grasps`; no ``rest_on`` here)."""
-    from .hand_search import reach_analysis
+    from .hand_reach import reach_analysis
 
     poly = polygon if isinstance(polygon, ConvexPolygon) else ConvexPolygon(polygon)
     c = np.asarray(com, dtype=float)
