@@ -294,12 +294,13 @@ def _split(arr: Arrangement, face: _Face, h: int, keep_negative: bool, tol: floa
             parts[0].closure = face.closure
         return parts
 
-    if float(np.linalg.norm(on_hull)) <= DIRECTION_TOL:  # constant on the face
+    gradient = math.sqrt(float(on_hull @ on_hull))  # |on_hull|, without np.linalg.norm's overhead (called ~2,000 times a scene)
+    if gradient <= DIRECTION_TOL:  # constant on the face
         part(0 if abs(value) <= tol else (1 if value > 0 else -1), face.point, face.hull)
         return whole()
-    section = _section(face.hull, on_hull)
+    section = _section(face.hull, on_hull / gradient)
     if abs(value) <= tol:  # through p: all three parts, p moved a safe step either way
-        u = face.hull @ (on_hull / np.linalg.norm(on_hull))
+        u = face.hull @ (on_hull / gradient)
         step = _safe_step(arr, face, u, tol)
         part(0, face.point, section)
         part(1, face.point + step * u, face.hull)
@@ -360,17 +361,17 @@ def _best_fraction(arr: Arrangement, face: _Face, far: np.ndarray, h: int, t0: f
 _FRACTIONS = np.concatenate([np.geomspace(1e-9, 0.5, 28), np.linspace(0.55, 0.95, 9)])
 
 
-def _section(hull: np.ndarray, on_hull: np.ndarray) -> np.ndarray:
-    """An orthonormal basis of the hull directions on which the function is constant: the last
-    k - 1 columns of the Householder reflection that maps the first axis onto the gradient."""
+def _section(hull: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """An orthonormal basis of the hull directions on which the function is constant (``u``: its
+    unit gradient in hull coordinates): the last k - 1 columns of the Householder reflection
+    ``I - 2 v v' / v'v`` that maps the first axis onto ``u``, applied to the hull as
+    ``hull[:, 1:] - (2 / v'v) (hull v) v[1:]'`` (no k x k matrix)."""
     k = hull.shape[1]
     if k == 1:
         return np.zeros((hull.shape[0], 0))
-    u = on_hull / np.linalg.norm(on_hull)
     v = u.copy()
     v[0] += math.copysign(1.0, float(u[0]))  # no cancellation: |v| >= 1
-    reflection = np.eye(k) - (2.0 / float(v @ v)) * np.outer(v, v)
-    return hull @ reflection[:, 1:]
+    return hull[:, 1:] - np.outer(hull @ v, v[1:] * (2.0 / float(v @ v)))
 
 
 def _strict(arr: Arrangement, face: _Face) -> tuple[np.ndarray, np.ndarray]:
