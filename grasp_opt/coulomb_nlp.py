@@ -296,9 +296,7 @@ def structure_twist(problem: MotionProblem, modes: Sequence[Mode], twist_hint: n
     if sigma[-1] < FIXED_TWIST_CONDITION * sigma[0]:
         return None
     twist = np.linalg.lstsq(A, b, rcond=None)[0]
-    _, v_tan = problem.relative_velocities(twist)
-    speeds = np.abs(np.concatenate([problem.hand_normal_velocity, *problem.hand_tangent_velocities]))
-    scale = max(float(np.max(speeds, initial=0.0)), 1e-3) * max(1.0, problem.object_size)
+    scale = _velocity_scale(problem)
     if float(np.max(np.abs(A @ twist - b), initial=0.0)) > 1e-9 * scale:
         return None  # more rows than the twist's size, and they disagree: no twist at all
     if twist_hint is not None and float(np.max(np.abs(np.asarray(twist_hint, float) - twist))) > 1e-6 * scale:
@@ -418,12 +416,18 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
 
 def _slip_directions(problem: MotionProblem, twist: np.ndarray) -> np.ndarray:
     """Each contact's unit slip direction at ``twist`` (tangent coordinates; zero where it does not
-    slip: below 1e-9 of the hand's speeds times the object's size, m/s)."""
+    slip: below 1e-9 of :func:`_velocity_scale`, m/s)."""
     _, v_tan = problem.relative_velocities(twist)
-    speeds = np.abs(np.concatenate([problem.hand_normal_velocity, *problem.hand_tangent_velocities]))
-    floor = 1e-9 * max(float(np.max(speeds, initial=0.0)), 1e-3) * max(1.0, problem.object_size)
+    floor = 1e-9 * _velocity_scale(problem)
     speed = np.linalg.norm(v_tan, axis=1)
     return np.divide(v_tan, speed[:, None], out=np.zeros_like(v_tan), where=speed[:, None] > floor)
+
+
+def _velocity_scale(problem: MotionProblem) -> float:
+    """The scale (m/s) of the fixed-twist tests: the fastest hand speed (at least 1 mm/s) times
+    the object's size in metres (at least 1)."""
+    speeds = np.abs(np.concatenate([problem.hand_normal_velocity, *problem.hand_tangent_velocities]))
+    return max(float(np.max(speeds, initial=0.0)), 1e-3) * max(1.0, problem.object_size)
 
 
 def _note(tried: dict, have_casadi: bool, max_refinements: int) -> str:

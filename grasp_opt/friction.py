@@ -45,7 +45,16 @@ from .formulation import get_formulation
 from .limits import MAX_ARRANGEMENT_FACES, MAX_MODE_ASSIGNMENTS, check_directions, check_time_limit
 from .limits import MAX_DIRECTIONS as MAX_DIRECTIONS  # re-exported: friction.MAX_DIRECTIONS
 from .mode_enumeration import FaceLimitReached
-from .modes import DEFAULT_DIRECTIONS, MAINTAINED_FRICTIONLESS, STICKING, ContactMode, Mode, candidate_modes, mode_selectors
+from .modes import (
+    DEFAULT_DIRECTIONS,
+    MAINTAINED_FRICTIONLESS,
+    STICKING,
+    ContactMode,
+    Mode,
+    candidate_modes,
+    mode_selectors,
+    with_slip_directions,
+)
 from .problem import MotionProblem
 from .program import ProgramOutcome, ProgramStatus, attempts_summary, run_program
 from .result import ResultMixin, named, result_dict
@@ -251,11 +260,12 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     refinements: dict[tuple, Any] = {}  # 3D: IPOPT's exact solution per mode structure (None: failed)
     fast_solver = _fast_per_mode(per_mode_form, problem, backend, preset, settings)
 
-    def run(form: Any, modes: tuple[Mode | None, ...]) -> ProgramOutcome:
+    def run(form: Any, modes: tuple[Mode | None, ...], selectors: dict[str, np.ndarray] | None = None) -> ProgramOutcome:
         # Every per-mode verdict is certified by the program layer (and retried on the next
         # capable backend when its certificate does not verify).
         nonlocal solved
-        outcome = run_program(form, problem, backend.name, preset, settings, selectors=mode_selectors(modes, mu, axes))
+        selectors = mode_selectors(modes, mu, axes) if selectors is None else selectors
+        outcome = run_program(form, problem, backend.name, preset, settings, selectors=selectors)
         solved += len(outcome.attempts)
         return outcome
 
@@ -267,8 +277,10 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
     # without a solve (grasp_opt.wrench_rays; the faces' kinematics are feasible by construction).
     rays = WrenchRays(problem, backend.check_tolerance) if not exponential else None
 
-    def by_rays() -> int:
-        return 0 if rays is None else rays.proved
+    def counts() -> dict[str, int]:
+        # The result's program counts: a mode a stored ray proved is no per-mode program.
+        proved = 0 if rays is None else rays.proved
+        return dict(subproblems=solved, mode_programs=len(leaves) - proved, ray_proofs=proved, brute_force_subproblems=brute_count)
 
     def learn(modes: tuple[Mode, ...], outcome: ProgramOutcome | None) -> None:
         if rays is not None and outcome is not None and outcome.status is ProgramStatus.INFEASIBLE and None not in modes:
@@ -283,8 +295,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             return
         if fast_solver is not None and _solve_fast(fast_solver, problem, modes, mu, axes, leaves, proofs, attempts):
             solved += 1
-            if leaves[-1][1] is SolverStatus.INFEASIBLE:
-                learn(modes, fast_solver.last_outcome)
+            learn(modes, fast_solver.last_outcome)
             return
         outcome = run(per_mode_form, modes)
         learn(modes, outcome)
@@ -300,18 +311,24 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             failures.append(f"{'/'.join(map(str, modes))}: {attempts_summary(outcome.attempts) or outcome.raw.raw_status}")
         leaves.append((modes, status, None, None, None, None))
 
-    def certified(fast: Any, form: Any, modes: tuple[Mode | None, ...]) -> _Verdict:
+    def certified(fast: Any, form: Any, modes: tuple[Mode | None, ...], selectors: dict[str, np.ndarray] | None = None) -> _Verdict:
         # One program natively where the fast path takes it (certified there by the program
         # layer's pipeline), else through run_program; it is no leaf, so nothing is recorded.
+        # ``selectors``: the program's own (default: the modes'), e.g. sectors shrunk to rays.
         nonlocal solved
+        selectors = mode_selectors(modes, mu, axes) if selectors is None else selectors
         if fast is not None:
-            result = fast.solve(problem, selectors=mode_selectors(modes, mu, axes))
+            result = fast.solve(problem, selectors=selectors)
             status = _FAST_TO_PROGRAM.get(result.status)
             if status is not None:
                 solved += 1
-                return _Verdict(status, result.certificate, result.objective)
-        outcome = run(form, modes)
-        return _Verdict(outcome.status, outcome.certificate, outcome.raw.objective)
+                tangential = None if result.tangential_forces is None else np.asarray(result.tangential_forces, float).reshape(n, -1)
+                return _Verdict(status, result.certificate, result.objective, result.normal_forces, tangential)
+        outcome = run(form, modes, selectors)
+        if outcome.status is not ProgramStatus.OPTIMAL or not hasattr(form, "read_tangential"):
+            return _Verdict(outcome.status, outcome.certificate, outcome.raw.objective)
+        _, c_n = form.read(outcome.program.declaration)
+        return _Verdict(outcome.status, outcome.certificate, outcome.raw.objective, c_n, form.read_tangential(outcome.program.declaration))
 
     def relax_leaf(modes: tuple[Mode, ...]) -> float | None:
         # A relaxation's certified least power (W; math.inf infeasible, -math.inf unbounded, None
@@ -330,37 +347,17 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         # A structure whose equalities fix its twist: with each sliding sector shrunk to the slip
         # direction there, the per-mode program is exact (60-64) and convex, and its verdict is
         # certified like every per-mode verdict (an infeasible one by its Farkas ray).
-        nonlocal solved
         on_time()
-        selectors = mode_selectors(modes, mu, axes)
-        still = (selectors["sliding"] > 0) & ~np.any(directions, axis=1)  # no slip at the fixed twist: sticking
-        selectors["sliding"][still], selectors["sticking"][still] = 0.0, 1.0
-        sliding = selectors["sliding"] > 0
-        for key in ("slide", "sector_lo", "sector_hi"):
-            selectors[key][sliding] = directions[sliding]
-            selectors[key][still] = 0.0
-        selectors["slide_mu"] = selectors["slide"] * mu[:, None]
-        selectors["facet_mu"][sliding] = mu[sliding]
-        selectors["facet_mu"][still] = 0.0
-        c_n = c_t = None
-        if fast_solver is not None and (status := _FAST_TO_PROGRAM.get((result := fast_solver.solve(problem, selectors=selectors)).status)):
-            solved += 1
-            if status is ProgramStatus.OPTIMAL:
-                c_n, c_t = result.normal_forces, np.asarray(result.tangential_forces, float).reshape(n, -1)
-        else:
-            outcome = run_program(per_mode_form, problem, backend.name, preset, settings, selectors=selectors)
-            solved += len(outcome.attempts)
-            status = outcome.status
-            if status is ProgramStatus.OPTIMAL:
-                _, c_n = per_mode_form.read(outcome.program.declaration)
-                c_t = per_mode_form.read_tangential(outcome.program.declaration)
-        if status is ProgramStatus.INFEASIBLE:
+        verdict = certified(fast_solver, per_mode_form, modes, with_slip_directions(mode_selectors(modes, mu, axes), mu, directions))
+        if verdict.status is ProgramStatus.INFEASIBLE:
             return "infeasible", None
-        if status is not ProgramStatus.OPTIMAL or c_n is None or c_t is None:
+        c_n, c_t = verdict.normal_forces, verdict.tangential_forces
+        if verdict.status is not ProgramStatus.OPTIMAL or c_n is None or c_t is None:
             return "failed", None
         from .coulomb_nlp import FIXED_TWIST, FIXED_TWIST_STICKING, NlpSolution, coulomb_violation
 
-        return "optimal", NlpSolution(True, FIXED_TWIST_STICKING if np.any(still) else FIXED_TWIST, twist, c_n, c_t,
+        still = any(m.kind is ContactMode.SLIDING and f > 0 and not np.any(d) for m, f, d in zip(modes, mu, directions, strict=True))
+        return "optimal", NlpSolution(True, FIXED_TWIST_STICKING if still else FIXED_TWIST, twist, c_n, c_t,
                                       float(problem.hand_normal_velocity @ c_n), coulomb_violation(problem, twist, c_n, c_t))
 
     exact_leaves = functools.partial(_exact_leaves, fixed_twist=fixed_twist if cone == "soc" else None)
@@ -397,29 +394,25 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             if not any(leaf[0] == (None,) * n for leaf in leaves):
                 proofs.pop((None,) * n, None)  # the relaxation decided nothing: its certificate is no mode's
     except FaceLimitReached as reached:
-        return FrictionResult(MotionStatus.SOLVER_FAILED, backend.name, problem.contact_names, subproblems=solved,
-                              mode_programs=len(leaves) - by_rays(), ray_proofs=by_rays(), brute_force_subproblems=brute_count,
+        return FrictionResult(MotionStatus.SOLVER_FAILED, backend.name, problem.contact_names, **counts(),
                               wall_time=time.perf_counter() - start,
                               message=f"the mode arrangement has more than {reached.limit:,} faces (MAX_ARRANGEMENT_FACES; "
                               f"{reached.created:,} created): the enumeration is incomplete, so no motion is predicted; "
                               "give a time limit (time_limit=SECONDS; grasp-opt motion --time-limit S) to enumerate "
                               "anyway, or fewer frictional contacts or directions")
     except _TimeLimitReached:
-        return FrictionResult(MotionStatus.SOLVER_FAILED, backend.name, problem.contact_names, subproblems=solved,
-                              mode_programs=len(leaves) - by_rays(), ray_proofs=by_rays(), brute_force_subproblems=brute_count,
+        return FrictionResult(MotionStatus.SOLVER_FAILED, backend.name, problem.contact_names, **counts(),
                               wall_time=time.perf_counter() - start,
                               message=f"time limit reached after {solved} programs ({float(time_limit):g} s, "
                               f"{len(leaves)} of {brute_count:,} assignments solved): the enumeration is incomplete, "
                               "so no motion is predicted; give a longer time limit")
     if root.status is ProgramStatus.INFEASIBLE:
         return FrictionResult(MotionStatus.JAM, backend.name, problem.contact_names, certificate=root.certificate, cause="kinematics",
-                              subproblems=solved,
-                              mode_programs=len(leaves) - by_rays(), ray_proofs=by_rays(), brute_force_subproblems=brute_count,
+                              **counts(),
                               wall_time=time.perf_counter() - start,
                               message="no motion satisfies (47): the hand motion is kinematically inadmissible")
 
-    base = dict(solver=backend.name, contact_names=problem.contact_names, subproblems=solved,
-                mode_programs=len(leaves) - by_rays(), ray_proofs=by_rays(), brute_force_subproblems=brute_count)
+    base = dict(solver=backend.name, contact_names=problem.contact_names, **counts())
     note = ("; solver failures in some modes: " + ", ".join(failures[:5])) if failures else ""
     refused = tuple(a for a in attempts if not a.certified)
     base["attempts"] = refused
@@ -582,6 +575,8 @@ class _Verdict:
     status: ProgramStatus
     certificate: Any
     objective: float | None = None
+    normal_forces: np.ndarray | None = None  # c_n (N) of an optimum
+    tangential_forces: np.ndarray | None = None  # c_tan (n x axes, N) of an optimum
 
 
 def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_leaf: Any, leaves: list,

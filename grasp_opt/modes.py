@@ -111,6 +111,22 @@ def mode_selectors(modes: tuple[Mode | None, ...], mu: np.ndarray, axes: int = 1
     return out
 
 
+def with_slip_directions(selectors: dict[str, np.ndarray], mu: np.ndarray, directions: np.ndarray) -> dict[str, np.ndarray]:
+    """3D selectors with each sliding contact's sector shrunk to the ray of its unit slip direction
+    ``directions[i]`` (tangent coordinates), so that the per-mode program's sliding force is
+    exactly ``-mu c_n u`` (50 with equality, 60-64); a sliding contact whose row is zero (no slip)
+    becomes sticking. A new dict: ``selectors`` is left as it is."""
+    out = {k: np.array(v, float) for k, v in selectors.items()}
+    still = (out["sliding"] > 0) & ~np.any(directions, axis=1)
+    out["sliding"][still], out["sticking"][still] = 0.0, 1.0
+    sliding = out["sliding"] > 0
+    for key in ("slide", "sector_lo", "sector_hi"):
+        out[key][sliding], out[key][still] = directions[sliding], 0.0
+    out["slide_mu"] = out["slide"] * np.asarray(mu, float)[:, None]
+    out["facet_mu"][sliding], out["facet_mu"][still] = np.asarray(mu, float)[sliding], 0.0
+    return out
+
+
 #: ``mode_rows``'s row kinds per tangent axis count, in the order of its output.
 _ROW_KINDS = {1: ("maintained_normal", "sticking_tangent0", "sliding_forward"),
               2: ("maintained_normal", "sticking_tangent0", "sticking_tangent1", "sliding_forward", "sliding_lo", "sliding_hi")}

@@ -49,7 +49,10 @@ class WrenchRays:
 
     def __init__(self, problem: MotionProblem, tolerance: float) -> None:
         self.problem, self.tolerance = problem, float(tolerance)
-        self._rays: list[np.ndarray] = []
+        self._mu = problem.friction.tolist()
+        # Each ray with its projections (y . W_n, y . W_t, y . W_o per contact, y . g_ext): a
+        # stored ray is tested against every later mode, its projections are computed once.
+        self._rays: list[tuple[np.ndarray, _Projections]] = []
         self.proved = 0  # modes proved infeasible by a stored ray
 
     def __len__(self) -> int:
@@ -61,16 +64,18 @@ class WrenchRays:
         if y is None or not np.all(np.isfinite(y)) or not np.any(y):
             return False
         for candidate in (np.asarray(y, float), -np.asarray(y, float)):
-            if self.certificate(candidate, modes) is not None:
-                self._rays.insert(0, candidate / float(np.max(np.abs(candidate))))
+            candidate = candidate / float(np.max(np.abs(candidate)))
+            projections = _project(self.problem, candidate)
+            if self._certificate(projections, modes) is not None:
+                self._rays.insert(0, (candidate, projections))
                 del self._rays[MAX_RAYS:]
                 return True
         return False
 
     def proves(self, modes: Sequence[Mode]) -> Certificate | None:
         """A verified certificate that ``modes`` is statically infeasible, from a stored ray, or None."""
-        for k, y in enumerate(self._rays):
-            cert = self.certificate(y, modes)
+        for k, (_, projections) in enumerate(self._rays):
+            cert = self._certificate(projections, modes)
             if cert is not None:
                 self._rays.insert(0, self._rays.pop(k))
                 self.proved += 1
@@ -79,12 +84,14 @@ class WrenchRays:
 
     def certificate(self, y: np.ndarray, modes: Sequence[Mode]) -> Certificate | None:
         """The checked certificate that ``y`` proves ``modes`` infeasible, or None when it does not."""
-        p = self.problem
-        drive = float(y @ p.external_wrench)  # y . g_ext: > 0 for a separating ray
+        return self._certificate(_project(self.problem, np.asarray(y, float)), modes)
+
+    def _certificate(self, projections: _Projections, modes: Sequence[Mode]) -> Certificate | None:
+        y_n, y_tan, drive = projections  # drive = y . g_ext: > 0 for a separating ray
         if not drive > 0.0:
             return None
         leak = 0.0
-        for minimum in contact_minima(p, y, modes):
+        for minimum in _minima(y_n, y_tan, self._mu, modes):
             if minimum < 0.0:
                 leak -= minimum
                 if leak > self.tolerance * drive:
@@ -97,12 +104,24 @@ class WrenchRays:
                            program="contact mode, static part")
 
 
+_Projections = tuple[list[float], list[list[float]], float]
+
+
+def _project(problem: MotionProblem, y: np.ndarray) -> _Projections:
+    """``y``'s projections: ``y . W_n`` and ``y . W_a`` per contact and tangent axis, ``y . g_ext``
+    (plain floats: a handful of contacts, where numpy's per-call cost would dominate)."""
+    return ((y @ problem.wrench_normal).tolist(), [(y @ w).tolist() for w in problem.tangent_wrenches],
+            float(y @ problem.external_wrench))
+
+
 def contact_minima(problem: MotionProblem, y: np.ndarray, modes: Sequence[Mode]) -> Iterator[float]:
     """Per contact, the least ``y . W_i c`` over its mode's force set with unit normal force (N m
     or N, as ``y``'s units): the test of the module docstring (lazily, contact by contact)."""
-    y_n = (y @ problem.wrench_normal).tolist()  # a handful of contacts: plain floats beat numpy here
-    y_tan = [(y @ w).tolist() for w in problem.tangent_wrenches]
-    mu = problem.friction.tolist()
+    y_n, y_tan, _ = _project(problem, np.asarray(y, float))
+    return _minima(y_n, y_tan, problem.friction.tolist(), modes)
+
+
+def _minima(y_n: list[float], y_tan: list[list[float]], mu: list[float], modes: Sequence[Mode]) -> Iterator[float]:
     for i, mode in enumerate(modes):
         if mode.kind is ContactMode.SEPARATING:
             yield 0.0

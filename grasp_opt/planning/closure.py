@@ -339,17 +339,8 @@ def form_closure_by_bases(problem: MotionProblem) -> bool | None:
     if problem.n_contacts < 4 or not full_rank(problem):
         return False  # (68) needs m + 1 = 4 contacts and full rank, as the LP's verdict
     W = scaled_wrench_normal(problem, problem.length_scale)
-    W = W / np.linalg.norm(W, axis=0)
-    m = W.shape[1]
-    i, j = np.triu_indices(m, 1)
-    q = np.cross(W[:, i].T, W[:, j].T)  # (pairs, 3)
-    norms = np.linalg.norm(q, axis=1)
-    keep = norms > 1e-9  # a dependent pair defines no ray
-    q, i, j = q[keep] / norms[keep, None], i[keep], j[keep]
-    s = q @ W  # (pairs, m): w_k . q
+    q, s, i, j = _pair_normals(W)
     rows = np.arange(len(q))
-    s[rows, i] = 0.0  # exactly 0 by construction
-    s[rows, j] = 0.0
     pos, neg = s > BASIS_MARGIN, s < -BASIS_MARGIN
     both = np.any(pos, axis=1) & np.any(neg, axis=1)  # this pair's plane separates nothing
     near = np.abs(s) <= BASIS_MARGIN
@@ -358,6 +349,23 @@ def form_closure_by_bases(problem: MotionProblem) -> bool | None:
     if np.any(undecided):
         return None
     return not bool(np.any(~both))  # a pair with every column on one side: q or -q escapes
+
+
+def _pair_normals(W: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The candidate extreme rays of ``{q : W^T q >= 0}`` (3 x m, columns normalised here): per
+    linearly independent pair of columns ``(i, j)`` the unit normal ``q = w_i x w_j``, with
+    ``s = q . w_k`` for every column (0 exactly at ``i`` and ``j``) and the pairs' indices."""
+    W = W / np.linalg.norm(W, axis=0)
+    i, j = np.triu_indices(W.shape[1], 1)
+    q = np.cross(W[:, i].T, W[:, j].T)  # (pairs, 3)
+    norms = np.linalg.norm(q, axis=1)
+    keep = norms > 1e-9  # a dependent pair defines no ray
+    q, i, j = q[keep] / norms[keep, None], i[keep], j[keep]
+    s = q @ W  # (pairs, m): w_k . q
+    rows = np.arange(len(q))
+    s[rows, i] = 0.0  # exactly 0 by construction
+    s[rows, j] = 0.0
+    return q, s, i, j
 
 
 def escape_motion(contacts: Sequence[Contact], com: Sequence[float], length: float | None = None) -> np.ndarray | None:
@@ -369,31 +377,22 @@ def escape_motion(contacts: Sequence[Contact], com: Sequence[float], length: flo
     It is the extreme ray of :func:`form_closure_by_bases` (normal to two independent columns), the
     one separating the most contacts. Used to say *how* a final grasp fails, e.g. "the object can
     still turn about vertex v2"."""
-    com = np.asarray(com, dtype=float)
-    pts = np.array([np.asarray(c.point, float) for c in contacts]).reshape(-1, 2)
-    if len(pts) < 2:
+    contacts = tuple(contacts)
+    if len(contacts) < 2:
         return None
-    scale = float(length) if length else max(float(np.max(np.linalg.norm(pts - com, axis=1))), 1e-12)
-    W = np.array([[c.normal[0], c.normal[1], float(cross2(np.asarray(c.point, float) - com, c.normal)) / scale] for c in contacts]).T
-    W = W / np.linalg.norm(W, axis=0)
-    best, most = None, -1
-    m = W.shape[1]
-    for i in range(m):
-        for j in range(i + 1, m):
-            q = np.cross(W[:, i], W[:, j])
-            norm = float(np.linalg.norm(q))
-            if norm <= 1e-9:
-                continue
-            for sign in (1.0, -1.0):
-                r = sign * q / norm
-                s = r @ W
-                if np.all(s >= -1e-9):
-                    opened = int(np.sum(s > 1e-6))
-                    if opened > most:
-                        best, most = r, opened
-    if best is None:
+    problem = _problem(contacts, com, 1.0, None)
+    pts = np.array([np.asarray(c.point, float) for c in contacts])
+    scale = float(length) if length else max(float(np.max(np.linalg.norm(pts - problem.com, axis=1))), 1e-12)
+    q, s, _, _ = _pair_normals(scaled_wrench_normal(problem, scale))
+    if not len(q):
         return None
-    return np.array([best[0], best[1], best[2] / scale])
+    rays = np.stack([q, -q], axis=1).reshape(-1, 3)  # each pair's q, then -q
+    sides = np.stack([s, -s], axis=1).reshape(-1, s.shape[1])
+    opened = np.where(np.all(sides >= -1e-9, axis=1), np.sum(sides > 1e-6, axis=1), -1)
+    k = int(np.argmax(opened))  # the first that opens the most contacts
+    if opened[k] < 0:
+        return None
+    return np.array([rays[k, 0], rays[k, 1], rays[k, 2] / scale])
 
 
 # --- the lifting phase plane ------------------------------------------------------------------

@@ -535,13 +535,15 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     # the reach bound over the whole ranges (hand_reach.reach_analysis): a certificate that no hand
     # reaches T ends the search; else the hands designed from its poses (pre_liftoff.reach_grasps),
     # then the widened grid (pre_liftoff's "Widened search"). Every plan the first pass finds is unchanged.
-    passes: list[tuple[Any, int, PlanarHand, InitialGrasp | None]] = [(False, h_index, hand_k, None) for h_index, hand_k in enumerate(hands)]
+    # A pass: its kind ("grid", "widened": the same hand again with the widened poses, "designed":
+    # a hand made for one grasp), the hand's index among the trials, the hand, the designed grasp.
+    passes: list[tuple[str, int, PlanarHand, InitialGrasp | None]] = [("grid", h_index, hand_k, None) for h_index, hand_k in enumerate(hands)]
     widened = initial is not None
     reach: tuple[FlatReach, ...] | None = None
     while passes:
-        wide, h_index, hand_k, designed = passes.pop(0)
+        kind, h_index, hand_k, designed = passes.pop(0)
         if late() and trials:
-            if not wide:
+            if kind == "grid":
                 trials.extend(HandTrial(h, 0, 0, False, "not tried: time limit") for h in hands[h_index:])
             break
         rejected: tuple[InitialGrasp, ...] = ()
@@ -550,7 +552,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
             laid.add((designed.flat_finger, designed.edge))
         elif initial is None:
             found = plan_initial_grasps(poly, hand_k, com=c, mu=float(mu), support=support, include_rejected=True, solver=solver,
-                                        deadline=sim.deadline, best=per_hand, widen=wide)
+                                        deadline=sim.deadline, best=per_hand, widen=kind == "widened")
             grasps = tuple(g for g in found if g.feasible)
             rejected = tuple(g for g in found if not g.feasible)
             starts = [(i, g.config) for i, g in enumerate(grasps[:per_hand])]
@@ -572,7 +574,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
                 break
         success = bool(attempts) and attempts[-1].success
         trial = HandTrial(hand_k, len(grasps), len(attempts), success, attempts[-1].outcome if attempts else "no initial grasp")
-        if wide is True:
+        if kind == "widened":
             trials[h_index] = trial  # the same hand, searched again: one trial per hand
         else:
             trials.append(trial)
@@ -589,7 +591,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
                     break  # a fact over the whole ranges: no widened grid can find what no hand reaches
                 designed_hands = reach_grasps(poly, c, float(mu), ranges, support, reach=reach)
             passes = ([("designed", len(trials) + i, h, g) for i, (h, g) in enumerate(designed_hands)]
-                      + [(True, i, h, None) for i, h in enumerate(hands)])
+                      + [("widened", i, h, None) for i, h in enumerate(hands)])
 
     h_index, hand_used, grasps, rejected, starts, attempts = best
     if ranges is None:

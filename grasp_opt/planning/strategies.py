@@ -95,6 +95,7 @@ import numpy as np
 
 from ..conventions import cross2
 from ..errors import ValidationError
+from ..plane import perpendicular
 from .closure import escape_motion
 from .contacts import DetectedContact
 from .hand import FINGER1, FINGER2, PALM
@@ -248,12 +249,12 @@ def escape_text(view: StepView) -> str:
         return ""
     v, w = q[:2], float(q[2])
     opened = [c.name for c in view.contacts
-              if float(c.normal @ (v + w * np.array([-(c.point - snap.com)[1], (c.point - snap.com)[0]]))) > 1e-6 * float(np.linalg.norm(q))]
+              if float(c.normal @ (v + w * perpendicular(c.point - snap.com))) > 1e-6 * float(np.linalg.norm(q))]
     opens = f", opening {', '.join(opened)}" if opened else ""
     if abs(w) * view.size <= 1e-6 * float(np.linalg.norm(v)):
         angle = math.degrees(math.atan2(v[1], v[0]))
         return f"it can still slide toward {angle:.0f} deg{opens}"
-    centre = snap.com + np.array([-v[1], v[0]]) / w
+    centre = snap.com + perpendicular(v) / w
     gaps = np.linalg.norm(snap.polygon.vertices - centre, axis=1)
     k = int(np.argmin(gaps))
     at = f" (near vertex v{k})" if gaps[k] <= 0.15 * view.size else ""
