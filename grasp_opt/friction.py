@@ -810,9 +810,19 @@ def _least_motion_of_47(problem: MotionProblem, chooser: Backend | None, preset:
     return _representative_twist(problem, chooser, preset, (None,) * problem.n_contacts) if chooser is not None else None
 
 
-def _representative_twist(problem: MotionProblem, chooser: Backend, preset: str, modes: tuple[Mode, ...]) -> np.ndarray | None:
-    form = get_formulation("mode_least_motion")
+def _representative_twist(problem: MotionProblem, chooser: Backend, preset: str, modes: tuple[Mode, ...],
+                          exact: bool = True) -> np.ndarray | None:
+    """The mode's least-motion twist: exactly by its KKT conditions (checked from the data,
+    :func:`grasp_opt.least_motion_exact.least_motion_of_mode`), else (or with ``exact=False``) by
+    the certified QP ``mode_least_motion``."""
     selectors = mode_selectors(modes, problem.friction, problem.dim - 1)
+    if exact:
+        from .least_motion_exact import least_motion_of_mode
+
+        twist = least_motion_of_mode(problem, selectors)
+        if twist is not None:
+            return twist
+    form = get_formulation("mode_least_motion")
     outcome = run_program(form, problem, chooser.name, preset, fallback=False, selectors=selectors)
     if outcome.status is not ProgramStatus.OPTIMAL and preset != "high":
         # As in grasp_opt.solve's tie-break: the optimal face has an empty interior, where a loose

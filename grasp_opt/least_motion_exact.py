@@ -12,6 +12,11 @@ feasibility are checked from the data, within a tolerance relative to the data. 
 sets are too many (:data:`MAX_ACTIVE_SETS`), none passes, or the one that passes is
 ill-conditioned (:data:`MAX_CONDITION`: round-off on a degenerate program) the result is None
 and the caller solves the QP through the program layer.
+
+The same method gives each reported mode's representative twist (:func:`least_motion_of_mode`,
+the QP of ``formulations/mode_least_motion_qp.py``), once the mode's equalities are eliminated.
+Through cvxpy that QP was about half of a planner step's friction solve (7 of 14 ms on three
+contacts, 2026-12-17); ``tests/test_least_motion_exact.py`` checks both against the certified QP.
 """
 
 from __future__ import annotations
@@ -40,11 +45,74 @@ def least_motion_of_47(problem: MotionProblem) -> np.ndarray | None:
     metric = least_motion_metric(problem)
     G = np.linalg.solve(metric.T, problem.wrench_normal).T  # (n, d): W_n^T M^-1
     g = np.asarray(problem.hand_normal_velocity, float)
-    n, d = G.shape
     scale = max(float(np.max(np.abs(g), initial=0.0)), 1e-3)
-    tol = KKT_TOLERANCE * scale
+    z = _least_norm(G, g, KKT_TOLERANCE * scale)
+    return None if z is None else np.linalg.solve(metric, z)
+
+
+def least_motion_of_mode(problem: MotionProblem, selectors: dict[str, np.ndarray]) -> np.ndarray | None:
+    """The twist about the reference point (m/s, rad/s) of least motion in one contact mode, or None.
+
+    The program of ``formulations/mode_least_motion_qp.py`` (eqs. 47, 60-62): ``min |M q|^2`` with
+    ``v_n = 0`` at maintained contacts, ``v_tan = 0`` at sticking ones, ``v_n >= 0`` (47) at the
+    others, and each sliding contact's rows (``d . v_tan >= 0``; in 3D the sector's two sides),
+    the rows of :func:`grasp_opt.modes.mode_rows`. The equalities are eliminated exactly (``z = z0
+    + N w`` with ``z0`` their least-norm solution and ``N`` an orthonormal basis of their null
+    space, so ``|z|^2 = |z0|^2 + |w|^2``), and the inequalities' active sets are enumerated as for
+    (47). None when the equalities are inconsistent or nearly (not exactly) dependent, or as :func:`least_motion_of_47`
+    returns None: the caller then solves the certified QP."""
+    from .formulations.least_motion_qp import least_motion_metric
+    from .modes import mode_rows
+
+    metric = least_motion_metric(problem)
+    rows = mode_rows(problem, selectors)
+    maintained = selectors["maintained"] > 0
+    sticking = selectors["sticking"] > 0
+    sliding = selectors["sliding"] > 0
+    eq_keys = [k[:-2] for k in rows if k.startswith("sticking_tangent") and k.endswith("_T")]
+    A_eq = np.vstack([rows["maintained_normal_T"][maintained], *(rows[k + "_T"][sticking] for k in eq_keys)])
+    b_eq = np.concatenate([rows["maintained_normal_velocity"][maintained], *(rows[k + "_velocity"][sticking] for k in eq_keys)])
+    in_keys = [k[:-2] for k in ("sliding_forward_T", "sliding_lo_T", "sliding_hi_T") if k in rows]
+    sector = sliding & np.any(selectors["sector_lo"] != 0, axis=1) if "sliding_lo_T" in rows else sliding
+    A_in = np.vstack([problem.wrench_normal.T[~maintained], rows["sliding_forward_T"][sliding],
+                      *(rows[k + "_T"][sector] for k in in_keys[1:])])
+    b_in = np.concatenate([problem.hand_normal_velocity[~maintained], rows["sliding_forward_velocity"][sliding],
+                           *(rows[k + "_velocity"][sector] for k in in_keys[1:])])
+    velocity_scale = max(float(np.max(np.abs(np.concatenate((b_eq, b_in))), initial=0.0)), 1e-3)
+    tol = KKT_TOLERANCE * velocity_scale
+    inverse = np.linalg.inv(metric)
+    E, G = A_eq @ inverse, A_in @ inverse  # the rows in z = M q
+    d = metric.shape[0]
+    if E.shape[0]:
+        u, s, vt = np.linalg.svd(E)
+        rank = int(np.sum(s > 1e-9 * max(float(s[0]), 1e-300)))
+        if rank and float(s[0]) / float(s[rank - 1]) > MAX_CONDITION:
+            return None  # nearly dependent equalities: round-off decides their rank here, the QP decides better
+        # Dependent rows are common (every contact sticking: 2n rows, rank 3) and fine when they are
+        # consistent, which the final check verifies from the data.
+        z0 = vt[:rank].T @ ((u[:, :rank].T @ b_eq) / s[:rank])
+        null = vt[rank:].T  # (d, d - rank), orthonormal
+    else:
+        z0, null = np.zeros(d), np.eye(d)
+    if null.shape[1] == 0:
+        z = z0
+    else:
+        w = _least_norm(G @ null, b_in - G @ z0, tol)
+        if w is None:
+            return None
+        z = z0 + null @ w
+    if float(np.max(np.abs(E @ z - b_eq), initial=0.0)) > tol or float(np.min(G @ z - b_in, initial=0.0)) < -tol:
+        return None  # checked from the data: the eliminated equalities and every inequality hold
+    return inverse @ z
+
+
+def _least_norm(G: np.ndarray, g: np.ndarray, tol: float) -> np.ndarray | None:
+    """``argmin |z|^2 s.t. G z >= g`` by its KKT conditions (the first feasible active set with
+    nonnegative multipliers: the unique optimum, the program being strictly convex), or None
+    (too many active sets, none passes, or the one that passes is ill-conditioned)."""
+    n, d = G.shape
     if n == 0 or float(np.max(g)) <= tol:
-        return np.zeros(d)  # rest satisfies (47): the least motion is no motion
+        return np.zeros(d)  # z = 0 satisfies every row: the least norm is no motion
     sizes = range(1, min(n, d) + 1)
     if sum(math.comb(n, k) for k in sizes) > MAX_ACTIVE_SETS:
         return None
@@ -63,8 +131,8 @@ def least_motion_of_47(problem: MotionProblem) -> np.ndarray | None:
             best = int(np.flatnonzero(ok)[0])
             if np.linalg.cond(gram[best]) > MAX_CONDITION:
                 return None  # nearly parallel active normals: round-off decides here, the QP decides better
-            return np.linalg.solve(metric, z[best])
+            return z[best]
     return None
 
 
-__all__ = ["KKT_TOLERANCE", "MAX_ACTIVE_SETS", "MAX_CONDITION", "least_motion_of_47"]
+__all__ = ["KKT_TOLERANCE", "MAX_ACTIVE_SETS", "MAX_CONDITION", "least_motion_of_47", "least_motion_of_mode"]
