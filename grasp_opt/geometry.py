@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -59,12 +60,12 @@ class ConvexPolygon:
         pts.setflags(write=False)
         object.__setattr__(self, "vertices", pts)
 
-    @property
+    @cached_property  # the vertices are read-only: computed once per polygon
     def size(self) -> float:
         """The object's extent (m): the larger side of its axis-aligned bounding box."""
         return float(np.max(np.ptp(self.vertices, axis=0)))
 
-    @property
+    @cached_property  # the vertices are read-only: computed once per polygon
     def tolerance(self) -> float:
         """Slack (m) of "inside" tests on this polygon: 1e-9 of its size, plus the rounding of its
         coordinates. Relative, so a point 30% of the way outside a tiny polygon is outside."""
@@ -74,19 +75,21 @@ class ConvexPolygon:
     def n_vertices(self) -> int:
         return len(self.vertices)
 
-    @property
+    @cached_property  # the vertices are read-only: computed once per polygon
     def area(self) -> float:
         """Area (m^2)."""
         v = self.vertices
         return 0.5 * float(np.sum(cross2(v, np.roll(v, -1, axis=0))))
 
-    @property
+    @cached_property
     def centroid(self) -> np.ndarray:
-        """Area centroid (m): the default centre of mass of a uniform object."""
+        """Area centroid (m): the default centre of mass of a uniform object (read-only)."""
         v = self.vertices
         w = np.roll(v, -1, axis=0)
         a = cross2(v, w)
-        return np.sum((v + w) * a[:, None], axis=0) / (3.0 * np.sum(a))
+        out = np.sum((v + w) * a[:, None], axis=0) / (3.0 * np.sum(a))
+        out.setflags(write=False)
+        return out
 
     def edge(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Start and end vertex of edge ``k``."""
