@@ -304,6 +304,10 @@ def structure_twist(problem: MotionProblem, modes: Sequence[Mode], twist_hint: n
     return twist
 #: The key under which :func:`exact_leaves` keeps its starts in ``tried`` (friction.py's protocol).
 _STARTS = ("starts",)
+#: Marks, in the starts, a leaf proved by sector bisection (the value: the ceiling it was proved against).
+SECTOR_BISECTION = "proved by sector bisection"
+#: The starts' key of [leaves proved, leaves tried, programs solved] by sector bisection.
+_BISECTION_COUNTS = ("sector bisection",)
 
 
 def _as_exact(problem: MotionProblem, twist: Any, normal: np.ndarray, tangential: np.ndarray, bound: float) -> NlpSolution | None:
@@ -320,7 +324,7 @@ def _as_exact(problem: MotionProblem, twist: Any, normal: np.ndarray, tangential
 
 def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarray, tried: dict | None = None,
                  max_refinements: int = MAX_REFINEMENTS, start_attempts: int = 3, ties: bool = True,
-                 max_iter: int = 500, fixed_twist: Any = None) -> tuple[list, str]:
+                 max_iter: int = 500, fixed_twist: Any = None, sector_bisection: Any = None) -> tuple[list, str]:
     """Exact powers for the relaxed 3D leaves, by bound order, until no bound can beat the best.
 
     A drop-in for ``friction._exact_leaves`` (same arguments and result): ``feasible`` holds the
@@ -351,6 +355,14 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
     coordinates; a zero row: the contact does not slip there, and is solved as sticking) — and returns ``("optimal", NlpSolution)``, ``("infeasible", None)`` (certified:
     the structure has no exact point, and IPOPT is not run) or ``("failed", None)`` (IPOPT decides).
     Its optimum is the structure's global exact optimum, where IPOPT's is a local one.
+
+    ``sector_bisection(leaf, ceiling)``, when given, is asked first for a leaf that could beat the
+    best exact power found so far (``ceiling``; ``math.inf`` before one is found) and whose
+    structure leaves the twist free: a :class:`grasp_opt.sector_bisection.Bisection` whose
+    ``proved`` means certified programs over halves of its sliding sectors show that no exact
+    point of the leaf reaches the ceiling, so IPOPT is not run from it (a proof, where IPOPT's
+    "infeasible" is evidence). Kept per leaf in ``tried``: a later call, with a lower ceiling,
+    skips it.
     """
     if not feasible:
         return [], ""
@@ -386,6 +398,8 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
             continue
         if len(tried) - 1 >= max_refinements or modes in starts:
             continue
+        if starts.get((SECTOR_BISECTION, modes), -math.inf) >= min(best, settled):
+            continue  # proved earlier against a ceiling at least the present one
         sol = _as_exact(problem, twist, c_n, c_t, bound)
         decided = False
         if sol is None and fixed_twist is not None and (fixed := structure_twist(problem, modes, twist)) is not None:
@@ -397,6 +411,18 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
                 # structure's, which therefore need not respect this leaf's bound.
                 floor = bound if convex is None or convex.status == FIXED_TWIST else -math.inf
                 sol = convex if verdict == "optimal" and accepted(convex, floor, c_n)[0] else None
+        # The ceiling: the best exact power known, where the leaves without sliding count already
+        # (exact as relaxed): a leaf that can only tie it is left to IPOPT (ties list alternatives).
+        ceiling = min(best, settled)
+        if sol is None and not decided and sector_bisection is not None and bound < ceiling - tol:
+            proof = sector_bisection((modes, status, bound, c_n, c_t, twist), ceiling + tol)
+            bisected = starts.setdefault(_BISECTION_COUNTS, [0, 0, 0])
+            bisected[1] += 1
+            bisected[2] += proof.programs
+            if proof.proved:
+                bisected[0] += 1
+                starts[(SECTOR_BISECTION, modes)] = ceiling
+                continue
         if sol is None and not decided and have_casadi:
             starts[modes] = True
             starts[structure] = starts.get(structure, 0) + 1
@@ -438,6 +464,9 @@ def _note(tried: dict, have_casadi: bool, max_refinements: int) -> str:
     already = sum(1 for sol in structures.values() if sol is not None and sol.status == ALREADY_EXACT)
     convex = sum(1 for k in structures if starts.get((FIXED_TWIST, k), False))
     why = f"; {runs} IPOPT refinements of {len(structures)} mode structures"
+    proved, bisected, programs = starts.get(_BISECTION_COUNTS, (0, 0, 0))
+    if bisected:
+        why += f" ({proved} of {bisected} relaxed leaves proved unable to beat the best power by sector bisection, {programs} programs)"
     if convex:
         why += f" ({convex} at a kinematically fixed twist, solved as convex programs)"
     if already:

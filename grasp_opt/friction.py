@@ -323,12 +323,12 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             if status is not None:
                 solved += 1
                 tangential = None if result.tangential_forces is None else np.asarray(result.tangential_forces, float).reshape(n, -1)
-                return _Verdict(status, result.certificate, result.objective, result.normal_forces, tangential)
+                return _Verdict(status, result.certificate, result.objective, result.normal_forces, tangential, result.twist)
         outcome = run(form, modes, selectors)
         if outcome.status is not ProgramStatus.OPTIMAL or not hasattr(form, "read_tangential"):
             return _Verdict(outcome.status, outcome.certificate, outcome.raw.objective)
-        _, c_n = form.read(outcome.program.declaration)
-        return _Verdict(outcome.status, outcome.certificate, outcome.raw.objective, c_n, form.read_tangential(outcome.program.declaration))
+        twist, c_n = form.read(outcome.program.declaration)
+        return _Verdict(outcome.status, outcome.certificate, outcome.raw.objective, c_n, form.read_tangential(outcome.program.declaration), twist)
 
     def relax_leaf(modes: tuple[Mode, ...]) -> float | None:
         # A relaxation's certified least power (W; math.inf infeasible, -math.inf unbounded, None
@@ -360,7 +360,28 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         return "optimal", NlpSolution(True, FIXED_TWIST_STICKING if still else FIXED_TWIST, twist, c_n, c_t,
                                       float(problem.hand_normal_velocity @ c_n), coulomb_violation(problem, twist, c_n, c_t))
 
-    exact_leaves = functools.partial(_exact_leaves, fixed_twist=fixed_twist if cone == "soc" else None)
+    def node(modes: tuple[Mode, ...]) -> Any:
+        # One sector assignment's certified per-mode program, as grasp_opt.sector_bisection reads it.
+        from .sector_bisection import Node
+
+        on_time()
+        verdict = certified(fast_solver, per_mode_form, modes)
+        if verdict.status is ProgramStatus.INFEASIBLE:
+            return Node("infeasible")
+        if verdict.status is ProgramStatus.OPTIMAL and verdict.objective is not None:
+            return Node("optimal", float(verdict.objective), verdict.twist, verdict.normal_forces, verdict.tangential_forces)
+        return Node("failed")
+
+    def sector_bisection(leaf: tuple, ceiling: float) -> Any:
+        # A relaxed 3D leaf proved (certified programs only) to have no exact point of power at
+        # most ``ceiling``, before IPOPT is asked (grasp_opt.sector_bisection).
+        from .sector_bisection import Node, bisect_sectors
+
+        modes, _, bound, c_n, c_t, twist = leaf
+        return bisect_sectors(problem, modes, Node("optimal", float(bound), twist, c_n, c_t), node, ceiling)
+
+    exact_leaves = functools.partial(_exact_leaves, fixed_twist=fixed_twist if cone == "soc" else None,
+                                     sector_bisection=sector_bisection if cone == "soc" else None)
 
     def visit(prefix: tuple[Mode, ...]) -> None:
         if prefix and len(prefix) < n:  # a full assignment's own program checks its velocities
@@ -577,6 +598,7 @@ class _Verdict:
     objective: float | None = None
     normal_forces: np.ndarray | None = None  # c_n (N) of an optimum
     tangential_forces: np.ndarray | None = None  # c_tan (n x axes, N) of an optimum
+    twist: np.ndarray | None = None  # the optimum's twist about the reference point (m/s, rad/s)
 
 
 def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_leaf: Any, leaves: list,
