@@ -323,7 +323,8 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             if status is not None:
                 solved += 1
                 tangential = None if result.tangential_forces is None else np.asarray(result.tangential_forces, float).reshape(n, -1)
-                return _Verdict(status, result.certificate, result.objective, result.normal_forces, tangential, result.twist)
+                twist = None if result.twist is None else shift_twist(result.twist, problem.com, problem.reference)  # it is at the com
+                return _Verdict(status, result.certificate, result.objective, result.normal_forces, tangential, twist)
         outcome = run(form, modes, selectors)
         if outcome.status is not ProgramStatus.OPTIMAL or not hasattr(form, "read_tangential"):
             return _Verdict(outcome.status, outcome.certificate, outcome.raw.objective)

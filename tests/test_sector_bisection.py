@@ -5,6 +5,7 @@ closed-form exact point is never proved; and the friction answers are the same w
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -134,7 +135,10 @@ def test_the_sector_bisection_changes_no_answer(pushed_box, monkeypatch):
     problem, _, _, fast = pushed_box
     monkeypatch.setattr(sector_bisection, "bisect_sectors", lambda *args, **kwargs: Bisection(False, 0, 0, 0, "switched off"))
     slow = friction.solve_with_friction(problem)
-    assert "sector bisection" in fast.message and "sector bisection" not in slow.message
+    proved = [int(re.search(r"(\d+) of \d+ relaxed leaves proved", r.message).group(1)) for r in (fast, slow)]
+    runs = [int(re.search(r"(\d+) IPOPT refinements", r.message).group(1)) for r in (fast, slow)]
+    assert proved[0] >= 6 and proved[1] == 0
+    assert runs[0] < runs[1]  # the proved leaves' structure is not refined
     assert slow.status is fast.status is MotionStatus.OPTIMAL
     assert fast.power == pytest.approx(slow.power, rel=1e-6)
     np.testing.assert_allclose(fast.twist, slow.twist, atol=1e-7)
