@@ -150,19 +150,9 @@ def test_jam_and_unstable_with_friction():
 
 # --- pruning equals brute force -------------------------------------------------------------------
 def _random_pushes(seed: int, count: int):
-    rng = np.random.default_rng(seed)
-    for _ in range(count):
-        width, height = rng.uniform(0.1, 0.4), rng.uniform(0.1, 0.4)
-        mu_table, mu_finger = rng.uniform(0.05, 1.0), (0.0 if rng.random() < 0.5 else rng.uniform(0.0, 0.8))
-        h = rng.uniform(0.05, 0.95) * height
-        v = rng.normal(0.0, 0.01, 2) + np.array([0.01, 0.0])
-        contacts = [Contact("trailing", (0.0, 0.0), (0, 1), mu_table), Contact("leading", (width, 0.0), (0, 1), mu_table),
-                    Contact("finger", (0.0, h), (1, 0), mu_finger, v)]
-        if rng.random() < 0.5:
-            contacts.append(Contact("top", (rng.uniform(0.1, 0.9) * width, height), (0, -1), rng.uniform(0.0, 0.5),
-                                    (0.0, rng.uniform(-0.01, 0.0))))
-        shape = ConvexPolygon([[0, 0], [width, 0], [width, height], [0, height]])
-        yield MotionProblem(tuple(contacts), mass=rng.uniform(0.1, 2.0), shape=shape)
+    from grasp_opt.bench.problems import random_pushes_2d
+
+    return random_pushes_2d(seed, count)
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -374,6 +374,28 @@ def pushed_on_supports(dim: int, n: int, mu: float = 0.5) -> MotionProblem:
     return MotionProblem(tuple(contacts), mass=1.0, com=(0.0, 0.0, 0.05))
 
 
+def random_pushes_2d(seed: int, count: int) -> list[MotionProblem]:
+    """``count`` random 2D pushes: a box (0.1–0.4 m sides, 0.1–2 kg) on two table corners
+    (friction 0.05–1), pushed by a finger on its left side (friction 0, or 0.05–0.8 half the time)
+    at about 1 cm/s along +x, and half the time pressed from above by a second, retreating finger.
+    3 or 4 contacts; the friction tests' pushes and ``benchmarks/friction_ratio_2d.py``'s."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        width, height = rng.uniform(0.1, 0.4), rng.uniform(0.1, 0.4)
+        mu_table, mu_finger = rng.uniform(0.05, 1.0), (0.0 if rng.random() < 0.5 else rng.uniform(0.0, 0.8))
+        h = rng.uniform(0.05, 0.95) * height
+        v = rng.normal(0.0, 0.01, 2) + np.array([0.01, 0.0])
+        contacts = [Contact("trailing", (0.0, 0.0), (0, 1), mu_table), Contact("leading", (width, 0.0), (0, 1), mu_table),
+                    Contact("finger", (0.0, h), (1, 0), mu_finger, v)]
+        if rng.random() < 0.5:
+            contacts.append(Contact("top", (rng.uniform(0.1, 0.9) * width, height), (0, -1), rng.uniform(0.0, 0.5),
+                                    (0.0, rng.uniform(-0.01, 0.0))))
+        shape = ConvexPolygon([[0, 0], [width, 0], [width, height], [0, height]])
+        out.append(MotionProblem(tuple(contacts), mass=rng.uniform(0.1, 2.0), shape=shape))
+    return out
+
+
 # --- contact modes ----------------------------------------------------------------------------
 def kinematic_mode(scene: Scene, directions: int = DIRECTIONS_3D) -> tuple[Mode, ...]:
     """The mode assignment that the generating twist ``q0`` satisfies: separating where its gap
