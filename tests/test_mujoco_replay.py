@@ -1,6 +1,7 @@
 """The MuJoCo replay (grasp_opt.replay): first the set-up against closed forms (grasp_opt.replay.checks:
 a box on an incline sticks iff mu >= tan(alpha); a box pushed sideways by a frictionless point at
-height h slides below h* = w / (2 mu) and tips above it), the hand model against the planner's
+height h slides below h* = w / (2 mu) and tips above it; a thin wedge squeezed by two points rises
+delta / tan(w / 2) with a push of m g / (2 sin(w / 2))), the hand model against the planner's
 kinematics, then the replay of the shipped plan example against its plan."""
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ mujoco = pytest.importorskip("mujoco")
 from grasp_opt.errors import ValidationError  # noqa: E402
 from grasp_opt.planning.hand import HandConfiguration, PlanarHand  # noqa: E402
 from grasp_opt.replay import PlanarScene, ReplaySettings, build_scene, read_plan, replay_plan  # noqa: E402
-from grasp_opt.replay.checks import box, incline, pushed_box  # noqa: E402
+from grasp_opt.replay.checks import box, incline, pushed_box, wedge_lift  # noqa: E402
 from grasp_opt.replay.cli import add_arguments, run_validation  # noqa: E402
 from grasp_opt.replay.measure import contacts  # noqa: E402
 from grasp_opt.replay.shapes import corner_sphere_centres, inset_fits, polar_moment  # noqa: E402
@@ -109,6 +110,29 @@ def test_a_box_pushed_above_the_critical_height_tips_over_its_front_corner(facto
     x, y, theta = pushed_box(factor)
     assert theta < -0.05
     assert np.hypot(x - 0.03, y) == pytest.approx(np.hypot(0.03, 0.06), rel=2e-3)
+
+
+@pytest.mark.parametrize(("degrees", "rise_tolerance"), [(2.0, 0.1), (4.0, 0.03), (10.0, 0.01)])
+def test_a_thin_wedge_squeezed_by_two_points_rises_delta_over_tan_half_angle(degrees, rise_tolerance):
+    """The plans' thin-wedge squeezes: each pusher presses with m g / (2 sin(w / 2)) (14-29 x the
+    weight here) and moving delta lifts the object delta / tan(w / 2) (29-57 x delta), so the
+    servo's and the contacts' compliance under that push must be small against delta (measured
+    2026-12-17: 7.5%, 1.9%, 0.3% short: about 7e-8 m per newton of servo lag and contact overlap on
+    each side, over tan(w / 2))."""
+    w = math.radians(degrees)
+    r = wedge_lift(w)
+    assert r.rose == pytest.approx(r.expected, rel=rise_tolerance)
+    assert r.rose <= r.expected * (1 + 1e-3)  # compliance only ever takes from the rise
+    # at rest on the pushers alone: their normals' vertical parts carry the weight
+    assert r.force == pytest.approx(r.expected_force, rel=0.01)
+
+
+def test_a_softer_servo_and_contact_leave_a_two_degree_wedge_nearly_on_the_support():
+    """The earlier set-up (1 ms contacts, links 1000 x the object's mass): under the 56 N push a
+    2-degree wedge needs, its compliance took up most of the squeeze (the replay's five thin-wedge
+    sweep plans stayed on the support); measured 74% short."""
+    r = wedge_lift(math.radians(2.0), settings=ReplaySettings(contact_timeconst=1e-3, hand_mass_ratio=1e3))
+    assert r.rose < 0.5 * r.expected
 
 
 # --- the shipped plan ---------------------------------------------------------------------------

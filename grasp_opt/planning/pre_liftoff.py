@@ -8,7 +8,8 @@ the support by translation.
 2. compute the translation region T of that three-point grasp (:func:`~grasp_opt.liftability.translation_region`,
    eq. 21; with ``mu > 0`` the conservative :func:`~grasp_opt.liftability.friction_translation_region`, eq. 40);
 3. solve the inverse kinematics for the other finger to touch the object inside T;
-4. check interference (:func:`~grasp_opt.planning.contacts.interference`), the support, the joint limits;
+4. check interference (:func:`~grasp_opt.planning.contacts.interference`), the support, the joint limits,
+   and that the fingers do not make a thin wedge (below);
 5. reject the grasp if T is empty, step 3 has no solution or interference is found;
 6. rank what remains by robustness (below).
 
@@ -54,6 +55,17 @@ support (except a finger touching a support vertex with its tip), the detected c
 (:func:`~grasp_opt.planning.contacts.detect_contacts`) are exactly the intended ones (two flush ones
 on the flat finger with its edge's normal, the other finger's, the support's; none on the palm), and
 the other finger's contact(s) lie in the T of the *detected* flat-finger contacts.
+
+**Thin wedges** (:func:`wedge_angle`, :data:`MIN_WEDGE_ANGLE`). A grasp whose other finger pushes
+within a degree of straight against the flat finger (the two contact normals a wedge of angle
+``w`` from antiparallel) is in T by eq. 21 when ``sin(psi1 - psi2) > 0``, but lifting it needs a
+squeeze of up to ``m g / w`` on each finger (eq. 21's force balance: the normals' vertical
+components must carry the weight) and the object rises ``~1 / w`` times further than the finger
+closes. At ``w`` = 1 degree that is 57 x the weight and a rise 57 x the squeeze; at 0 (a tip on an
+edge parallel to the flat one, common on regular polygons) the motion problem returns forces of
+1e7 x the weight, and no compliant hand lifts it (issue 13's MuJoCo replays: the object never left
+the support, or was lost; ``grasp_opt.replay.checks.wedge_lift`` reproduces a 2-degree wedge's lift
+within 7.5% and a 1-degree one's 30% short). Such grasps are rejected (step 4, "thin wedge").
 
 **Widened search** (``widen=True``). §3.1 fixes only that one finger lies along the edge; the palm
 pose is then free in a two-parameter family (the hinge distance ``h``, and the palm's turn about the
@@ -158,6 +170,31 @@ from .grasp_ranking import _best_lazily, _with_self_correction, self_correcting_
 from .grasp_records import JOINT_LIMITS, KINDS, InitialGrasp, Robustness
 from .grasp_squeeze import SqueezeCheck, squeeze, squeeze_rates
 from .hand import PlanarHand
+
+#: The least wedge angle (rad) of an initial grasp (module docstring, "Thin wedges"): below it the
+#: squeeze needs more than ~57 x the object's weight per finger.
+MIN_WEDGE_ANGLE = math.radians(1.0)
+
+
+def wedge_angle(grasp: InitialGrasp) -> float:
+    """The angle (rad, in [0, pi]) by which the other finger's contact normals miss being
+    antiparallel to the flat finger's — the smallest over its contacts (two for ``"flush"``); pi
+    when the grasp records no contact normals. Lifting by squeezing needs about ``m g / angle`` on
+    each finger (module docstring, "Thin wedges")."""
+    flat = [np.asarray(c.normal, float) for c in grasp.contacts if c.link == grasp.flat_link]
+    other = [np.asarray(c.normal, float) for c in grasp.contacts if c.link == grasp.other_link]
+    if not flat or not other:
+        return math.pi
+    away = -flat[0]  # atan2 of the cross and dot products: exact near 0, where acos loses half the digits
+    return min(abs(math.atan2(float(away[0] * n[1] - away[1] * n[0]), float(away @ n))) for n in other)
+
+
+def _thin_wedge(grasp: InitialGrasp | None, reasons: Counter) -> bool:
+    """True (and counted in ``reasons``) when ``grasp`` is a thin wedge (:data:`MIN_WEDGE_ANGLE`)."""
+    if grasp is None or wedge_angle(grasp) >= MIN_WEDGE_ANGLE:
+        return False
+    reasons[f"thin wedge (the fingers' normals within {math.degrees(MIN_WEDGE_ANGLE):g} deg of antiparallel)"] += 1
+    return True
 
 
 def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[float] | None = None, mu: float = 0.0,
@@ -335,7 +372,7 @@ def _plan_edge(ctx: _Context, f: int, k: int, keep: str, lazy: bool = False) -> 
     found: dict[tuple, list[tuple[float, InitialGrasp]]] = {}
     for cand in candidates:
         grasp = _realize(ctx, line, f, o, cand, reasons)
-        if grasp is not None:
+        if grasp is not None and not _thin_wedge(grasp, reasons):
             found.setdefault((grasp.kind, grasp.feature) if keep == "best" else (grasp.kind, grasp.feature, len(found)), []).append(
                 (grasp.robustness.score, grasp))
     if not found:
@@ -408,7 +445,7 @@ def reach_grasps(polygon: ConvexPolygon, com: Sequence[float], mu: float, ranges
                            float(min_span), 2, np.array([0.5]), float(dpsi1_cap), float(tol), size)
             cand = _Candidate(fam.kind, fam.feature, float(wit.h), np.asarray(wit.hinge_o, float), np.asarray(wit.direction_o, float))
             grasp = _realize(ctx, line, f, o, cand, Counter())
-            if grasp is None:
+            if grasp is None or _thin_wedge(grasp, Counter()):
                 continue
             key = (f, k, fam.kind, fam.feature)
             if key not in best_of or grasp.score > best_of[key][0]:
@@ -427,6 +464,7 @@ def reach_grasps(polygon: ConvexPolygon, com: Sequence[float], mu: float, ranges
 
 
 __all__ = [
-    "InitialGrasp", "JOINT_LIMITS", "KINDS", "Robustness", "SqueezeCheck", "close_finger", "plan_initial_grasps", "reach_grasps",
-    "self_correcting_tilts", "side_fact", "squeeze", "squeeze_rates", "tilted_flat_finger", "translation_edges",
+    "InitialGrasp", "JOINT_LIMITS", "KINDS", "MIN_WEDGE_ANGLE", "Robustness", "SqueezeCheck", "close_finger", "plan_initial_grasps",
+    "reach_grasps", "self_correcting_tilts", "side_fact", "squeeze", "squeeze_rates", "tilted_flat_finger", "translation_edges",
+    "wedge_angle",
 ]

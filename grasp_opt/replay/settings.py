@@ -11,16 +11,27 @@ Every default below was chosen by checking the MuJoCo set-up against closed form
   edge has its two contact points (:mod:`.model`); ``tip_radius_factor`` a tenth of that for the
   fingertips and pushers (against the outline inset by their radius), so that the object's corners
   they see are rounded by 0.05% L only (a larger tip caught a guarded slide in a notch at the tip);
-* ``contact_timeconst`` 1 ms (``solref``), 5 time steps of 0.2 ms: stiff contacts (a few
-  micrometres of overlap under the grasp's forces) that the step still resolves;
+* ``contact_timeconst`` 0.4 ms (``solref``), 2 time steps of 0.2 ms, the stiffest contact the step
+  resolves (MuJoCo's own floor): an overlap of 0.6 micrometres per 10 N of normal force (3.7 with
+  the earlier 1 ms);
 * ``impratio`` 100 with elliptic cones: static friction that holds (creep under a micrometre in
   0.4 s on an incline 1 degree below ``tan alpha = mu``);
-* ``hand_mass_ratio`` 1000 and ``servo_frequency`` 20 Hz: each link is a heavy body driven by a
+* ``hand_mass_ratio`` 3e4 and ``servo_frequency`` 20 Hz: each link is a heavy body driven by a
   stiff critically damped position servo with velocity feed-forward (not a kinematic mocap body,
-  which issue 13's check found less faithful), so the contact forces move a fingertip by about
-  1e-6 m. On the
-  shipped example the deviation from the plan falls with each of these (a softer servo, a softer
-  contact, larger spheres each add to it; docs/guide/planning.md).
+  which issue 13's check found less faithful). The servo's stiffness is ``M w^2`` with ``M`` the
+  link's inertia, so the mass sets it without a smaller step: about 3e-8 m of fingertip lag per
+  newton of contact force for the sweep's hands (1e-6 m with the earlier 1000; at 1e5 a box sliding
+  into a servoed stop never came to rest, ``tests/test_replay_slide.py``). On the shipped
+  example the deviation from the plan falls with each of these (a softer servo, a softer contact,
+  larger spheres each add to it; docs/guide/planning.md).
+
+The two stiffnesses matter for thin-wedge grasps (the fingers' faces a few degrees from parallel):
+lifting needs a squeeze of ``m g / (2 sin(w / 2))`` (about 30 x the weight at 2 degrees) and the
+object rises ``1 / tan(w / 2)`` times further than the fingers close, so a compliance of
+micrometres under that squeeze takes up the whole squeeze of a plan's step. With the earlier
+1 ms and 1000 the closed form :func:`.checks.wedge_lift` fell 74% short at 2 degrees and 18% at 4
+(the object barely left the support); with these, 7.5% and 1.9% (``tests/test_mujoco_replay.py``),
+and sweep plans that stayed on the support replay as planned (docs/guide/planning.md).
 """
 
 from __future__ import annotations
@@ -63,13 +74,13 @@ class ReplaySettings:
     rest_time: float = 0.25
     hold_time: float = 1.0
     timestep: float = 2e-4
-    contact_timeconst: float = 0.001
+    contact_timeconst: float = 0.0004
     contact_dampratio: float = 1.0
     impratio: float = 100.0
     sphere_radius_factor: float = 0.005
     tip_radius_factor: float = 0.0005
     link_thickness_factor: float = 0.1
-    hand_mass_ratio: float = 1000.0
+    hand_mass_ratio: float = 3e4
     servo_frequency: float = 20.0
     servo_damping: float = 1.0
     agreement_tolerance: float = 0.02
