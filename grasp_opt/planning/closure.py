@@ -60,11 +60,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import lru_cache
+from itertools import combinations
 
 import numpy as np
 
 from ..contacts import Contact
-from ..conventions import cross2, default_gravity
+from ..conventions import cross2, default_gravity, wrench
 from ..errors import ValidationError
 from ..formulation import get_formulation
 from ..formulations.force_closure_lp import unit_load
@@ -282,28 +284,101 @@ def force_closure_by_bases(problem: MotionProblem) -> bool | None:
     basic solution at all. Returns None (undecided: use :func:`force_closure`) when an open verdict
     has a basis within :data:`BASIS_MARGIN` of changing it, or for anything but a 2D problem with gravity.
     Microseconds, where the LP costs tens of milliseconds: the simulation asks at every trial state."""
-    from itertools import combinations
-
     if problem.dim != 2 or problem.n_contacts == 0:
         return None
     length = problem.object_size
-    W = scaled_wrench_normal(problem, length)
-    w = unit_load(problem, length)
+    return _bases_verdict(scaled_wrench_normal(problem, length), unit_load(problem, length))
+
+
+def gravity_closure_by_bases(points: np.ndarray, normals: np.ndarray, com: np.ndarray, mass: float, gravity: np.ndarray,
+                             vertices: np.ndarray, mu: float) -> bool | None:
+    """:func:`force_closure_by_bases` of the planar grasp of the contacts at ``points`` (m, rows)
+    with unit inward ``normals`` (rows) on an object of ``mass`` (kg) with centre of mass ``com`` and
+    ``vertices`` (rows; they set the length scale), under ``gravity`` (m/s^2) — with ``mu > 0`` on
+    the friction-cone edges of every contact (eq. 79, :func:`_edge_problem`) — computed from the
+    arrays, without building the :class:`~grasp_opt.MotionProblem` s (their validation cost more
+    than the verdict: a simulation asks at every trial state). The columns, the load and the length
+    scale are those of ``force_closure_by_bases(_edge_problem(problem))`` entry for entry: each
+    normal re-normalised where a :class:`~grasp_opt.Contact` would re-normalise it (with friction:
+    the contact given its ``mu``, then each edge), the same products and sums."""
+    if not len(points):
+        return None
+    if mu > 0:
+        normals = _unit_rows(normals)  # the contacts given friction (DetectedContact.with_velocity re-normalises)
+        alpha = float(np.arctan(mu))
+        edges = [_rotate_rows(normals, alpha), _rotate_rows(normals, -alpha)]
+        normals = _unit_rows(np.stack(edges, axis=1).reshape(-1, 2))  # per contact its "+" then its "-" edge
+        points = np.repeat(points, 2, axis=0)
+    r = points - com
+    rv = np.concatenate([r, vertices - com])
+    length = max(float(np.max(np.sqrt(rv[:, 0] * rv[:, 0] + rv[:, 1] * rv[:, 1]))), 1e-9)  # MotionProblem.object_size
+    W = np.vstack([normals[:, 0], normals[:, 1], r[:, 0] * normals[:, 1] - r[:, 1] * normals[:, 0]])  # W_n (eq. 43) about com
+    W[2:] /= length
+    load = -wrench(mass * gravity, com, com)  # -g_ext, as unit_load
+    load[2:] /= length
+    norm = float(np.linalg.norm(load))
+    return _bases_verdict(W, load / norm if norm > 0 else load)
+
+
+def _unit_rows(v: np.ndarray) -> np.ndarray:
+    """Each row divided by its Euclidean norm (the arithmetic of Contact's normalisation)."""
+    return v / np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])[:, None]
+
+
+def _rotate_rows(v: np.ndarray, angle: float) -> np.ndarray:
+    """Each row turned counter-clockwise by ``angle`` (rad; the arithmetic of plane.rotate)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]])
+
+
+@lru_cache(maxsize=64)
+def _subsets(n: int, size: int) -> np.ndarray:
+    """Every ``size``-subset of ``range(n)``, one per row (lexicographic)."""
+    subsets = np.array(list(combinations(range(n), size)), dtype=int).reshape(-1, size)
+    subsets.setflags(write=False)
+    return subsets
+
+
+def _pinv(u: np.ndarray, s: np.ndarray, vt: np.ndarray) -> np.ndarray:
+    """``numpy.linalg.pinv`` of a stack of matrices from their SVD ``u, s, vt`` (reduced), step for
+    step as numpy computes it (default cutoff ``1e-15 max(s)``): the enumeration has the SVD already
+    for the independence test, and the SVDs were the largest part of its time."""
+    cutoff = 1e-15 * np.amax(s, axis=-1, keepdims=True)
+    large = s > cutoff
+    s = np.divide(1, s, where=large, out=s.copy())
+    s[~large] = 0
+    return np.matmul(np.swapaxes(vt, -1, -2), np.multiply(s[..., np.newaxis], np.swapaxes(u, -1, -2)))
+
+
+def _bases_verdict(W: np.ndarray, w: np.ndarray) -> bool | None:
+    """The basis enumeration of :func:`force_closure_by_bases`: ``W`` the wrench columns (moments
+    over the length scale), ``w`` the unit load."""
     if not np.any(w):
         return None
     best = np.inf
     ambiguous = False  # a basis within round-off of solving W_n c = w with c >= 0: it could only lower ``best``
-    for size in (1, 2, 3):
-        subsets = np.array(list(combinations(range(problem.n_contacts), size)), dtype=int).reshape(-1, size)
+    # The verdict is order-free (``best`` a minimum, ``ambiguous`` an or), and "closed" stands once one
+    # size has a checked basis with the margin: the three-column bases first (a closed grasp under
+    # gravity generically needs three), so most closed grasps need no other size.
+    for size in (3, 2, 1):
+        if np.isfinite(best) and 1.0 / (1.0 + best) > BASIS_MIN_MARGIN:
+            return True
+        subsets = _subsets(W.shape[1], size)
         if not len(subsets):
             continue
         A = np.transpose(W[:, subsets], (1, 0, 2))  # (subsets, 3, size): every basis at once
-        sv = np.linalg.svd(A, compute_uv=False)
-        independent = sv[:, -1] > 1e-9 * np.maximum(sv[:, 0], 1.0)  # dependent columns: a smaller subset's solutions
+        u, sv, vt = np.linalg.svd(A, full_matrices=False)
+        sv_scale = np.maximum(sv[:, 0], 1.0)
+        independent = sv[:, -1] > 1e-9 * sv_scale  # dependent columns: a smaller subset's solutions
+        if np.any(np.abs(sv[:, -1] - 1e-9 * sv_scale) <= 1e-12 * sv_scale):
+            # the singular values without U, V (LAPACK's other driver) differ by round-off (~1e-16
+            # scale): within 1e-12 of the threshold, decide on those, as the test always has
+            sv_only = np.linalg.svd(A, compute_uv=False)
+            independent = sv_only[:, -1] > 1e-9 * np.maximum(sv_only[:, 0], 1.0)
         A = A[independent]
         if not len(A):
             continue
-        c = np.einsum("bkm,m->bk", np.linalg.pinv(A), w)
+        c = np.einsum("bkm,m->bk", _pinv(u[independent], sv[independent], vt[independent]), w)
         residual = np.max(np.abs(np.einsum("bmk,bk->bm", A, c) - w), axis=1)
         in_span = residual <= BASIS_MARGIN  # else w is not in this span
         ambiguous |= bool(np.any(in_span & (residual > 1e-10)))

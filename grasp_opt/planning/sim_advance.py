@@ -15,7 +15,6 @@ from ..geometry import ConvexPolygon
 from .contacts import DetectedContact
 from .hand import HandConfiguration
 from .sim_events import _is_transfer
-from .sim_geometry import _penetration
 from .sim_motion import _force_closed
 from .sim_scene import _Scene
 from .sim_state import ObjectPose, Snapshot, hand_step, se2_step
@@ -43,9 +42,11 @@ def drift_corrected(scene: _Scene, pose: ObjectPose, config: HandConfiguration, 
     finger) at zero gap."""
     if not maintained:
         return pose
+    # A maintained contact and what it transfers to are on one link: only those links are searched.
+    links = frozenset(c.link for c in maintained.values())
     for _ in range(2):
         poly = scene.obj.polygon(pose)
-        found = {c.name: c for c in scene.detect(poly, config, reach)}
+        found = {c.name: c for c in scene.detect(poly, config, reach, links)}
         rows, rhs = [], []
         for name in sorted(maintained):
             c = found.get(name)
@@ -70,7 +71,7 @@ def trial_state(scene: _Scene, pose: ObjectPose, config: HandConfiguration, twis
     new_pose = drift_corrected(scene, se2_step(pose, twist, dt), new_config, maintained, reach)
     poly = scene.obj.polygon(new_pose)
     contacts = scene.detect(poly, new_config)
-    depth, pairs = _penetration(poly, scene.hand, new_config, scene.support)
+    depth, pairs = scene.overlap(poly, new_config)
     g = None if guard is None else float(guard(Snapshot(poly, new_pose.com, new_config, scene.hand, scene.support, contacts)))
     return _Trial(new_pose, new_config, poly, contacts, depth, pairs, g)
 

@@ -10,10 +10,9 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..geometry import ConvexPolygon
-from ..plane import perpendicular as _perp
-from .contacts import SUPPORT, Support, faces, interference
-from .hand import HandConfiguration, PlanarHand
-from .jacobian import hand_velocity
+from .contacts import SUPPORT, Bodies, Support, deepest_overlap, faces
+from .hand import FINGER1, FINGER2, HandConfiguration, PlanarHand
+from .jacobian import rates_vector
 
 
 def _bodies(hand: PlanarHand, config: HandConfiguration, support: Support | None) -> dict[str, np.ndarray]:
@@ -24,15 +23,35 @@ def _bodies(hand: PlanarHand, config: HandConfiguration, support: Support | None
 
 
 def _max_speed(poly: ConvexPolygon, com: np.ndarray, twist: np.ndarray | None, hand: PlanarHand,
-               config: HandConfiguration, rates: np.ndarray) -> float:
+               config: HandConfiguration, rates: np.ndarray, bodies: Bodies | None = None) -> float:
+    """The largest speed (m/s) of a vertex of the object (``twist`` at ``com``; None: at rest) or of
+    the hand's bodies (``bodies``: :meth:`PlanarHand.bodies` at ``config``, computed when None) under
+    the hand ``rates``. All vertices at once, with the arithmetic of the per-point velocities
+    (:func:`~grasp_opt.planning.jacobian.hand_velocity`: ``J @ rates``, one matrix product per point)."""
     speed = 0.0
     if twist is not None:
-        for p in poly.vertices:
-            speed = max(speed, float(np.linalg.norm(twist[:2] + twist[2] * _perp(p - com))))
-    for link, (vertices, _) in hand.bodies(config).items():
-        for p in vertices:
-            speed = max(speed, float(np.linalg.norm(hand_velocity(hand, config, rates, p, link))))
+        r = poly.vertices - com
+        v = twist[:2] + twist[2] * np.column_stack([-r[:, 1], r[:, 0]])  # v + omega perp(r)
+        speed = max(speed, float(np.max(np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1]))))
+    q = rates_vector(rates)
+    palm, (h1, h2) = config.palm_centre, hand.hinges(config)
+    for link, (vertices, _) in (hand.bodies(config) if bodies is None else bodies).items():
+        J = np.zeros((len(vertices), 2, 5))  # point_jacobian at every vertex
+        J[:, 0, 0] = 1.0
+        J[:, 1, 1] = 1.0
+        J[:, :, 2] = _perp_rows(vertices - palm)
+        if link == FINGER1:
+            J[:, :, 3] = -_perp_rows(vertices - h1)
+        elif link == FINGER2:
+            J[:, :, 4] = _perp_rows(vertices - h2)
+        v = np.matmul(J, q)
+        speed = max(speed, float(np.max(np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1]))))
     return speed
+
+
+def _perp_rows(r: np.ndarray) -> np.ndarray:
+    """Each row turned by +90 degrees (plane.perpendicular)."""
+    return np.column_stack([-r[:, 1], r[:, 0]])
 
 
 def _limit_dt(config: HandConfiguration, rates: np.ndarray, limits: Mapping[str, tuple[float, float]], dt: float) -> tuple[float, str | None]:
@@ -77,5 +96,5 @@ def _translation_to_contact(moving: np.ndarray, body: np.ndarray, u: np.ndarray,
 
 
 def _penetration(poly: ConvexPolygon, hand: PlanarHand, config: HandConfiguration, support: Support | None) -> tuple[float, tuple[str, ...]]:
-    report = interference(poly, hand, config, support, 0.0)
-    return report.depth, report.penetrating
+    """The deepest overlap (m) of any pair of bodies and the pairs overlapping (:func:`deepest_overlap`)."""
+    return deepest_overlap(poly, hand.bodies(config), support)

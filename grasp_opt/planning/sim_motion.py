@@ -17,7 +17,7 @@ from ..modes import ContactMode
 from ..motion import _interactions, solve
 from ..problem import MotionProblem
 from ..status import Interaction, MotionStatus
-from .closure import _edge_problem, force_closure, force_closure_by_bases, form_closure, form_closure_by_bases, lpp_test
+from .closure import force_closure, form_closure, form_closure_by_bases, gravity_closure_by_bases, lpp_test
 from .contacts import DetectedContact
 from .sim_settings import _Tolerances
 from .sim_state import LiftingObject
@@ -80,16 +80,16 @@ def _force_closed(contacts: Sequence[DetectedContact], obj: LiftingObject, poly:
     if not contacts:
         return False
     friction = mu > 0
-    cs = tuple(c.with_velocity(np.zeros(2), mu) for c in contacts) if friction else tuple(contacts)
-    problem = _problem(cs, obj, poly, com, tol.gravity)
     if solver is None:  # a solver asked for by name decides every closure itself
         # exact and checked; None: near a boundary, the LP decides. With friction the LP is the same one
         # on the friction-cone edges (eq. 79, _edge_problem), so the bases are the edges' (Caratheodory
-        # holds for any finite set of columns).
-        by_bases = force_closure_by_bases(_edge_problem(problem) if friction else problem)
+        # holds for any finite set of columns). From the contacts' arrays: no MotionProblem to validate.
+        by_bases = gravity_closure_by_bases(np.array([c.point for c in contacts]), np.array([c.normal for c in contacts]),
+                                            np.array(com, dtype=float), obj.mass, tol.gravity, poly.vertices, mu)
         if by_bases is not None:
             return by_bases
-    return bool(force_closure(problem, solver, friction=friction).closed)
+    cs = tuple(c.with_velocity(np.zeros(2), mu) for c in contacts) if friction else tuple(contacts)
+    return bool(force_closure(_problem(cs, obj, poly, com, tol.gravity), solver, friction=friction).closed)
 
 
 def _form_closed(contacts: Sequence[DetectedContact], obj: LiftingObject, poly: ConvexPolygon, com: np.ndarray,

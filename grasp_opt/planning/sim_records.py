@@ -16,7 +16,7 @@ from ..geometry import ConvexPolygon
 from .closure import LPPResult, lpp_columns, lpp_test
 from .contacts import DetectedContact, Support
 from .hand import HandConfiguration, PlanarHand
-from .sim_motion import _Motion, _problem
+from .sim_motion import _Motion
 from .sim_settings import SimulationSettings
 from .sim_state import LiftingObject, ObjectPose, Snapshot
 
@@ -251,14 +251,16 @@ def step_record(scene: _Scene, here: _Here, phase: str, rates: Sequence[float], 
     inter = None if motion is None else motion.interactions
     sliding = None if motion is None or scene.mu == 0 else motion.sliding
     g = scene.tol.gravity
-    cols = lpp_columns(here.contacts, here.com, g, sliding, scene.mu)[1] if here.contacts else np.zeros((0, 3))
+    # the LPP triangle from the contacts themselves (no MotionProblem to validate); its columns are the records'
+    lpp = lpp_test(here.contacts, com=here.com, gravity=g, sliding=sliding, mu=scene.mu) if len(here.contacts) == 3 else None
+    if lpp is not None:
+        cols = lpp.columns
+    else:
+        cols = lpp_columns(here.contacts, here.com, g, sliding, scene.mu)[1] if here.contacts else np.zeros((0, 3))
     recs = tuple(ContactRecord(c.name, c.link, c.kind, (float(c.point[0]), float(c.point[1])),
                                (float(c.normal[0]), float(c.normal[1])), float(c.gap),
                                None if forces is None else float(forces[i]), None if inter is None else inter[i].value,
                                (float(cols[i, 0]), float(cols[i, 2]))) for i, c in enumerate(here.contacts))
-    lpp = None
-    if len(here.contacts) == 3:
-        lpp = lpp_test(_problem(here.contacts, scene.obj, here.poly, here.com, g), sliding=sliding, mu=scene.mu)
     twist = None if motion is None or motion.twist is None else tuple(float(x) for x in motion.twist)
     status = None if motion is None else motion.status.value
     return LiftingStep(here.k, here.time, float(dt), phase, tuple(float(r) for r in rates), here.config, here.pose,

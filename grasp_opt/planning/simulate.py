@@ -105,7 +105,7 @@ from .sim_events import FLAT_ANGLE as FLAT_ANGLE
 from .sim_events import _flat_link, contact_changes, lift_off, motion_events, on_support, step_end_event
 from .sim_events import _is_transfer as _is_transfer
 from .sim_geometry import _bodies as _bodies
-from .sim_geometry import _limit_dt, _max_speed, _penetration
+from .sim_geometry import _limit_dt, _max_speed
 from .sim_geometry import _translation_to_contact as _translation_to_contact
 from .sim_motion import LOADED_FRACTION as LOADED_FRACTION
 from .sim_motion import _force_closed, _form_closed, _instability, _Motion, _problem, _solve
@@ -219,7 +219,7 @@ class _Run:
         force = loop.closed if loop.closed is not None else _force_closed(contacts, obj, poly, pose.com, tol, scene.mu,
                                                                           scene.settings.solver)
         loop.closed = None
-        depth = loop.depth if loop.depth is not None else _penetration(poly, scene.hand, config, scene.support)[0]
+        depth = loop.depth if loop.depth is not None else scene.overlap(poly, config)[0]
         loop.depth = None
         return _Here(k, loop.time, pose, config, poly, contacts, events, loop.lifted, bool(force), bool(form), depth), regained
 
@@ -228,7 +228,7 @@ class _Run:
         again, or form closure of the lifted object (success)."""
         scene, time = self.scene, here.time
         if here.k == 0 and here.depth > scene.tol.penetration:
-            pairs = ", ".join(_penetration(here.poly, scene.hand, here.config, scene.support)[1])
+            pairs = ", ".join(scene.overlap(here.poly, here.config)[1])
             return self.fail(here, loop, Outcome.INTERFERENCE, f"the initial state overlaps beyond {scene.tol.penetration:.2g} m ({pairs})")
         if not here.contacts:
             return self.fail(here, loop, Outcome.DROPPED, f"no contact left at t={time:.4g} s: the object fell")
@@ -294,7 +294,7 @@ class _Run:
         scene, time = self.scene, here.time
         tol = scene.tol
         twist = result.twist
-        speed = _max_speed(here.poly, here.com, twist, scene.hand, here.config, rates)
+        speed = _max_speed(here.poly, here.com, twist, scene.hand, here.config, rates, scene.bodies(here.config))
         dt, limit = _limit_dt(here.config, rates, tol.limits, tol.max_step / max(speed, 1e-12))
         if dt <= 0:
             return self.fail(here, loop, Outcome.JOINT_LIMIT, f"joint limit of {limit} reached at t={time:.4g} s during {choice.label}",
