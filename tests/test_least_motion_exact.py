@@ -74,6 +74,7 @@ def test_exact_least_motion_turns_with_the_scene(angle):
 
 def _check_mode(problem, modes):
     from grasp_opt.formulations.least_motion_qp import least_motion_metric
+
     from grasp_opt.least_motion_exact import least_motion_of_mode
     from grasp_opt.modes import mode_selectors
 

@@ -10,7 +10,11 @@
    application of the pusher strategy fails (Fig. 22)", the *roll* strategy, then the *combined*
    one (Fig. 24) — each simulated quasi-statically until form closure or a failure.
 
-It stops at the first success and keeps every attempt with its outcome and reason. Everything is
+It stops at the first success and keeps every attempt with its outcome and reason. A strategy
+that cannot succeed from a grasp is not simulated (:func:`skip_strategy`): after a squeeze that
+jams or falls at once (every strategy begins with it), the roll and the combined strategy when no
+roll is possible whatever the hand (decided before any hand is tried, :func:`_roll_fact`), and the
+combined strategy after a roll that reached the palm and failed there. Everything is
 deterministic: the same input gives the same plan (and the same JSON).
 
 **The hand.** Given (a :class:`~grasp_opt.planning.hand.PlanarHand`: used as it is), or searched
@@ -521,6 +525,9 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     def late() -> bool:
         return sim.deadline is not None and time.perf_counter() > sim.deadline
 
+    # Decided before any hand is tried: when the centre of mass is over none of the edges a flat
+    # finger can take, the roll and the combined strategy cannot succeed (:func:`_roll_fact`, §3.2).
+    no_roll = initial is None and _roll_fact(poly, c, float(mu), support, set()) is not None
     trials: list[HandTrial] = []
     laid: set[tuple[int, int]] = set()  # (flat finger, edge) of every initial grasp lifted from
     best: tuple | None = None  # (hand, grasps, rejected, starts, attempts) reported
@@ -563,14 +570,18 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
         for index, config in starts:
             if late() and attempts:
                 break  # the last attempt's outcome says time_limit
+            tried: list[LiftingResult] = []
             for strategy in order:
                 if late() and attempts:
                     break
+                if attempts and skip_strategy(strategy, tried, no_roll):
+                    continue
                 result = lift(poly, hand_k, config, strategy, com=c, mass=mass, support=support, settings=sim)
                 attempts.append(Attempt(index, strategy, result))
+                tried.append(result)
                 if result.success:
                     break
-            if attempts[-1].success:
+            if attempts and attempts[-1].success:
                 break
         success = bool(attempts) and attempts[-1].success
         trial = HandTrial(hand_k, len(grasps), len(attempts), success, attempts[-1].outcome if attempts else "no initial grasp")
@@ -627,6 +638,42 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     if not last.success and late():
         reason = f"time limit of {float(time_limit):g} s reached (plan(..., time_limit=...), --time-limit): " + reason
     return Plan(last.success, reason, attempts=tuple(attempts), chosen=len(attempts) - 1, **common)
+
+
+#: The phases of a lifting run after the object has reached the palm (the roll's over-roll and the envelopment).
+AT_PALM = ("overroll", "envelop", "envelop(finger1)", "envelop(finger2)", "turn(finger1)", "turn(finger2)")
+
+
+def skip_strategy(strategy: str, tried: Sequence[LiftingResult], no_roll: bool) -> bool:
+    """Whether ``strategy`` cannot succeed from an initial grasp where the runs ``tried`` (in the
+    paper's order) failed, so its simulation is skipped. Three cases (the first two follow from
+    the strategies' definitions; the third from an argument the generated set bears out):
+
+    * the first run jammed or fell at its first step, before lift-off: every strategy of §3.2
+      begins with the same squeeze of the pusher from the translation region, so every one fails
+      the same way (a frictionless pusher edge parallel to the flat finger's, e.g.);
+    * ``no_roll`` (:func:`_roll_fact`: the centre of mass projects inside none of the edges a flat
+      finger can take): the roll stops at its first step, and the combined strategy is the
+      pusher's squeeze until ``d2 = 0`` and then that same roll (Fig. 24) — the pusher run decided it;
+    * the combined strategy after a roll that reached the palm and failed there (jam, no form
+      closure): the combined strategy is a push to ``d2 = 0`` and then that roll; the roll reached
+      the palm, so its necessary condition held from the start and the combined strategy rolls at
+      once or after a push along the same flat finger, into the same envelopment. (On the generated
+      set of ``benchmarks/planning_sweep.py`` no plan came from the combined strategy after such a
+      roll: 0 of 310, 2026-12-17.)
+    """
+    if not tried:
+        return False
+    first = tried[0]
+    if not first.success and first.lift_off_step is None and len(first.steps) <= 2 and first.outcome.value in ("jam", "unstable"):
+        return True
+    if no_roll and strategy in ("roll", "combined"):
+        return True
+    if strategy == "combined":
+        rolls = [r for r in tried if r.strategy == "roll"]
+        if rolls and not rolls[-1].success and any(s.phase in AT_PALM for s in rolls[-1].steps):
+            return True
+    return False
 
 
 def _no_grasp_reason(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support, rejected: Sequence[InitialGrasp],
@@ -691,6 +738,6 @@ def _side_facts(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Suppor
     return {key: text for key, text in facts.items() if text is not None}
 
 
-__all__ = ["Attempt", "COORDINATES", "DEFAULT_TIME_LIMIT", "FINGER_FACTOR", "HandRanges", "HandTrial", "MAX_GRASPS_SEARCHED", "MAX_HANDS",
+__all__ = ["AT_PALM", "Attempt", "COORDINATES", "DEFAULT_TIME_LIMIT", "FINGER_FACTOR", "HandRanges", "HandTrial", "MAX_GRASPS_SEARCHED", "MAX_HANDS",
            "PALM_FACTOR", "PAPER_ORDER", "Plan", "Primitive", "default_hand",
-           "lpp_trajectory", "plan", "primitives", "resting_pose", "strategy_order"]
+           "lpp_trajectory", "plan", "primitives", "resting_pose", "skip_strategy", "strategy_order"]

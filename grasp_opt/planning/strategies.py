@@ -61,10 +61,21 @@ and the shared primitives); the concrete strategies are frozen dataclasses enter
 :func:`~grasp_opt.planning.planner.strategy_order` look names up in. An unknown name is a
 :class:`~grasp_opt.errors.ValidationError` listing the registered names.
 
-All three end with the *envelopment*: once the object touches the palm, every finger holding fewer
-than two contacts closes until the grasp has form closure (where the simulator stops). When both
-fingers lie flat without it, the stop says how the object can still move (:func:`escape_text`:
-the extreme ray of eq. 68's cone, e.g. a turn about the vertex in the palm's corner).
+All three end with the *envelopment* ("closing the fingers around the object", §3.2): once the
+object touches the palm, every finger holding fewer than two contacts closes until the grasp has
+form closure (where the simulator stops). Two cases need more than that:
+
+* **the turn** (label ``turn(finger)``): both fingers lie flat without form closure — typically a
+  triangle whose vertex slid into the palm-finger corner, which can still turn about that corner
+  (the extreme ray of eq. 68's cone, :func:`escape_text`). When that turn brings a vertex toward
+  the palm, the finger whose closing drives it (:func:`turning_finger`) closes, the other held,
+  until a new palm contact (or the finger loses the object); the envelopment then goes on. Once
+  per run; without such a finger the stop says how the object can still move.
+* **the wedge** (label ``envelop(finger)``): closing the finger with one contact is kinematically
+  inadmissible (eq. 47 has no bounded solution, :func:`admissible`: e.g. the object lies flat on
+  the other finger with an edge spanning the gap between the palm and the closing finger — with
+  friction the slide that tilts it at ``mu = 0`` does not happen). The other finger closes instead
+  while the wedged one backs off, one step at a time, at most :data:`MAX_SWAPS` steps.
 
 **The roll's sufficient condition** (§3.2, OCR "d1 and d3" read d1 and d5, the contacts on finger
 1). In this package's LPP (``cos psi`` to the right, ``d`` up; finger 1 on the right so
@@ -262,6 +273,87 @@ def escape_text(view: StepView) -> str:
     return f"it can still turn {sense} about ({centre[0]:.4g}, {centre[1]:.4g}) m{at}{opens}"
 
 
+#: The fastest object motion (m/s per m/s of the hand's fastest contact; the turn scaled by the
+#: object's size) :func:`admissible` accepts: a way out only at a higher ratio counts as a wedge.
+#: Empirical: with friction the simulator's forward problem jammed where the frictionless LP still
+#: found a way out at ratios up to 20 (instance 179 of the generated set at mu = 0.1); 5 separates them.
+SPEED_RATIO = 5.0
+#: At most this many envelopment steps close the finger that holds two contacts instead of a wedged one.
+MAX_SWAPS = 60
+
+
+def admissible(view: StepView, rates: tuple[float, ...], ratio: float = SPEED_RATIO) -> bool:
+    """Is the hand motion ``rates`` kinematically admissible from ``view`` — some object twist ``q``
+    with ``W_n^T q >= J_n theta_dot`` (eq. 47: no contact penetrates; frictionless, as admissibility
+    does not depend on friction)? A twist found by the LP is checked against the rows before it
+    counts; when the LP finds none the motion is taken as inadmissible (the simulator would jam).
+    The twist is bounded by ``ratio`` (default :data:`SPEED_RATIO`; ``math.inf``: unbounded) times
+    the hand's fastest contact: a wedge whose only way out is a near-singular, fast turn counts as
+    inadmissible."""
+    from scipy.optimize import linprog
+
+    snap = view.snapshot
+    contacts = view.contacts
+    if not contacts:
+        return True
+    rows, rhs = [], []
+    for c in contacts:
+        u = np.zeros(2) if c.link not in (PALM, FINGER1, FINGER2) else hand_velocity(snap.hand, snap.config, rates, c.point, c.link)
+        r = c.point - snap.com
+        rows.append([float(c.normal[0]), float(c.normal[1]), float(c.normal @ perpendicular(r)) / view.size])  # omega scaled by the size
+        rhs.append(float(c.normal @ u))
+    a, b = np.array(rows), np.array(rhs)
+    scale = max(float(np.max(np.abs(b))), 1e-12)
+    res = linprog(np.zeros(3), A_ub=-a, b_ub=-b / scale, bounds=[(None, None) if math.isinf(ratio) else (-ratio, ratio)] * 3,
+                  method="highs")
+    if res.status != 0 or res.x is None:
+        return False
+    return bool(np.all(a @ res.x - b / scale >= -1e-7))
+
+
+def turning_finger(view: StepView) -> str | None:
+    """The finger whose closing turns the object onto the palm when both fingers lie flat on it
+    without form closure, or None. The escape motion (eq. 68's free ray, :func:`escape_motion`)
+    keeps the palm's contacts, opens the fingers' and brings an object vertex toward the palm; a
+    finger drives it when closing moves each of its contacts into the object (``n_i . u_i > 0``)
+    where the escape opens it (``n_i . v_i > 0``). With the other finger held the object turns
+    until a new palm contact stops it — an edge flat on the palm (a triangle whose vertex slid into
+    the palm-finger corner, §3.2's "closing the fingers around the object"); the envelopment then
+    closes the held finger. The finger with the larger drive ``min_i (n_i . u_i) / (n_i . v_i)``."""
+    snap = view.snapshot
+    q = escape_motion(view.contacts, snap.com)
+    if q is None:
+        return None
+    v, w = q[:2], float(q[2])
+
+    def velocity(p: np.ndarray) -> np.ndarray:
+        return v + w * perpendicular(p - snap.com)
+
+    palm = [c for c in view.contacts if c.link == PALM]
+    if not palm:
+        return None
+    n_palm = palm[0].normal
+    touching = {c.feature for c in palm if "@v" in c.name}
+    scale = float(np.linalg.norm(q[:2])) + abs(w) * view.size
+    toward = [k for k, p in enumerate(snap.polygon.vertices) if k not in touching and float(n_palm @ velocity(p)) < -1e-6 * scale]
+    if not toward:
+        return None  # the escape does not bring the object onto the palm: a turn would not end in a new contact
+    best, drive = None, 0.0
+    for finger in (FINGER1, FINGER2):
+        on = snap.on(finger)
+        if not on:
+            continue
+        rates = closing(finger, 1.0)
+        ratios = []
+        for c in on:
+            opening = float(c.normal @ velocity(c.point))
+            pushing = float(c.normal @ hand_velocity(snap.hand, snap.config, rates, c.point, finger))
+            ratios.append(pushing / opening if opening > 1e-9 * scale and pushing > 0 else -math.inf)
+        if min(ratios) > drive:
+            best, drive = finger, min(ratios)
+    return best
+
+
 def lpp_cut(contacts: tuple[DetectedContact, ...], com: np.ndarray) -> tuple[float, float] | None:
     """The LPP triangle's cut by the ``d`` axis (``cos psi = 0``): ``(lo, hi)`` (m), or None when it
     does not cross it (eq. 70; gravity along -y). Force closure of three contacts needs the origin
@@ -297,6 +389,8 @@ class Memory:
     sense: int = 0
     last: tuple[str, float] | None = None
     target: float | None = None
+    swaps: int = 0  # envelopment steps that closed the other finger, the closing one being wedged
+    turn: tuple[str, int] | None = None  # the envelopment's turn: (the finger closing, palm contacts when it began; -1: done)
 
 
 Decision = tuple[HandMotion | None, Memory, str | None]
@@ -308,6 +402,7 @@ class Strategy(ABC):
 
     name: ClassVar[str] = "strategy"
     rate: float = 1.0  # rad/s
+    mu: float = 0.0  # the friction of the simulation (lift() sets it): the envelopment's wedge test depends on it
 
     def start(self) -> Memory:
         return Memory()
@@ -317,7 +412,28 @@ class Strategy(ABC):
         """The primitive for the next step, the new memory and, when the motion is None (stop), why."""
 
     def _envelop(self, view: StepView, memory: Memory) -> Decision:
+        palm = sum(c.link == PALM for c in view.contacts)
+        if memory.turn is not None and memory.turn[1] >= 0:
+            finger, before = memory.turn
+            if palm <= before and view.snapshot.on(finger):
+                return HandMotion(closing(finger, self.rate), f"turn({finger})"), memory, None
+            memory = replace(memory, turn=(finger, -1))  # a new palm contact (or the finger lost the object): envelop again
         motion = envelop(view, self.rate)
+        # frictionless, the simulator jams only where eq. 47 has no solution at all: no speed bound
+        ratio = SPEED_RATIO if self.mu > 0 else math.inf
+        if motion is not None and memory.swaps < MAX_SWAPS and not admissible(view, motion.rates, ratio):
+            # the closing finger is wedged (eq. 47 has no solution: the object cannot make way, e.g. its
+            # edge spans the gap between the palm and that finger); close the other one, which can move it
+            for finger in (FINGER1, FINGER2):
+                # close the other finger and back the wedged one off (with friction a wedge also
+                # locks the other finger's push: the wedged contact must let go)
+                rates = tuple(np.array(closing(finger, self.rate)) - np.array(motion.rates))
+                if motion.rates[_JOINT[finger]] == 0.0 and admissible(view, rates, ratio):
+                    return HandMotion(rates, f"envelop({finger})"), replace(memory, phase="envelop", swaps=memory.swaps + 1), None
+        if motion is None and memory.turn is None:  # both fingers flat without form closure: turn the object onto the palm, once
+            finger = turning_finger(view)
+            if finger is not None:
+                return HandMotion(closing(finger, self.rate), f"turn({finger})"), replace(memory, phase="envelop", turn=(finger, palm)), None
         if motion is None:
             escape = escape_text(view)
             return None, memory, ("the object touches the palm and both fingers lie flat on it, without form closure"
@@ -414,6 +530,7 @@ class PusherStrategy(Strategy):
     """The pusher strategy (Fig. 21): the pusher closes at ``rate`` (rad/s), the flat finger holds."""
 
     rate: float = 1.0
+    mu: float = 0.0
     name = "pusher"
 
     def next(self, view: StepView, memory: Memory) -> Decision:
@@ -436,6 +553,7 @@ class RollStrategy(Strategy):
     lift_clearance: float | None = None
     clearance: float | None = None
     overroll: float = 0.1
+    mu: float = 0.0
     name = "roll"
 
     def next(self, view: StepView, memory: Memory) -> Decision:
@@ -461,6 +579,7 @@ class CombinedStrategy(Strategy):
     rate: float = 1.0
     clearance: float | None = None
     overroll: float = 0.1
+    mu: float = 0.0
     name = "combined"
 
     def next(self, view: StepView, memory: Memory) -> Decision:
@@ -552,6 +671,6 @@ def strategy(name: str | Strategy, **options: Any) -> Strategy:
     return strategy_class(name)(**options)
 
 
-__all__ = ["CombinedStrategy", "Memory", "PusherStrategy", "ROLL_MARGIN", "RollStrategy", "STRATEGIES", "Strategy", "clearance", "closing",
+__all__ = ["CombinedStrategy", "MAX_SWAPS", "Memory", "PusherStrategy", "ROLL_MARGIN", "RollStrategy", "STRATEGIES", "Strategy", "admissible", "clearance", "closing",
            "com_over_edge", "envelop", "escape_text", "flat_pair", "lpp_cut", "moment_arm", "other", "register", "rise_rate",
-           "roll_obstacle", "strategy", "strategy_class", "touches_palm"]
+           "roll_obstacle", "strategy", "strategy_class", "touches_palm", "turning_finger"]
