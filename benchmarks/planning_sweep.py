@@ -49,6 +49,7 @@ import shlex
 import statistics
 import sys
 import time
+import uuid
 from collections import Counter, defaultdict
 from pathlib import Path
 from typing import Any
@@ -222,7 +223,10 @@ def _record(spec: dict[str, Any], p: Any, wall: float, cpu: float) -> dict[str, 
         from grasp_opt.planning.plan_output import write_json
 
         plan_file = str(write_json(p, Path(spec["plans_dir"]) / plan_file_name(spec), indent=None))
+    # plan_id ties a replay to the plan it replayed: a --redo writes a new plan to the same file, and
+    # the old plan's replay must not count for it.
     return {**spec, "schema": SCHEMA, "success": p.success, "reason": p.reason, "plan_file": plan_file,
+            "plan_id": uuid.uuid4().hex if plan_file else None,
             "class": reason_class(p.success, p.reason, None if last is None else last.outcome),
             "time_s": wall, "cpu_s": cpu, "strategy": p.strategy, "steps": len(steps),
             "hand": [p.hand.palm_length, p.hand.finger1_length, p.hand.finger2_length],
@@ -243,7 +247,7 @@ def replay_one(record: dict[str, Any], speed: float | None = None) -> dict[str, 
     rad), at the end, whether the final grasp holds, the contacts missing or extra at the end."""
     from grasp_opt.replay import replay_plan
 
-    key = {k: record[k] for k in ("seed", "index", "mu", "family")}
+    key = {**{k: record[k] for k in ("seed", "index", "mu", "family")}, "plan_id": record.get("plan_id")}
     t0 = time.perf_counter()
     try:
         rep = replay_plan(record["plan_file"], speed=speed)
@@ -428,8 +432,8 @@ def main(argv: list[str] | None = None) -> int:
     replays = None
     if args.validate or args.report_only:
         replays = _replay_all(records, replays_path, args, tqdm) if args.validate and not args.report_only else \
-            [r for r in load_records(replays_path, key=_key, schema=REPLAY_SCHEMA)
-             if r.get("seed") == args.seed and r["index"] < n and r["mu"] in args.mu]
+            list(current_replays(records, [r for r in load_records(replays_path, schema=REPLAY_SCHEMA)
+                                           if r.get("seed") == args.seed and r["index"] < n and r["mu"] in args.mu]).values())
         if replays is None:
             return 130
     # shlex.join: a --redo class such as "time limit" keeps its quotes, so the line can be pasted
@@ -441,10 +445,24 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def current_replays(records: list[dict[str, Any]], replays: list[dict[str, Any]]) -> dict[tuple[int, float], dict[str, Any]]:
+    """The replay of each successful record's own plan, by (index, mu): the newest replay whose
+    ``plan_id`` is the record's (records and replays written before plan ids match when both have
+    none). A replay of an older plan of the key (re-planned by ``--redo``), or of a record that is
+    no longer a success, is not one."""
+    wanted = {_key(r): r.get("plan_id") for r in records if r["success"]}
+    out: dict[tuple[int, float], dict[str, Any]] = {}
+    for rep in replays:  # in file order: a later replay of the same plan replaces an earlier one
+        k = _key(rep)
+        if k in wanted and rep.get("plan_id") == wanted[k]:
+            out[k] = rep
+    return out
+
+
 def _replay_all(records: list[dict[str, Any]], path: Path, args: argparse.Namespace, tqdm) -> list[dict[str, Any]] | None:
     """Replay the successful plans of ``records`` (the first ``--validate-limit`` per mu) that have
     no replay in ``path`` yet, appending each; the replays of ``records``, or None if interrupted."""
-    have = {_key(r): r for r in load_records(path, key=_key, schema=REPLAY_SCHEMA) if r.get("seed") == args.seed}
+    have = current_replays(records, [r for r in load_records(path, schema=REPLAY_SCHEMA) if r.get("seed") == args.seed])
     chosen = []
     for mu in sorted({r["mu"] for r in records}):
         ok = sorted((r for r in records if r["mu"] == mu and r["success"]), key=lambda r: r["index"])

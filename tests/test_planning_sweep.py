@@ -101,3 +101,17 @@ def test_the_planners_roll_facts_are_classes_of_their_own(sweep):
     proved = sweep.reason_class(False, "no feasible initial grasp (pre-liftoff, §3.1): a translation region exists for the whole edge "
                                 "(finger 1 on edge 0) but no hand in the ranges (...) reaches one, over the whole ranges (not a sample): ...", None)
     assert proved.endswith("(proved over the whole ranges)")
+
+
+def test_a_replay_counts_only_for_the_plan_it_replayed(sweep):
+    """After --redo re-plans a success (a new plan_id, the same plan file), the old plan's replay is
+    not the new plan's; a record that is now a failure has no replay; of two replays of one plan
+    the newer counts; records and replays from before plan ids match each other."""
+    old = {"index": 1, "mu": 0.0, "success": True, "plan_id": "a"}
+    new = {"index": 1, "mu": 0.0, "success": True, "plan_id": "b"}
+    failed = {"index": 2, "mu": 0.0, "success": False, "plan_id": None}
+    legacy = {"index": 3, "mu": 0.1, "success": True}
+    replays = [{"index": 1, "mu": 0.0, "plan_id": "a", "n": 0}, {"index": 2, "mu": 0.0, "plan_id": None, "n": 1},
+               {"index": 3, "mu": 0.1, "n": 2}, {"index": 3, "mu": 0.1, "n": 3}]
+    assert {k: r["n"] for k, r in sweep.current_replays([old, failed, legacy], replays).items()} == {(1, 0.0): 0, (3, 0.1): 3}
+    assert (1, 0.0) not in sweep.current_replays([new], replays)
