@@ -121,7 +121,8 @@ def keyframe_steps(plan: Plan, count: int = 6) -> list[int]:
 
 
 _EVENT_TEXT = {"lift_off": "lift-off", "pusher_switch": "pusher switch", "slide": "slide", "guard": "guard reached",
-               "closure_lost": "force closure lost", "transfer": "transfer", "joint_limit": "joint limit"}
+               "closure_lost": "force closure lost", "transfer": "transfer", "joint_limit": "joint limit",
+               "force_zero": "contact unloaded"}
 
 
 def _caption(plan: Plan, step: LiftingStep) -> str:

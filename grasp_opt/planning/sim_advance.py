@@ -1,12 +1,13 @@
 """Stepping and event location in the lifting simulation (paper §3.2, module docstring of
 :mod:`.simulate`, items 4-6): a trial step at constant rates (the SE(2) exponential for the object,
 linear for the hand), its drift correction, and the bisection of the step on ``dt`` to the first
-event (a penetration, a guard's sign change, the loss of force closure)."""
+event (a penetration, a guard's sign change, the loss of force closure, a maintained contact's normal
+force reaching zero)."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -33,6 +34,31 @@ class _Trial:
     pairs: tuple[str, ...]
     guard: float | None
     closed: bool | None = None
+
+
+@dataclass(frozen=True)
+class ForceWatch:
+    """The maintained contacts whose normal force is predicted to reach zero within the step:
+    ``zero_at`` the predicted time (s after the step's start) by name (:func:`.sim_events.force_zero_times`),
+    ``loads_at`` the step's motion problem (eq. 47, the same hand rates) solved again at a trial
+    state: each of its contacts' normal force (N; 0 when separating) by name, None when it has no
+    optimal answer; ``threshold`` (N): a force at most this is zero."""
+
+    zero_at: Mapping[str, float]
+    loads_at: Callable[[_Trial], Mapping[str, float] | None] = field(compare=False)
+    threshold: float = 0.0
+
+    def released(self, t: _Trial) -> tuple[str, ...]:
+        """The watched contacts still present at ``t`` (by name: a contact gone is a change of the
+        contact set, reported by its own events) whose normal force there is zero. No optimal
+        answer at ``t`` releases nothing: that is the closure test's to decide."""
+        names = {c.name for c in t.contacts} & set(self.zero_at)
+        if not names:
+            return ()
+        loads = self.loads_at(t)
+        if loads is None:
+            return ()
+        return tuple(sorted(n for n in names if loads.get(n, 0.0) <= self.threshold))
 
 
 def drift_corrected(scene: _Scene, pose: ObjectPose, config: HandConfiguration, maintained: Mapping[str, DetectedContact],
@@ -85,9 +111,16 @@ def trial_closed(scene: _Scene, t: _Trial) -> bool:
 
 def advance(scene: _Scene, pose: ObjectPose, config: HandConfiguration, twist: np.ndarray, rates: np.ndarray,
             dt: float, maintained: Mapping[str, DetectedContact], guard: Callable[[Snapshot], float] | None, guard0: float | None,
-            closed0: bool, speed: float) -> tuple[_Trial, float, str | None]:
+            closed0: bool, speed: float, watch: ForceWatch | None = None) -> tuple[_Trial, float, str | None]:
     """The step from a state, ended early at the first event; returns the new state, the dt
-    taken and the event that ended it (``"contact"``, ``"guard"``, ``"closure"`` or None)."""
+    taken and the event that ended it (``"contact"``, ``"guard"``, ``"closure"``, ``"release"`` or None).
+
+    ``watch``: maintained contacts whose force is predicted to reach zero inside the step. The end
+    state alone cannot show it when the contact set changes there too (a fingertip crossing a
+    vertex: the new set may load the contact again), so the motion problem is solved again at the
+    predicted time, then at the end; the first state where a watched force is zero is bisected to
+    like the other events and the step ends just after it (as for closure: the next LP sees the
+    contact unloaded and lets it separate)."""
     reach = max(10 * scene.tol.contact, 0.25 * scene.tol.max_step)
     gtol = scene.tol.contact
 
@@ -108,23 +141,43 @@ def advance(scene: _Scene, pose: ObjectPose, config: HandConfiguration, twist: n
 
     full = trial_state(scene, pose, config, twist, rates, dt, maintained, guard, reach)
     why = bad(full)
+    first_bad, first_bad_trial = dt, full
+    checks = [] if watch is None or why is not None else sorted({at for at in watch.zero_at.values() if at < dt})
+    if checks:  # only a zero predicted inside the step is looked for: one LP per check
+        first_bad, first_bad_trial, why = _first_release(scene, pose, config, twist, rates, dt, maintained, guard, reach,
+                                                         watch, checks, full)
     if why is None:
         return full, dt, None
-    lo, hi = 0.0, dt
-    lo_trial, hi_trial = None, full
+    check = bad if watch is None or why != "release" else (lambda t: bad(t) or ("release" if watch.released(t) else None))
+    lo, hi = 0.0, first_bad
+    lo_trial, hi_trial = None, first_bad_trial
     resolution = 0.5 * scene.tol.contact / max(speed, 1e-12)
     for _ in range(scene.settings.max_bisections):
         if hi - lo <= resolution:
             break
         mid = 0.5 * (lo + hi)
         t = trial_state(scene, pose, config, twist, rates, mid, maintained, guard, reach)
-        w = bad(t)
+        w = check(t)
         if w is None:
             lo, lo_trial = mid, t
         else:
             hi, hi_trial, why = mid, t, w
-    if why == "closure" and hi_trial.depth <= scene.tol.penetration and not crossed(hi_trial):
-        return hi_trial, hi, "closure"
+    if why in ("closure", "release") and hi_trial.depth <= scene.tol.penetration and not crossed(hi_trial):
+        return hi_trial, hi, why
     if lo_trial is None:
         lo_trial = trial_state(scene, pose, config, twist, rates, 0.0, maintained, guard, reach) if lo == 0 else lo_trial
     return lo_trial, lo, why
+
+
+def _first_release(scene: _Scene, pose: ObjectPose, config: HandConfiguration, twist: np.ndarray, rates: np.ndarray, dt: float,
+                   maintained: Mapping[str, DetectedContact], guard: Callable[[Snapshot], float] | None, reach: float,
+                   watch: ForceWatch, checks: list[float], full: _Trial) -> tuple[float, _Trial, str | None]:
+    """The first of the predicted zero times ``checks`` (s, ascending) and then the step's end
+    ``dt`` at which a watched force is zero: the bracket's upper end for the bisection, its state
+    and ``"release"``; ``(dt, full, None)`` when none. Only a zero opens a bracket here: the other
+    events are the end state's to show, as without a watch."""
+    for at in [*checks, dt]:
+        t = full if at == dt else trial_state(scene, pose, config, twist, rates, at, maintained, guard, reach)
+        if watch.released(t):
+            return at, t, "release"
+    return dt, full, None

@@ -1,7 +1,9 @@
 """Event detection in the lifting simulation (paper §3.2; the kinds are listed in :mod:`.simulate`):
 the changes of the contact set between two states (``transfer``, ``contact_gained``), what the LP's
 answer says (``pusher_switch``, ``contact_broken``), lift-off, and the event that ended a step
-(``guard``, ``closure_lost``, ``joint_limit``) — each a pure function of the states it compares."""
+(``guard``, ``closure_lost``, ``joint_limit``, ``force_zero``), and when a maintained contact's
+normal force is predicted to reach zero within a step (:func:`force_zero_times`) — each a pure
+function of the states it compares."""
 
 from __future__ import annotations
 
@@ -100,10 +102,33 @@ def motion_events(contacts: Sequence[DetectedContact], interactions: Sequence[In
     return events, flat, separating
 
 
-def step_end_event(stop: str | None, limit: str | None, label: str, time: float, step: int) -> Event | None:
+def force_zero_times(loads_before: Mapping[str, float], loads: Mapping[str, float], dt_before: float,
+                     threshold: float) -> dict[str, float]:
+    """The time (s from now) at which each maintained contact's normal force (N), ``loads[name]``
+    now and ``loads_before[name]`` one step of ``dt_before`` (s) earlier under the same contacts and
+    rates, reaches zero if it keeps falling linearly: ``c_i / (-dc_i/dt)`` (the LP's forces, eq. 47, are
+    smooth in the configuration while its basis holds). Only contacts still loaded above
+    ``threshold`` (N) and falling are listed; a prediction only, which the caller checks by solving
+    the motion problem again at the predicted time."""
+    if dt_before <= 0:
+        return {}
+    out = {}
+    for name, now in loads.items():
+        before = loads_before.get(name)
+        if before is None or now <= threshold or before <= now:
+            continue
+        out[name] = now * dt_before / (before - now)
+    return out
+
+
+def step_end_event(stop: str | None, limit: str | None, label: str, time: float, step: int,
+                   released: tuple[str, ...] = ()) -> Event | None:
     """The event that ended a step under primitive ``label`` (recorded on arrival at ``step``): its
-    guard reached zero, force closure was lost without a new contact, or the joint ``limit`` stopped
-    it (None: a full step, or one ended by a new contact, which the next state's contacts report)."""
+    guard reached zero, force closure was lost without a new contact, a maintained contact's normal
+    force reached zero (``released``, the contacts), or the joint ``limit`` stopped it (None: a full
+    step, or one ended by a new contact, which the next state's contacts report)."""
+    if stop == "release":
+        return Event("force_zero", time, step, released, "", f"the normal force of {', '.join(released)} reached zero")
     if stop == "guard":
         return Event("guard", time, step, (), "", f"the guard of {label} reached zero")
     if stop == "closure":
@@ -113,4 +138,4 @@ def step_end_event(stop: str | None, limit: str | None, label: str, time: float,
     return None
 
 
-__all__ = ["FINGERS", "FLAT_ANGLE", "contact_changes", "lift_off", "motion_events", "on_support", "step_end_event"]
+__all__ = ["FINGERS", "FLAT_ANGLE", "contact_changes", "force_zero_times", "lift_off", "motion_events", "on_support", "step_end_event"]

@@ -37,7 +37,12 @@ the hand's rates.
    Fig. 22; the roll's finger passing horizontal, Fig. 23; a fingertip slipping off a corner) —
    until the bracket is shorter than the time the fastest point takes to cross ``contact_tol / 2``.
    (a) and (b) stop just before the event (the new contact is then within ``contact_tol``), (c) just
-   after it (so the next LP sees the loss).
+   after it (so the next LP sees the loss). (d) A maintained contact's normal force reaching zero:
+   when the last two states' forces (same contacts, same rates) extrapolate linearly to a zero
+   inside the step, the motion problem is solved again at that time and at the step's end, and a
+   zero found there is bisected to (the LP re-solved at each trial state) and ends the step just
+   after it, recorded as ``force_zero``. Without it the end state alone decides, and at a fingertip
+   crossing a vertex its new contacts can load the contact again although it let go inside the step.
 
 **Events** (:class:`Event`, in time order): ``lift_off`` (no support contact remains: the lifting
 phase proper begins), ``contact_gained`` (a new contact point, e.g. the jump C -> D of Fig. 21 or
@@ -46,7 +51,8 @@ velocity), ``transfer`` (the same flat contact changes feature, e.g. a fingertip
 the edge's end vertex on the finger: no jump in the LPP), ``pusher_switch`` (the finger on which
 the object translates — the one with two maintained contacts of a common normal — changes, the jump
 E -> F of Fig. 21), ``slide``, ``guard`` (a primitive's guard reached zero), ``phase`` (the
-strategy changed primitive), ``closure_lost``.
+strategy changed primitive), ``closure_lost``, ``force_zero`` (a maintained contact's normal force
+reached zero inside a step, item 6 (d); the next state's LP reports it separating).
 
 **Guarded slide.** Frictionless, the roll strategy's finale is not quasi-static: once the flat
 finger passes horizontal no equilibrium exists and "the object slides toward the palm on finger 1"
@@ -96,13 +102,13 @@ from .closure import form_closure as form_closure
 from .contacts import SUPPORT, TABLE, DetectedContact, Support
 from .hand import HandConfiguration, PlanarHand
 from .jacobian import with_hand_velocities
+from .sim_advance import ForceWatch, advance
 
 # ``X as X``: re-exported, importable from here as before the simulator was split into its modules.
 from .sim_advance import _Trial as _Trial
-from .sim_advance import advance
 from .sim_events import FINGERS as FINGERS
 from .sim_events import FLAT_ANGLE as FLAT_ANGLE
-from .sim_events import _flat_link, contact_changes, lift_off, motion_events, on_support, step_end_event
+from .sim_events import _flat_link, contact_changes, force_zero_times, lift_off, motion_events, on_support, step_end_event
 from .sim_events import _is_transfer as _is_transfer
 from .sim_geometry import _bodies as _bodies
 from .sim_geometry import _limit_dt, _max_speed
@@ -142,6 +148,12 @@ class _LoopState:
     poly: ConvexPolygon | None = None  # the object there and its contacts, when the step's trial state found them
     contacts: tuple[DetectedContact, ...] | None = None
     phase: str | None = None  # the label of the last primitive
+    # the last step's maintained normal forces (N) by name, its contacts' names, rates and length (s):
+    # the linear trend of a force that may reach zero within the next step (item 6 (d))
+    loads: dict[str, float] = field(default_factory=dict)
+    load_names: frozenset[str] = frozenset()
+    load_rates: tuple[float, ...] = ()
+    load_dt: float = 0.0
 
 
 class _Run:
@@ -270,6 +282,7 @@ class _Run:
                                  f"down {link} toward the palm"))
         self.record(here, choice.label, choice.rates, result, 0.0, loop.flat, slide=True)
         loop.pose = slid
+        loop.load_names = frozenset()  # a slide is no step of the hand's: no force trend across it
         return None
 
     def motion_stop(self, here: _Here, loop: _LoopState, choice: HandMotion, result: _Motion) -> LiftingResult | None:
@@ -301,7 +314,9 @@ class _Run:
                              choice.label, choice.rates, result)
         maintained = {c.name: c for i, c in enumerate(here.contacts) if result.interactions[i] is Interaction.MAINTAINED}
         guard0 = None if choice.guard is None else float(choice.guard(view.snapshot))
-        trial, taken, stop = advance(scene, here.pose, here.config, twist, rates, dt, maintained, choice.guard, guard0, here.force, speed)
+        loads, watch = self.force_watch(here, loop, choice, rates, result, maintained)
+        trial, taken, stop = advance(scene, here.pose, here.config, twist, rates, dt, maintained, choice.guard, guard0, here.force, speed,
+                                     watch)
         if taken <= 0 and stop == "contact":
             pairs = ", ".join(trial.pairs) or "a pair"
             return self.fail(here, loop, Outcome.INTERFERENCE, f"cannot advance at t={time:.4g} s during {choice.label} without "
@@ -309,15 +324,41 @@ class _Run:
                              choice.label, choice.rates, result)
         self.record(here, choice.label, choice.rates, result, taken, loop.flat)
         loop.time += taken
+        loop.loads, loop.load_names, loop.load_rates, loop.load_dt = loads, frozenset(here.names), choice.rates, taken
         if stop == "guard":
             loop.guard_hit = choice.label
-        end = step_end_event(stop, limit, choice.label, loop.time, here.k + 1)
+        released = watch.released(trial) if stop == "release" and watch is not None else ()
+        end = step_end_event(stop, limit, choice.label, loop.time, here.k + 1, released)
         if end is not None:
             loop.arrival.append(end)
         loop.pose, loop.config = trial.pose, trial.config
         loop.closed, loop.depth = trial.closed, trial.depth
         loop.poly, loop.contacts = trial.poly, trial.contacts
         return None
+
+    def force_watch(self, here: _Here, loop: _LoopState, choice: HandMotion, rates: np.ndarray, result: _Motion,
+                    maintained: dict[str, DetectedContact]) -> tuple[dict[str, float], ForceWatch | None]:
+        """This state's maintained normal forces (N) by name and, when the previous step had the same
+        contacts and rates and a force falls toward zero within a step or so, the watch on it (item 6 (d))."""
+        forces = np.asarray(result.forces, float)
+        loads = {c.name: float(f) for c, f in zip(here.contacts, forces, strict=True) if c.name in maintained}
+        threshold = LOADED_FRACTION * float(np.max(np.abs(forces), initial=0.0))
+        if loop.load_names != frozenset(here.names) or loop.load_rates != choice.rates:
+            return loads, None
+        zero_at = force_zero_times(loop.loads, loads, loop.load_dt, threshold)
+        if not zero_at:
+            return loads, None
+        scene = self.scene
+
+        def loads_at(t: _Trial) -> dict[str, float] | None:
+            moving = with_hand_velocities(t.contacts, scene.hand, t.config, rates, scene.mu)
+            m = _solve(_problem(moving, scene.obj, t.poly, t.pose.com, scene.tol.gravity), scene.mu, scene.settings.solver)
+            if m.status is not MotionStatus.OPTIMAL or m.forces is None or m.interactions is None:
+                return None
+            return {c.name: (float(f) if i is Interaction.MAINTAINED else 0.0)
+                    for c, f, i in zip(t.contacts, m.forces, m.interactions, strict=True)}
+
+        return loads, ForceWatch(zero_at, loads_at, threshold)
 
     # --- records
     def record(self, here: _Here, phase: str, rates: Sequence[float], motion: _Motion | None, dt: float, flat: str | None,
