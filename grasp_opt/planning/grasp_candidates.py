@@ -27,7 +27,7 @@ from ..liftability import (
 )
 from ..plane import perpendicular as _turn
 from ..plane import unit as _unit
-from .contacts import DetectedContact, Support, detect_contacts, interference, support_distance
+from .contacts import FINGER1, FINGER2, DetectedContact, Support, _overlap, detect_contacts, support_distance
 from .grasp_kinematics import _angle, _configuration, _Line, _link, _link_direction, _other_hinges, _quadratic, _sigma
 from .grasp_ranking import _robustness
 from .grasp_records import InitialGrasp
@@ -35,6 +35,32 @@ from .hand import PALM, PlanarHand
 
 #: How much denser the widened search's grids are (plan_initial_grasps' ``widen``).
 WIDEN = 4
+
+
+class RegionCache:
+    """The translation regions (eq. 21; with friction eq. 40) of flat-finger spans on one object,
+    shared between the hands of one search: a region depends on the object, its centre of mass,
+    ``mu``, the support edge and the span's two contact points, never on the hand, so every hand
+    whose flat finger makes the same span (the whole edge, the default grid's spans again in the
+    widened pass) reuses it. Keyed by the exact ``(edge, s_lower, s_upper)``, so a hand gets the
+    region it would compute itself, bit for bit (within one hand :class:`_Context` keeps its own
+    rounded keys, as before); a search on another object, com, ``mu`` or support edge is refused
+    (:meth:`regions_for`). ``hits`` and ``misses`` count the lookups that reached it."""
+
+    def __init__(self) -> None:
+        self._scene: tuple | None = None
+        self.regions: dict = {}
+        self.hits = 0
+        self.misses = 0
+
+    def regions_for(self, polygon: ConvexPolygon, com: np.ndarray, mu: float, support_edge: int) -> dict:
+        scene = (polygon.vertices.tobytes(), np.asarray(com, dtype=float).tobytes(), float(mu), int(support_edge))
+        if self._scene is None:
+            self._scene = scene
+        elif scene != self._scene:
+            raise ValidationError("regions", "was filled on another object, centre of mass, mu or support edge",
+                                  "give a new RegionCache() for each object (one per plan)")
+        return self.regions
 
 
 @dataclass
@@ -65,6 +91,7 @@ class _Context:
     size: float
     regions: dict = field(default_factory=dict)
     wide: bool = False  # the widened pose set (plan_initial_grasps' ``widen``): denser h and targets over the widest T
+    cache: RegionCache | None = None  # the regions shared with the other hands of the search (RegionCache)
 
     def h_grid(self, h_lo: float, h_hi: float) -> np.ndarray:
         """The flat finger's hinge distances tried (m): ``samples`` values; widened, a grid four times
@@ -81,9 +108,18 @@ class _Context:
     def region(self, edge: int, s_lower: float, s_upper: float) -> tuple[LiftabilityGrasp, LiftabilityRegions]:
         key = (edge, round(s_lower, 12), round(s_upper, 12))
         if key not in self.regions:
+            exact = (edge, float(s_lower), float(s_upper))  # across hands: only the very same span (the same floats)
+            shared = None if self.cache is None else self.cache.regions
+            if shared is not None and exact in shared:
+                self.cache.hits += 1
+                self.regions[key] = shared[exact]
+                return self.regions[key]
             grasp = LiftabilityGrasp(self.polygon, self.support_edge, EdgePoint(edge, s_lower), EdgePoint(edge, s_upper), com=self.com, mu=self.mu)
             region = friction_translation_region(grasp) if self.mu > 0 else translation_region(grasp)
             self.regions[key] = (grasp, region)
+            if shared is not None:
+                self.cache.misses += 1
+                shared[exact] = self.regions[key]
         return self.regions[key]
 
 
@@ -155,9 +191,9 @@ def _realize(ctx: _Context, line: _Line, f: int, o: int, cand: _Candidate, reaso
         if support_distance(vertices, ctx.support) < ctx.clearance - ctx.tol:
             reasons["below the support clearance"] += 1
             return None
-    inter = interference(poly, hand, config, ctx.support, ctx.tol)
-    if not inter.ok:
-        reasons["interference " + ", ".join(inter.penetrating)] += 1
+    penetrating = _penetrating(poly, bodies, ctx.support, ctx.tol)
+    if penetrating:
+        reasons["interference " + ", ".join(penetrating)] += 1
         return None
     contacts = detect_contacts(poly, hand, config, ctx.support, ctx.tol)
     flat = [c for c in contacts if c.link == _link(f)]
@@ -180,6 +216,24 @@ def _realize(ctx: _Context, line: _Line, f: int, o: int, cand: _Candidate, reaso
     return InitialGrasp(f, k, True, "", cand.kind, tuple(points), _angle(other[0].normal), config, contacts, grasp, region, rob, cand.feature)
 
 
+def _penetrating(poly: ConvexPolygon, bodies: dict, support: Support | None, tol: float) -> tuple[str, ...]:
+    """The pairs :func:`~grasp_opt.planning.contacts.interference` reports as penetrating deeper
+    than ``tol`` (m), in its order, without the Euclidean distances of the pairs apart (most of
+    its cost, and unused here): a pair penetrates only when it overlaps, and then its signed
+    distance is minus the SAT depth, which ``contacts._overlap`` computes after a bounding-box test."""
+    links = {name: v for name, (v, _) in bodies.items()}
+    va = poly.vertices
+    out = [f"object|{name}" for name, v in links.items() if _overlap(va, v) > tol]
+    if support is not None:
+        for name, v in (("object", va), *links.items()):
+            gap = -_overlap(v, support.vertices) if support.finite else float(v[:, 1].min() - support.height)
+            if gap < -tol:
+                out.append(f"{name}|support")
+    if _overlap(links[FINGER1], links[FINGER2]) > tol:
+        out.append(f"{FINGER1}|{FINGER2}")
+    return tuple(out)
+
+
 def _perimeter_points(poly: ConvexPolygon, cand: _Candidate, other: list[DetectedContact]) -> list[PerimeterPoint]:
     if cand.kind in ("vertex", "tip-vertex"):
         lo, hi = normal_cone(poly, cand.feature)
@@ -193,4 +247,4 @@ def _perimeter_points(poly: ConvexPolygon, cand: _Candidate, other: list[Detecte
     return sorted((EdgePoint(cand.feature, float(np.clip((c.point - a) @ e / (e @ e), 0.0, 1.0))) for c in other), key=lambda p: p.s)
 
 
-__all__: list[str] = []
+__all__ = ["RegionCache"]

@@ -27,7 +27,10 @@ ranges — each with the pre-liftoff search and at most ``max_grasps`` (default 
 hand) initial grasps under every strategy, until one succeeds. The plan reports the hand it used
 and every hand tried (:attr:`Plan.hand_trials`). Only when no hand has an initial grasp are the hands
 searched again with the widened pose set (``plan_initial_grasps(widen=True)``: more palm poses, §3.1),
-in the same order, so a plan the default grid finds is never changed by it.
+in the same order, so a plan the default grid finds is never changed by it. The translation
+regions of the flat finger's spans do not depend on the hand, so all the hands and passes of one
+plan share them (a :class:`~grasp_opt.planning.grasp_candidates.RegionCache`, exact keys: every
+hand finds the grasps it finds alone).
 
 **Reasons.** A plan that cannot be found says what decides it where a fact does: no edge of the
 object has a translation region for either finger (Fig. 14; for the whole edge, the widest window
@@ -70,7 +73,7 @@ from .hand import HandConfiguration, PlanarHand
 from .hand_reach import FlatReach, reach_analysis
 from .hand_search import HandRanges, candidate_hands, default_ranges, rule_hand
 from .lifting import LiftingResult, LiftingStep, SimulationSettings, lift
-from .pre_liftoff import InitialGrasp, _support_edge, plan_initial_grasps, reach_grasps, translation_edges
+from .pre_liftoff import InitialGrasp, RegionCache, _support_edge, plan_initial_grasps, reach_grasps, translation_edges
 from .strategies import STRATEGIES, strategy_class
 
 #: The default hand's palm length, as a multiple of the object's width (its x extent at rest).
@@ -547,6 +550,8 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     passes: list[tuple[str, int, PlanarHand, InitialGrasp | None]] = [("grid", h_index, hand_k, None) for h_index, hand_k in enumerate(hands)]
     widened = initial is not None
     reach: tuple[FlatReach, ...] | None = None
+    # T regions of flat-finger spans do not depend on the hand: computed once for all hands and passes
+    regions = RegionCache()
     while passes:
         kind, h_index, hand_k, designed = passes.pop(0)
         if late() and trials:
@@ -559,7 +564,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
             laid.add((designed.flat_finger, designed.edge))
         elif initial is None:
             found = plan_initial_grasps(poly, hand_k, com=c, mu=float(mu), support=support, include_rejected=True, solver=solver,
-                                        deadline=sim.deadline, best=per_hand, widen=kind == "widened")
+                                        deadline=sim.deadline, best=per_hand, widen=kind == "widened", regions=regions)
             grasps = tuple(g for g in found if g.feasible)
             rejected = tuple(g for g in found if not g.feasible)
             starts = [(i, g.config) for i, g in enumerate(grasps[:per_hand])]
@@ -600,7 +605,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
                 reach = reach_analysis(poly, c, float(mu), ranges, support)
                 if all(r.certified for r in reach):
                     break  # a fact over the whole ranges: no widened grid can find what no hand reaches
-                designed_hands = reach_grasps(poly, c, float(mu), ranges, support, reach=reach)
+                designed_hands = reach_grasps(poly, c, float(mu), ranges, support, reach=reach, regions=regions)
             passes = ([("designed", len(trials) + i, h, g) for i, (h, g) in enumerate(designed_hands)]
                       + [("widened", i, h, None) for i, h in enumerate(hands)])
 

@@ -163,7 +163,7 @@ from ..liftability import (
     translation_region,
 )
 from .contacts import TABLE, TOLERANCE, Support
-from .grasp_candidates import _Candidate, _candidates, _Context, _realize, _support_edge
+from .grasp_candidates import RegionCache, _Candidate, _candidates, _Context, _realize, _support_edge
 from .grasp_kinematics import _Line, close_finger, tilted_flat_finger
 from .grasp_ranking import MARGIN_ROUNDOFF as MARGIN_ROUNDOFF
 from .grasp_ranking import _best_lazily, _with_self_correction, self_correcting_tilts
@@ -204,7 +204,7 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
                         samples: int = 7, targets: int = 5, dpsi1_cap: float = np.pi / 4, keep: str = "best",
                         include_rejected: bool = False, verify: bool = False, solver: str | None = None,
                         deadline: float | None = None, best: int | None = None, widen: bool = False,
-                        tol: float = TOLERANCE) -> list[InitialGrasp]:
+                        regions: RegionCache | None = None, tol: float = TOLERANCE) -> list[InitialGrasp]:
     """The feasible initial grasps of ``polygon`` (resting on ``support`` along its lowest edge; with
     ``rest_on = k`` it is first placed on edge ``k``) for ``hand``, best first (see the module
     docstring for the procedure, the conventions and the ranking).
@@ -222,6 +222,9 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
     ``widen``: search the widened pose set (module docstring, "Widened search"): a 4x denser grid of
     hinge positions, 4x as many targets, also over the T of the widest span — more palm poses, at
     about 30x the cost (the planner's second pass, only when the first finds nothing).
+    ``regions``: a :class:`~grasp_opt.planning.grasp_candidates.RegionCache` shared by the searches
+    of one object (the planner's hands): the T regions of spans another hand already made are
+    reused, not recomputed (they do not depend on the hand); the grasps found are the same.
     """
     if keep not in ("best", "all"):
         raise ValidationError("keep", f"is {keep!r}", 'give "best" or "all"')
@@ -238,6 +241,11 @@ def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[
                    0.02 * size if clearance is None else float(clearance), float(min_span), max(int(samples), 2),
                    np.linspace(0.1, 0.9, max(int(targets), 1)) if targets > 1 else np.array([0.5]), float(dpsi1_cap), float(tol), size,
                    wide=bool(widen))
+    if regions is not None:
+        if not isinstance(regions, RegionCache):
+            raise ValidationError("regions", f"is {regions!r:.40} ({type(regions).__name__})", "give a grasp_opt.planning.grasp_candidates.RegionCache, or None")
+        regions.regions_for(poly, c, ctx.mu, ctx.support_edge)  # refuses another scene
+        ctx.cache = regions
     a, b = poly.edge(ctx.support_edge)
     if not (poly.distance_to_boundary(c) > 1e-9 * size and min(a[0], b[0]) < c[0] < max(a[0], b[0])):
         raise ValidationError("com", f"{np.asarray(c).tolist()} is not strictly inside the object above its support edge",
@@ -395,7 +403,7 @@ def _plan_edge(ctx: _Context, f: int, k: int, keep: str, lazy: bool = False) -> 
 def reach_grasps(polygon: ConvexPolygon, com: Sequence[float], mu: float, ranges, support: Support = TABLE, *, reach=None,
                  limit: int = 2, joint_limits: tuple[float, float] = JOINT_LIMITS, max_palm_tilt: float = np.pi / 2,
                  clearance: float | None = None, min_span: float = 0.25, dpsi1_cap: float = np.pi / 4,
-                 tol: float = TOLERANCE) -> list[tuple[PlanarHand, InitialGrasp]]:
+                 tol: float = TOLERANCE, regions: RegionCache | None = None) -> list[tuple[PlanarHand, InitialGrasp]]:
     """Initial grasps with hands **designed** for them inside ``ranges`` (a
     :class:`~grasp_opt.planning.hand_search.HandRanges`), best first, at most ``limit``: for each pose
     the reach bound admits (:func:`~grasp_opt.planning.hand_reach.reach_analysis`, or ``reach``: its
@@ -403,7 +411,8 @@ def reach_grasps(polygon: ConvexPolygon, com: Sequence[float], mu: float, ranges
     at (or holds) the contact, the flat finger covering as much of its edge as the clearance allows;
     then the same checks as every grid candidate (``_realize``: palm tilt, joint limits, clearance,
     interference, the exact contacts, T of the detected contacts) and Fig. 19's tilts. The polygon
-    rests on the support (see :func:`plan_initial_grasps`; no ``rest_on`` here)."""
+    rests on the support (see :func:`plan_initial_grasps`; no ``rest_on`` here). ``regions``: a
+    :class:`~grasp_opt.planning.grasp_candidates.RegionCache` shared with the grid's searches."""
     from .hand_reach import reach_analysis
 
     poly = polygon if isinstance(polygon, ConvexPolygon) else ConvexPolygon(polygon)
@@ -443,6 +452,9 @@ def reach_grasps(polygon: ConvexPolygon, com: Sequence[float], mu: float, ranges
             hand = PlanarHand(Lp, Lf if f == 1 else Lo, Lo if f == 1 else Lf, th)
             ctx = _Context(poly, c, hand, float(mu), support, se, tuple(map(float, joint_limits)), float(max_palm_tilt), clear,
                            float(min_span), 2, np.array([0.5]), float(dpsi1_cap), float(tol), size)
+            if regions is not None:
+                regions.regions_for(poly, c, ctx.mu, se)
+                ctx.cache = regions
             cand = _Candidate(fam.kind, fam.feature, float(wit.h), np.asarray(wit.hinge_o, float), np.asarray(wit.direction_o, float))
             grasp = _realize(ctx, line, f, o, cand, Counter())
             if grasp is None or _thin_wedge(grasp, Counter()):
@@ -464,7 +476,7 @@ def reach_grasps(polygon: ConvexPolygon, com: Sequence[float], mu: float, ranges
 
 
 __all__ = [
-    "InitialGrasp", "JOINT_LIMITS", "KINDS", "MIN_WEDGE_ANGLE", "Robustness", "SqueezeCheck", "close_finger", "plan_initial_grasps",
+    "InitialGrasp", "JOINT_LIMITS", "KINDS", "MIN_WEDGE_ANGLE", "RegionCache", "Robustness", "SqueezeCheck", "close_finger", "plan_initial_grasps",
     "reach_grasps", "self_correcting_tilts", "side_fact", "squeeze", "squeeze_rates", "tilted_flat_finger", "translation_edges",
     "wedge_angle",
 ]
