@@ -114,7 +114,10 @@ def test_a_wedged_envelopment_closes_the_other_finger_and_plans_with_friction():
     data = json.loads(p.to_json())
     check_plan(data)  # with friction: the friction cones' edges at every lifted step (eq. 79)
     labels = [q["label"] for q in data["primitives"]]
-    assert "envelop(finger1)" in labels and labels.index("envelop(finger1)") > labels.index("envelop")
+    # the wedge is resolved by the palm swing about finger 1's hinge (or, where the swing is not
+    # admissible, by closing finger 1), after the envelopment began
+    remedy = next(label for label in labels if label in ("swing(finger1)", "envelop(finger1)"))
+    assert labels.index(remedy) > labels.index("envelop")
 
 
 #: Instance 134 (an irregular pentagon) and its plan's hand: frictionless, its roll plan's

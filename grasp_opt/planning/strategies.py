@@ -76,6 +76,18 @@ form closure (where the simulator stops). Two cases need more than that:
   the other finger with an edge spanning the gap between the palm and the closing finger — with
   friction the slide that tilts it at ``mu = 0`` does not happen). The other finger closes instead
   while the wedged one backs off, one step at a time, at most :data:`MAX_SWAPS` steps.
+* **the palm swing** (label ``swing(finger)``), tried first at a wedge after the roll: the same motion
+  relative to the hand as closing the flat finger, but the whole hand turns about that finger's
+  hinge and the finger stays still in the world (:func:`palm_swing`). It goes on until the palm
+  makes a new contact, at most :data:`MAX_SWING` of palm turn. The case is a thin box standing on its
+  short edge on the flat finger, a vertex in the palm-finger corner, and the closing finger on the
+  far end of the diagonal. That finger pushes nearly through the corner, so the object can only
+  turn about it. Closing the flat finger turns the object with it until it tips over the corner
+  ("finger ... would have to pull"). Without friction, the push through the pivot turns the object
+  hundreds of times faster than the finger (:data:`SPEED_RATIO_FRICTIONLESS`). The swing leaves the
+  object on the flat finger and the corner. The moments about the corner do not change, and in
+  these cases the two normals at the corner still span the weight. The palm closes until it lies
+  on the object's long edge, and the envelopment then ends in form closure (instances 36, 56 and 196 of the generated set).
 
 **The roll's sufficient condition** (§3.2, OCR "d1 and d3" read d1 and d5, the contacts on finger
 1). In this package's LPP (``cos psi`` to the right, ``d`` up; finger 1 on the right so
@@ -278,8 +290,17 @@ def escape_text(view: StepView) -> str:
 #: Empirical: with friction the simulator's forward problem jammed where the frictionless LP still
 #: found a way out at ratios up to 20 (instance 179 of the generated set at mu = 0.1); 5 separates them.
 SPEED_RATIO = 5.0
+#: The same bound without friction (mu = 0). The frictionless forward problem follows fast turns
+#: that the friction one jams on, so the bound is looser (5 made instance 134 fail), but a way out
+#: at hundreds of times the hand's speed is a near-singular wedge all the same: a thin box held end
+#: to end along its diagonal, the closing finger pushing through the palm-finger corner (instance
+#: 196: 589 rad/s under a finger closing at 1 rad/s, after which the finger loses the object).
+SPEED_RATIO_FRICTIONLESS = 50.0
 #: At most this many envelopment steps close the finger that holds two contacts instead of a wedged one.
 MAX_SWAPS = 60
+#: The palm swing (:func:`palm_swing`) turns the hand at most this much (rad) before it gives up on
+#: a new palm contact: the palm cannot close on the object past the flat finger.
+MAX_SWING = math.pi / 2
 
 
 def admissible(view: StepView, rates: tuple[float, ...], ratio: float = SPEED_RATIO) -> bool:
@@ -309,6 +330,52 @@ def admissible(view: StepView, rates: tuple[float, ...], ratio: float = SPEED_RA
     if res.status != 0 or res.x is None:
         return False
     return bool(np.all(a @ res.x - b / scale >= -1e-7))
+
+
+def palm_swing(snapshot: Snapshot, flat: str, rate: float, wedged_rate: float = 0.0) -> tuple[float, float, float, float, float]:
+    """Rates that close the hand's angle between the palm and the ``flat`` finger at ``rate`` (rad/s)
+    with that finger fixed in the world: the whole hand turns about the flat finger's hinge (world
+    rate ``+rate`` for finger 1, ``-rate`` for finger 2) while the flat finger's joint turns it back
+    (``phi_1 = theta_p - pi/2 - theta1``, ``phi_2 = theta_p - pi/2 + theta2``); the other finger's
+    joint moves at ``wedged_rate`` relative to the palm (negative: it backs off).
+
+    The same motion relative to the hand as closing the flat finger, but the object resting on
+    that finger and on the palm-finger corner need not move: the palm swings about the corner until
+    it lies flat on the object's next edge ("the palm as a stop", §3.2's envelopment). Closing the
+    flat finger instead turns the object with it, and an object balanced on its corner vertex (a
+    thin box standing on its short edge, held end to end along its diagonal) tips over that corner."""
+    hinge = snapshot.hand.pivot(snapshot.config, flat)
+    w = rate if flat == FINGER1 else -rate  # world turn of the hand that closes the palm onto the object
+    v = w * perpendicular(snapshot.config.palm_centre - hinge)  # the palm centre turning about the hinge
+    q = [float(v[0]), float(v[1]), float(w), 0.0, 0.0]
+    q[_JOINT[flat]] = float(rate)  # theta1_dot = theta_p_dot, theta2_dot = -theta_p_dot: the flat finger still
+    q[_JOINT[other(flat)]] = float(wedged_rate)
+    return tuple(q)  # type: ignore[return-value]
+
+
+#: A push counts as "through the corner" (:func:`pushes_through_corner`) when its normal line passes
+#: the corner vertex within this fraction of its distance from it. On the generated set the thin
+#: boxes gave 0.002-0.035 (instances 196, 36 and 56). The edge-spanning wedge that closing the flat
+#: finger resolves gave 0.24 with no corner vertex (instance 24).
+CORNER_PUSH = 0.1
+
+
+def pushes_through_corner(view: StepView, flat: str) -> bool:
+    """Is the object held in the corner of the palm and the ``flat`` finger (one vertex touching both),
+    with every contact of the other finger pushing along a line that passes within
+    :data:`CORNER_PUSH` of its distance from that vertex? Then the object can only turn about the
+    corner, the case of :func:`palm_swing`."""
+    names = {c.name for c in view.contacts}
+    corners = [c for c in view.contacts if c.link == PALM and "@v" in c.name and f"{flat}@{c.name.split('@')[1]}" in names]
+    pushing = view.snapshot.on(other(flat))
+    if not corners or not pushing:
+        return False
+    corner = corners[0].point
+    for c in pushing:
+        r = c.point - corner
+        if abs(float(cross2(r, c.normal))) > CORNER_PUSH * float(np.linalg.norm(r)):
+            return False
+    return True
 
 
 def turning_finger(view: StepView) -> str | None:
@@ -391,6 +458,7 @@ class Memory:
     target: float | None = None
     swaps: int = 0  # envelopment steps that closed the other finger, the closing one being wedged
     turn: tuple[str, int] | None = None  # the envelopment's turn: (the finger closing, palm contacts when it began; -1: done)
+    swing: tuple[str, int, float] | None = None  # the palm swing: (the flat finger, palm contacts when it began (-1: done), palm angle then)
 
 
 Decision = tuple[HandMotion | None, Memory, str | None]
@@ -403,6 +471,10 @@ class Strategy(ABC):
     name: ClassVar[str] = "strategy"
     rate: float = 1.0  # rad/s
     mu: float = 0.0  # the friction of the simulation (lift() sets it): the envelopment's wedge test depends on it
+    #: May the envelopment swing the palm (:func:`palm_swing`) after the roll? Not in the pusher
+    #: strategy: its envelopment starts with the object just off the support, where the far hinge's
+    #: arc sweeps the support.
+    swings: ClassVar[bool] = True
 
     def start(self) -> Memory:
         return Memory()
@@ -418,12 +490,33 @@ class Strategy(ABC):
             if palm <= before and view.snapshot.on(finger):
                 return HandMotion(closing(finger, self.rate), f"turn({finger})"), memory, None
             memory = replace(memory, turn=(finger, -1))  # a new palm contact (or the finger lost the object): envelop again
+        if memory.swing is not None and memory.swing[1] >= 0:
+            flat, before, start = memory.swing
+            turned = abs(view.snapshot.config.theta_p - start)
+            if palm <= before and len(view.snapshot.on(flat)) >= 2 and turned < MAX_SWING:
+                # go on until the palm lands on the object's next edge (a new palm contact)
+                for back in ((-self.rate, 0.0) if view.snapshot.on(other(flat)) else (0.0, -self.rate)):
+                    rates = palm_swing(view.snapshot, flat, self.rate, back)
+                    if admissible(view, rates, SPEED_RATIO if self.mu > 0 else SPEED_RATIO_FRICTIONLESS):
+                        return HandMotion(rates, f"swing({flat})"), memory, None
+            memory = replace(memory, swing=(flat, -1, start))
         motion = envelop(view, self.rate)
-        # frictionless, the simulator jams only where eq. 47 has no solution at all: no speed bound
-        ratio = SPEED_RATIO if self.mu > 0 else math.inf
+        # frictionless, the simulator follows faster ways out than with friction: a looser bound
+        ratio = SPEED_RATIO if self.mu > 0 else SPEED_RATIO_FRICTIONLESS
         if motion is not None and memory.swaps < MAX_SWAPS and not admissible(view, motion.rates, ratio):
             # the closing finger is wedged (eq. 47 has no solution: the object cannot make way, e.g. its
-            # edge spans the gap between the palm and that finger); close the other one, which can move it
+            # edge spans the gap between the palm and that finger). First the palm swing (palm_swing):
+            # the hand turns about the other finger's hinge with that finger still in the world, the
+            # wedged finger backing off, so the object resting on the other finger stays put
+            for finger in (FINGER1, FINGER2):
+                if (self.swings and memory.swing is None and view.lifted and memory.phase in ("roll", "overroll", "envelop")
+                        and motion.rates[_JOINT[finger]] == 0.0 and len(view.snapshot.on(finger)) >= 2
+                        and pushes_through_corner(view, finger)):
+                    rates = palm_swing(view.snapshot, finger, self.rate, -self.rate)
+                    if admissible(view, rates, ratio):
+                        return HandMotion(rates, f"swing({finger})"), replace(memory, phase="envelop", swaps=memory.swaps + 1,
+                                                                            swing=(finger, palm, view.snapshot.config.theta_p)), None
+            # else (no corner, or the swing is not admissible) close the other finger, which can move it
             for finger in (FINGER1, FINGER2):
                 # close the other finger and back the wedged one off (with friction a wedge also
                 # locks the other finger's push: the wedged contact must let go)
@@ -532,6 +625,7 @@ class PusherStrategy(Strategy):
     rate: float = 1.0
     mu: float = 0.0
     name = "pusher"
+    swings = False
 
     def next(self, view: StepView, memory: Memory) -> Decision:
         if touches_palm(view):
@@ -671,6 +765,6 @@ def strategy(name: str | Strategy, **options: Any) -> Strategy:
     return strategy_class(name)(**options)
 
 
-__all__ = ["CombinedStrategy", "MAX_SWAPS", "Memory", "PusherStrategy", "ROLL_MARGIN", "RollStrategy", "STRATEGIES", "Strategy", "admissible", "clearance", "closing",
-           "com_over_edge", "envelop", "escape_text", "flat_pair", "lpp_cut", "moment_arm", "other", "register", "rise_rate",
+__all__ = ["CombinedStrategy", "MAX_SWAPS", "MAX_SWING", "Memory", "PusherStrategy", "ROLL_MARGIN", "RollStrategy", "SPEED_RATIO", "SPEED_RATIO_FRICTIONLESS", "STRATEGIES", "Strategy", "admissible", "clearance", "closing", "CORNER_PUSH", "pushes_through_corner",
+           "com_over_edge", "envelop", "escape_text", "flat_pair", "lpp_cut", "moment_arm", "other", "palm_swing", "register", "rise_rate",
            "roll_obstacle", "strategy", "strategy_class", "touches_palm", "turning_finger"]
