@@ -98,9 +98,15 @@ def test_the_precondition_agrees_with_the_roll_it_short_cuts(monkeypatch):
     assert min(arms) * max(arms) > 0  # and the arms never changed sign: the object did not move on the hand
 
 
+#: The hand of the default ranges' grid that has an initial grasp on TRAPEZOID106 (on an edge the
+#: centre of mass misses). With the ranges, a hand designed for the roll's edge plans instead
+#: (tests/test_planning_roll_reach.py).
+HAND106 = PlanarHand(0.16361657479245, 0.072220547301, 0.072220547301)
+
+
 def test_a_grasp_on_an_edge_the_centre_of_mass_misses_is_a_stated_fact():
     poly = go.ConvexPolygon(TRAPEZOID106)
-    p = plan(poly, mass=0.2, strategies=["roll"], time_limit=None)
+    p = plan(poly, mass=0.2, strategies=["roll"], time_limit=None, hand=HAND106)
     assert not p.success
     reason = p.attempts[-1].reason
     assert "does not project inside edge" in reason

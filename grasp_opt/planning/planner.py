@@ -74,7 +74,7 @@ from .hand_reach import FlatReach, reach_analysis
 from .hand_search import HandRanges, candidate_hands, default_ranges, rule_hand
 from .lifting import LiftingResult, LiftingStep, SimulationSettings, lift
 from .pre_liftoff import InitialGrasp, RegionCache, _support_edge, plan_initial_grasps, reach_grasps, translation_edges
-from .strategies import STRATEGIES, strategy_class
+from .strategies import STRATEGIES, com_over_edge, strategy_class
 
 #: The default hand's palm length, as a multiple of the object's width (its x extent at rest).
 PALM_FACTOR = 1.6
@@ -550,6 +550,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     passes: list[tuple[str, int, PlanarHand, InitialGrasp | None]] = [("grid", h_index, hand_k, None) for h_index, hand_k in enumerate(hands)]
     widened = initial is not None
     reach: tuple[FlatReach, ...] | None = None
+    roll_reach: tuple[FlatReach, ...] | None = None  # the reach bound for the roll's edges, when asked
     # T regions of flat-finger spans do not depend on the hand: computed once for all hands and passes
     regions = RegionCache()
     while passes:
@@ -598,6 +599,17 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
             best = (h_index, hand_k, grasps, rejected, starts, attempts)
         if success:
             break
+        if not passes and initial is None and ranges is not None and roll_reach is None and any(t.grasps for t in trials):
+            # Grasps exist, but perhaps none on an edge a roll can use (§3.2: the centre of mass over
+            # it): the reach bound over the whole ranges for those (flat finger, edge) pairs proves
+            # that no hand lays a finger there (a fact, :func:`_roll_fact`), or gives hands designed to.
+            needed = _roll_edges(poly, c, float(mu), support) - laid
+            roll_reach = ()
+            if needed and not any(com_over_edge(poly, c, k) for _, k in laid):
+                roll_reach = tuple(r for r in reach_analysis(poly, c, float(mu), ranges, support) if (r.finger, r.edge) in needed)
+                if roll_reach and not all(r.certified for r in roll_reach):
+                    designed_hands = reach_grasps(poly, c, float(mu), ranges, support, reach=roll_reach, regions=regions)
+                    passes = [("designed", len(trials) + i, h, g) for i, (h, g) in enumerate(designed_hands)]
         if not passes and not widened and not any(t.grasps for t in trials):
             widened = True
             designed_hands: list = []
@@ -637,7 +649,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
         with_hands = "" if len(trials) == 1 else f" of each of {sum(t.grasps > 0 for t in trials)} hands with grasps ({len(trials)} tried)"
         reason = (f"no strategy ({', '.join(order)}) reached form closure from {tried}{with_hands} ({len(attempts)} attempts"
                   f"{'' if len(trials) == 1 else ' with the last hand'}); the last, {last.strategy} from {start}: {last.reason}")
-        fact = _roll_fact(poly, c, float(mu), support, laid) if initial is None else None
+        fact = _roll_fact(poly, c, float(mu), support, laid, roll_reach) if initial is None else None
         if fact is not None:
             reason = f"{fact}; {reason}"
     if not last.success and late():
@@ -700,7 +712,14 @@ def _no_grasp_reason(poly: ConvexPolygon, com: np.ndarray, mu: float, support: S
             f"the last: {detail}")
 
 
-def _roll_fact(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support, laid: set[tuple[int, int]]) -> str | None:
+def _roll_edges(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support) -> set[tuple[int, int]]:
+    """The (flat finger, edge) pairs a roll can start from: a translation region (§3.1) on an edge
+    the centre of mass projects inside (§3.2)."""
+    return {(f, k) for (f, k), ok in translation_edges(poly, com, mu, support).items() if ok and com_over_edge(poly, com, k)}
+
+
+def _roll_fact(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support, laid: set[tuple[int, int]],
+               reach: Sequence[FlatReach] | None = None) -> str | None:
     """The fact that rules out the roll and the combined strategy, when one does. An object on a
     horizontal finger along an edge the centre of mass does not project inside tips off (§3.2's
     necessary condition, d1 and d5 of opposite signs: :func:`~grasp_opt.planning.strategies.roll_obstacle`),
@@ -722,6 +741,12 @@ def _roll_fact(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support
     if laid and not any(com_over_edge(poly, com, k) for _, k in laid):
         need = ", ".join(f"finger {f} on edge {k}" for f, k in covered)
         found = ", ".join(f"finger {f} on edge {k}" for f, k in sorted(laid))
+        if reach and {(r.finger, r.edge) for r in reach} >= set(covered) - laid and all(r.certified for r in reach):
+            # The reach bound over the whole ranges: no hand in them lays a finger there at all.
+            return (f"no roll is possible with any hand in the ranges: the centre of mass projects inside only edges where "
+                    f"no hand in the ranges reaches the translation region with the other finger ({need}; proved over the whole "
+                    f"ranges: {'; '.join(r.fact for r in reach)}), and on the edges the hands reach ({found}) the object tips "
+                    f"off a horizontal finger (§3.2: d1 and d5 must have opposite signs)")
         return (f"a roll needs a flat finger on an edge the centre of mass projects inside ({need}: it has a translation region), "
                 f"but no hand tried has an initial grasp there (they lay {found}, where the object tips off a horizontal finger, "
                 f"§3.2: d1 and d5 must have opposite signs)")
