@@ -193,6 +193,8 @@ def reason_class(success: bool, reason: str, outcome: str | None) -> str:
         return "no feasible initial grasp (given hand)"
     if reason.startswith("no roll is possible whatever the hand"):
         return "no roll possible: the centre of mass is over no edge a flat finger can take (§3.2)"
+    if reason.startswith("no roll is possible with any hand in the ranges"):
+        return "no roll possible: no hand in the ranges lays a finger on an edge a roll needs (proved over the whole ranges, §3.2)"
     if reason.startswith("a roll needs a flat finger"):
         return "no hand tried lays a finger on the edge a roll needs (§3.2)"
     return f"lifting failed: {outcome or 'unknown'}"
@@ -370,11 +372,19 @@ def _key(r: dict[str, Any]) -> tuple[int, float]:
 
 
 def _latest(path: Path, schema: int) -> list[dict[str, Any]]:
-    """The records in ``path``, the newest of each (polygon, mu) (a ``--redo`` appends a newer one)."""
+    """The records in ``path``, the newest of each (polygon, mu) (a ``--redo`` appends a newer one).
+    A record classed "lifting failed: ..." whose reason :func:`reason_class` now reads as a fact (a
+    class added since it was written) counts in that class."""
     latest: dict[tuple[int, float], dict[str, Any]] = {}
     for r in load_records(path, schema=schema):
         latest[(r.get("seed"), *_key(r))] = r
-    return list(latest.values())
+    out = []
+    for r in latest.values():
+        stored = str(r.get("class", ""))
+        if stored.startswith("lifting failed: ") and "reason" in r:
+            r = {**r, "class": reason_class(bool(r["success"]), str(r["reason"]), stored.removeprefix("lifting failed: "))}
+        out.append(r)
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:

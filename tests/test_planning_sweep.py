@@ -115,3 +115,19 @@ def test_a_replay_counts_only_for_the_plan_it_replayed(sweep):
                {"index": 3, "mu": 0.1, "n": 2}, {"index": 3, "mu": 0.1, "n": 3}]
     assert {k: r["n"] for k, r in sweep.current_replays([old, failed, legacy], replays).items()} == {(1, 0.0): 0, (3, 0.1): 3}
     assert (1, 0.0) not in sweep.current_replays([new], replays)
+
+
+def test_a_fact_class_added_later_reclasses_an_old_lifting_failure(sweep, tmp_path):
+    """A record written as "lifting failed: ..." whose reason is now read as a fact counts as that
+    fact; other classes are kept as written."""
+    path = tmp_path / "records.jsonl"
+    fact = "no roll is possible with any hand in the ranges: ...; no strategy ..."
+    rows = [{"schema": sweep.SCHEMA, "seed": 0, "index": 0, "mu": 0.0, "success": False, "reason": fact,
+             "class": "lifting failed: strategy_exhausted"},
+            {"schema": sweep.SCHEMA, "seed": 0, "index": 1, "mu": 0.0, "success": False, "reason": "no strategy ...",
+             "class": "lifting failed: jam"},
+            {"schema": sweep.SCHEMA, "seed": 0, "index": 2, "mu": 0.0, "success": False, "reason": "stand-in", "class": "custom"}]
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    classes = {r["index"]: r["class"] for r in sweep._latest(path, sweep.SCHEMA)}
+    assert classes[0].startswith("no roll possible: no hand in the ranges")
+    assert classes[1] == "lifting failed: jam" and classes[2] == "custom"
