@@ -19,12 +19,13 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from grasp_opt import Contact, MotionProblem, solve  # noqa: E402
+from grasp_opt import MotionProblem, solve  # noqa: E402
 from grasp_opt.bench.problems import random_pushes_2d  # noqa: E402
 from grasp_opt.friction import solve_with_friction  # noqa: E402
 
@@ -41,8 +42,7 @@ def least_time(call: Callable[[], object], repeat: int) -> float:
 
 def frictionless(problem: MotionProblem) -> MotionProblem:
     """The same grasp with every friction coefficient zero."""
-    contacts = tuple(Contact(c.name, c.point, c.normal, 0.0, c.hand_velocity) for c in problem.contacts)
-    return MotionProblem(contacts, mass=problem.mass, shape=problem.shape)
+    return replace(problem, contacts=tuple(replace(c, mu=0.0) for c in problem.contacts))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

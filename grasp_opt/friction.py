@@ -492,7 +492,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         elif modes in known_twists:
             twist_ref = known_twists[modes]  # the least motion of (47) lies in this mode's closure: its least motion
         else:
-            twist_ref = _representative_twist(problem, chooser, preset, modes) if chooser is not None else None
+            twist_ref = _representative_twist(problem, chooser, preset, modes)
         if twist_ref is None:
             continue
         solutions.append((modes, power, twist_ref, c_n, c_t))
@@ -823,21 +823,16 @@ def sliding_directions(problem: MotionProblem, modes: tuple[Mode, ...]) -> tuple
 
 
 def _least_motion_of_47(problem: MotionProblem, chooser: Backend | None, preset: str) -> np.ndarray | None:
-    """``r0``, the least-motion twist of (47) alone: exactly by its KKT conditions
-    (:mod:`grasp_opt.least_motion_exact`, no program), else by the certified QP."""
-    from .least_motion_exact import least_motion_of_47
-
-    exact = least_motion_of_47(problem)
-    if exact is not None:
-        return exact
-    return _representative_twist(problem, chooser, preset, (None,) * problem.n_contacts) if chooser is not None else None
+    """``r0``, the least-motion twist of (47) alone: the least motion of the mode that assigns no
+    contact (:func:`_representative_twist`: its KKT conditions, else the certified QP)."""
+    return _representative_twist(problem, chooser, preset, (None,) * problem.n_contacts)
 
 
-def _representative_twist(problem: MotionProblem, chooser: Backend, preset: str, modes: tuple[Mode, ...],
+def _representative_twist(problem: MotionProblem, chooser: Backend | None, preset: str, modes: tuple[Mode | None, ...],
                           exact: bool = True) -> np.ndarray | None:
     """The mode's least-motion twist: exactly by its KKT conditions (checked from the data,
     :func:`grasp_opt.least_motion_exact.least_motion_of_mode`), else (or with ``exact=False``) by
-    the certified QP ``mode_least_motion``."""
+    the certified QP ``mode_least_motion`` on ``chooser`` (None: no backend takes QPs)."""
     selectors = mode_selectors(modes, problem.friction, problem.dim - 1)
     if exact:
         from .least_motion_exact import least_motion_of_mode
@@ -845,6 +840,8 @@ def _representative_twist(problem: MotionProblem, chooser: Backend, preset: str,
         twist = least_motion_of_mode(problem, selectors)
         if twist is not None:
             return twist
+    if chooser is None:
+        return None
     form = get_formulation("mode_least_motion")
     outcome = run_program(form, problem, chooser.name, preset, fallback=False, selectors=selectors)
     if outcome.status is not ProgramStatus.OPTIMAL and preset != "high":

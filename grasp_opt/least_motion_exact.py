@@ -39,15 +39,10 @@ MAX_CONDITION = 1e8
 
 def least_motion_of_47(problem: MotionProblem) -> np.ndarray | None:
     """The twist about the reference point (m/s, rad/s) of least motion satisfying (47), or None
-    (module docstring)."""
-    from .formulations.least_motion_qp import least_motion_metric
+    (module docstring): the least motion of the mode that assigns no contact."""
+    from .modes import mode_selectors
 
-    metric = least_motion_metric(problem)
-    G = np.linalg.solve(metric.T, problem.wrench_normal).T  # (n, d): W_n^T M^-1
-    g = np.asarray(problem.hand_normal_velocity, float)
-    scale = max(float(np.max(np.abs(g), initial=0.0)), 1e-3)
-    z = _least_norm(G, g, KKT_TOLERANCE * scale)
-    return None if z is None else np.linalg.solve(metric, z)
+    return least_motion_of_mode(problem, mode_selectors((None,) * problem.n_contacts, problem.friction, problem.dim - 1))
 
 
 def least_motion_of_mode(problem: MotionProblem, selectors: dict[str, np.ndarray]) -> np.ndarray | None:
@@ -59,8 +54,9 @@ def least_motion_of_mode(problem: MotionProblem, selectors: dict[str, np.ndarray
     the rows of :func:`grasp_opt.modes.mode_rows`. The equalities are eliminated exactly (``z = z0
     + N w`` with ``z0`` their least-norm solution and ``N`` an orthonormal basis of their null
     space, so ``|z|^2 = |z0|^2 + |w|^2``), and the inequalities' active sets are enumerated as for
-    (47). None when the equalities are inconsistent or nearly (not exactly) dependent, or as :func:`least_motion_of_47`
-    returns None: the caller then solves the certified QP."""
+    (47). None when the equalities are inconsistent or nearly (not exactly) dependent, or when the
+    active sets are too many, none passes or the one that passes is ill-conditioned (module
+    docstring): the caller then solves the certified QP."""
     from .formulations.least_motion_qp import least_motion_metric
     from .modes import mode_rows
 

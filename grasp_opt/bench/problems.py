@@ -376,7 +376,7 @@ def pushed_on_supports(dim: int, n: int, mu: float = 0.5) -> MotionProblem:
 
 def random_pushes_2d(seed: int, count: int) -> list[MotionProblem]:
     """``count`` random 2D pushes: a box (0.1–0.4 m sides, 0.1–2 kg) on two table corners
-    (friction 0.05–1), pushed by a finger on its left side (friction 0, or 0.05–0.8 half the time)
+    (friction 0.05–1), pushed by a finger on its left side (friction 0 half the time, else 0–0.8)
     at about 1 cm/s along +x, and half the time pressed from above by a second, retreating finger.
     3 or 4 contacts; the friction tests' pushes and ``benchmarks/friction_ratio_2d.py``'s."""
     rng = np.random.default_rng(seed)

@@ -469,24 +469,25 @@ def _overlap(a: np.ndarray, b: np.ndarray) -> float:
     return depth if depth > 0 else 0.0
 
 
-def deepest_overlap(polygon: ConvexPolygon, bodies: Bodies, support: Support | None) -> tuple[float, tuple[str, ...]]:
-    """``(depth, pairs)`` of :func:`interference` at ``tol = 0`` — the deepest penetration of any
-    checked pair (m; 0 when none) and the pairs that penetrate — without the Euclidean distances of
-    the pairs apart, which neither needs (a simulation asks at every trial state). ``bodies``: the
-    hand's, as :meth:`PlanarHand.bodies` gives them."""
+def deepest_overlap(polygon: ConvexPolygon, bodies: Bodies, support: Support | None, tol: float = 0.0) -> tuple[float, tuple[str, ...]]:
+    """``(depth, pairs)`` of :func:`interference` at ``tol`` (m) — the deepest penetration beyond
+    ``tol`` of any checked pair (m; 0 when none) and the pairs that penetrate deeper than ``tol`` —
+    without the Euclidean distances of the pairs apart, which neither needs (a simulation asks at
+    every trial state, the pre-liftoff search at every candidate). ``bodies``: the hand's, as
+    :meth:`PlanarHand.bodies` gives them."""
     d: dict[str, float] = {}  # the penetrating pairs' signed distances, in interference's order
     va = polygon.vertices
     links = {name: v for name, (v, _) in bodies.items()}
     for name, v in links.items():
         depth = _overlap(va, v)
-        if depth > 0:
+        if depth > tol:
             d[f"object|{name}"] = -depth
     if support is not None:
         for name, v in (("object", va), *links.items()):
             gap = -_overlap(v, support.vertices) if support.finite else float(v[:, 1].min() - support.height)
-            if gap < 0:
+            if gap < -tol:
                 d[f"{name}|support"] = gap
     depth = _overlap(links[FINGER1], links[FINGER2])
-    if depth > 0:
+    if depth > tol:
         d[f"{FINGER1}|{FINGER2}"] = -depth
     return max(0.0, -min(d.values(), default=0.0)), tuple(d)

@@ -27,7 +27,7 @@ from ..liftability import (
 )
 from ..plane import perpendicular as _turn
 from ..plane import unit as _unit
-from .contacts import FINGER1, FINGER2, DetectedContact, Support, _overlap, detect_contacts, support_distance
+from .contacts import DetectedContact, Support, deepest_overlap, detect_contacts, support_distance
 from .grasp_kinematics import _angle, _configuration, _Line, _link, _link_direction, _other_hinges, _quadratic, _sigma
 from .grasp_ranking import _robustness
 from .grasp_records import InitialGrasp
@@ -218,20 +218,8 @@ def _realize(ctx: _Context, line: _Line, f: int, o: int, cand: _Candidate, reaso
 
 def _penetrating(poly: ConvexPolygon, bodies: dict, support: Support | None, tol: float) -> tuple[str, ...]:
     """The pairs :func:`~grasp_opt.planning.contacts.interference` reports as penetrating deeper
-    than ``tol`` (m), in its order, without the Euclidean distances of the pairs apart (most of
-    its cost, and unused here): a pair penetrates only when it overlaps, and then its signed
-    distance is minus the SAT depth, which ``contacts._overlap`` computes after a bounding-box test."""
-    links = {name: v for name, (v, _) in bodies.items()}
-    va = poly.vertices
-    out = [f"object|{name}" for name, v in links.items() if _overlap(va, v) > tol]
-    if support is not None:
-        for name, v in (("object", va), *links.items()):
-            gap = -_overlap(v, support.vertices) if support.finite else float(v[:, 1].min() - support.height)
-            if gap < -tol:
-                out.append(f"{name}|support")
-    if _overlap(links[FINGER1], links[FINGER2]) > tol:
-        out.append(f"{FINGER1}|{FINGER2}")
-    return tuple(out)
+    than ``tol`` (m), in its order (:func:`~grasp_opt.planning.contacts.deepest_overlap`)."""
+    return deepest_overlap(poly, bodies, support, tol)[1]
 
 
 def _perimeter_points(poly: ConvexPolygon, cand: _Candidate, other: list[DetectedContact]) -> list[PerimeterPoint]:

@@ -284,7 +284,7 @@ class _ReachProblem:
         return True, (float(slack[i]), float(z[i, 0]), float(z[i, 1]), w[i])
 
 
-def _family_fact(fam: ReachFamily, polygon: ConvexPolygon) -> str:
+def _family_fact(fam: ReachFamily) -> str:
     what = {"vertex": f"the side of finger {3 - fam.finger} at vertex {fam.feature}",
             "tip-vertex": f"finger {3 - fam.finger}'s tip at vertex {fam.feature}",
             "tip": f"finger {3 - fam.finger}'s tip on edge {fam.feature}",
@@ -323,8 +323,8 @@ def _branch_and_bound(problem: _ReachProblem, max_cells: int, want: int = 4, gri
         gap = problem.palm_gap(h_c, P - e_c * u)
         if gap < -(problem.tol + move):
             continue  # the palm runs through the object everywhere in this cell
-        if problem.check(centre, (), box=(hbox, ebox))[0]:
-            _, top = problem.check(centre, (), best=True, box=(hbox, ebox))
+        ok, top = problem.check(centre, (), best=True, box=(hbox, ebox))
+        if ok:
             wit = None if top is None else _witness(problem, centre, top)
             if wit is not None and problem.palm_gap(wit.h, wit.hinge_o) >= -problem.tol:
                 found.append(wit)
@@ -481,16 +481,16 @@ def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: H
         cells = 0
         for b, fam in enumerate(families):
             if (a, b) not in results:
-                blocked.append(_family_fact(fam, poly) + ": the finger is too short for any length in the range")
+                blocked.append(_family_fact(fam) + ": the finger is too short for any length in the range")
                 continue
             verdict, found, used = results[(a, b)]
             cells += used
             if verdict == "witness":
                 witnesses.extend(found)
             elif verdict == "certified":
-                blocked.append(_family_fact(fam, poly))
+                blocked.append(_family_fact(fam))
             else:
-                undecided.append(_family_fact(fam, poly))
+                undecided.append(_family_fact(fam))
         if witnesses:
             witnesses.sort(key=lambda w: -w.slack)
             verdict_fk = FlatReach(f, k, False, "", tuple(witnesses), cells)

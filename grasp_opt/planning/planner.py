@@ -658,7 +658,8 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
 
 
 #: The phases of a lifting run after the object has reached the palm (the roll's over-roll and the envelopment).
-AT_PALM = ("overroll", "envelop", "envelop(finger1)", "envelop(finger2)", "turn(finger1)", "turn(finger2)")
+AT_PALM = ("overroll", "envelop", "envelop(finger1)", "envelop(finger2)", "turn(finger1)", "turn(finger2)",
+           "swing(finger1)", "swing(finger2)")
 
 
 def skip_strategy(strategy: str, tried: Sequence[LiftingResult], no_roll: bool) -> bool:

@@ -10,7 +10,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..geometry import ConvexPolygon
-from .contacts import SUPPORT, Bodies, Support, deepest_overlap, faces
+from .contacts import SUPPORT, Bodies, Support, faces
 from .hand import FINGER1, FINGER2, HandConfiguration, PlanarHand
 from .jacobian import rates_vector
 
@@ -93,8 +93,3 @@ def _translation_to_contact(moving: np.ndarray, body: np.ndarray, u: np.ndarray,
                 if -1e-9 <= t <= 1 + 1e-9:
                     best = min(best, s)
     return best
-
-
-def _penetration(poly: ConvexPolygon, hand: PlanarHand, config: HandConfiguration, support: Support | None) -> tuple[float, tuple[str, ...]]:
-    """The deepest overlap (m) of any pair of bodies and the pairs overlapping (:func:`deepest_overlap`)."""
-    return deepest_overlap(poly, hand.bodies(config), support)

@@ -264,9 +264,13 @@ class _Run:
 
     def motion(self, here: _Here, rates: np.ndarray) -> _Motion:
         """The forward object motion problem of the state under the hand ``rates`` (eq. 47)."""
+        return self.motion_at(here.contacts, here.config, here.poly, here.com, rates)
+
+    def motion_at(self, contacts: tuple, config: HandConfiguration, poly: ConvexPolygon, com: np.ndarray, rates: np.ndarray) -> _Motion:
+        """The forward object motion problem with these contacts, hand configuration and object pose."""
         scene = self.scene
-        moving = with_hand_velocities(here.contacts, scene.hand, here.config, rates, scene.mu)
-        return _solve(_problem(moving, scene.obj, here.poly, here.com, scene.tol.gravity), scene.mu, scene.settings.solver)
+        moving = with_hand_velocities(contacts, scene.hand, config, rates, scene.mu)
+        return _solve(_problem(moving, scene.obj, poly, com, scene.tol.gravity), scene.mu, scene.settings.solver)
 
     def slide(self, here: _Here, loop: _LoopState, choice: HandMotion, result: _Motion) -> LiftingResult | None:
         """An UNSTABLE state whose primitive allows it: the guarded slide (recorded; the loop goes on
@@ -348,11 +352,9 @@ class _Run:
         zero_at = force_zero_times(loop.loads, loads, loop.load_dt, threshold)
         if not zero_at:
             return loads, None
-        scene = self.scene
 
         def loads_at(t: _Trial) -> dict[str, float] | None:
-            moving = with_hand_velocities(t.contacts, scene.hand, t.config, rates, scene.mu)
-            m = _solve(_problem(moving, scene.obj, t.poly, t.pose.com, scene.tol.gravity), scene.mu, scene.settings.solver)
+            m = self.motion_at(t.contacts, t.config, t.poly, t.pose.com, rates)
             if m.status is not MotionStatus.OPTIMAL or m.forces is None or m.interactions is None:
                 return None
             return {c.name: (float(f) if i is Interaction.MAINTAINED else 0.0)

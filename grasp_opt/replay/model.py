@@ -177,7 +177,7 @@ def _hand_xml(hand: PlanarHand, mass: float, depth: float, thick: float, r: floa
     mid = back + 0.5 * depth_of_box
     palm = _geom(PALM, "box", (0.0, mid), (0.5 * lp, 0.5 * depth_of_box, depth), "0.36 0.43 0.49 1")
     # A fingertip is the link's vertex nearest the object: the tip of its segment, or the
-    # rectangle's inner corner; a sphere of radius r on it.
+    # rectangle's inner corner; a sphere of radius ``tip`` on it.
     f1 = (_geom(FINGER1, "box", (mid, -0.5 * l1), (0.5 * depth_of_box, 0.5 * l1, depth), "0.12 0.47 0.71 1")
           + _geom(f"{FINGER1}_tip", "sphere", (-face, -l1), (tip,), "0.12 0.47 0.71 1"))
     f2 = (_geom(FINGER2, "box", (-mid, -0.5 * l2), (0.5 * depth_of_box, 0.5 * l2, depth), "0.84 0.15 0.16 1")
@@ -201,6 +201,9 @@ def scene_xml(scene: PlanarScene, settings: ReplaySettings) -> tuple[str, float]
     if not inset_fits(body, r):
         raise ValidationError("replay.sphere_radius_factor", f"gives spheres of {r:.3g} m too large for the object's edges",
                               "give a smaller sphere_radius_factor (the outline inset by the radius must keep every edge)")
+    if not inset_fits(body, tip):  # the hull the fingertips touch is the outline inset by their radius
+        raise ValidationError("replay.tip_radius_factor", f"gives fingertips of {tip:.3g} m too large for the object's edges",
+                              "give a smaller tip_radius_factor (the outline inset by the tips' radius must keep every edge)")
     depth = size  # half-depth in z of every prism and box: the scene is planar, any depth will do
     thick = settings.link_thickness_factor * size
     heavy = settings.hand_mass_ratio * scene.mass
