@@ -186,6 +186,8 @@ def reason_class(success: bool, reason: str, outcome: str | None) -> str:
     if "no edge of the object has a translation region" in reason:
         return "no translation region for either finger (Fig. 14)"
     if "translation region exists" in reason and "over the whole ranges" in reason:
+        if "is a thin wedge" in reason and "no palm length" not in reason and "cannot cover" not in reason:
+            return "the translation region holds only thin wedges (< 1 deg from antiparallel; proved)"
         return "no hand in the ranges reaches the translation region (proved over the whole ranges)"
     if "translation region exists" in reason:
         return "no hand in the ranges reaches the translation region"

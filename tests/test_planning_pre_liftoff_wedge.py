@@ -90,3 +90,33 @@ def test_no_designed_hand_pushes_the_trapezoid_through_a_thin_wedge(monkeypatch)
     monkeypatch.setattr(pre_liftoff, "MIN_WEDGE_ANGLE", 0.0)
     unfiltered = reach_grasps(poly, com, 0.0, ranges)
     assert any(wedge_angle(g) < MIN_WEDGE_ANGLE for _, g in unfiltered)  # the rule is what removed it
+
+
+def test_the_reach_bound_proves_the_trapezoids_only_translation_region_a_thin_wedge():
+    """Instance 81's T (finger 2 flat on edge 1, the whole edge: the widest window, Fig. 14) is the
+    normals of support vertex 3 within 0.6 deg of antiparallel to the flat finger's: no hand at all
+    lifts it by a squeeze of less than 57 x the weight, and the reach bound says so over the whole
+    ranges instead of designing hands that the wedge rule then rejects. Checked independently: the
+    region of eq. 21 at that window lies inside the band, and with the rule off the bound finds poses."""
+    from grasp_opt.liftability import EdgePoint, Label, LiftabilityGrasp, translation_region
+    from grasp_opt.planning.hand_reach import reach_analysis
+
+    poly = ConvexPolygon(TRAPEZOID)
+    com = poly.centroid
+    ranges = default_ranges(poly)
+    verdicts = {(r.finger, r.edge): r for r in reach_analysis(poly, com, 0.0, ranges)}
+    assert verdicts[(2, 1)].certified and "thin wedge" in verdicts[(2, 1)].fact
+    away = math.atan2(*reversed(-np.asarray(poly.inward_normal(1), float)))
+    window = LiftabilityGrasp(poly, 2, EdgePoint(1, 1.0 - 1e-6), EdgePoint(1, 0.0), com=com)
+    region = [iv for iv in translation_region(window).of(Label.T) if not iv.is_point and not (iv.kind == "edge" and iv.index == 1)]
+    assert region and all(iv.kind == "vertex" for iv in region)
+    for iv in region:
+        for psi in (iv.lo, iv.hi):
+            assert abs((psi - away + math.pi) % (2 * math.pi) - math.pi) <= MIN_WEDGE_ANGLE + 1e-9
+    mp = pytest.MonkeyPatch()
+    mp.setattr(pre_liftoff, "MIN_WEDGE_ANGLE", 0.0)
+    try:
+        unfiltered = {(r.finger, r.edge): r for r in reach_analysis(poly, com, 0.0, ranges)}
+    finally:
+        mp.undo()
+    assert unfiltered[(2, 1)].witnesses  # the band, not the hand's geometry, is what rules it out

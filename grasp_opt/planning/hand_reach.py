@@ -95,6 +95,19 @@ def _angle_of(v: np.ndarray) -> float:
     return float(math.atan2(v[1], v[0]))
 
 
+def _wrap(angle: float) -> float:
+    """``angle`` (rad) wrapped into ``(-pi, pi]``."""
+    return math.pi - (math.pi - angle) % (2 * math.pi)
+
+
+def _outside_band(lo: float, hi: float, centre: float, half_width: float) -> list[tuple[float, float]]:
+    """The parts of the angle interval ``[lo, hi]`` (rad, ``hi - lo < pi``) at least ``half_width``
+    from ``centre`` (any turn of it), each of positive width."""
+    c = lo + 0.5 * (hi - lo) + _wrap(centre - (lo + 0.5 * (hi - lo)))  # centre's copy nearest the interval
+    pieces = [(lo, min(hi, c - half_width)), (max(lo, c + half_width), hi)]
+    return [(a, b) for a, b in pieces if b > a]
+
+
 def _arc_planes(lo: float, hi: float) -> list[np.ndarray]:
     """Half-planes ``a . w >= 0`` whose intersection is the cone of angles ``[lo, hi]`` (width <= pi;
     wider arcs are dropped: the relaxation only loses strength)."""
@@ -389,7 +402,7 @@ def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: H
     from .contacts import TABLE
     from .grasp_candidates import _support_edge
     from .grasp_kinematics import _Line
-    from .pre_liftoff import translation_edges
+    from .pre_liftoff import MIN_WEDGE_ANGLE, translation_edges
 
     support = TABLE if support is None else support
     poly = polygon
@@ -436,18 +449,35 @@ def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: H
                                                f"{clearance:.3g} m above the support, at most {reach_max:.4g} m of the edge: Fig. 14)"))
             continue
         families: list[ReachFamily] = []
+        # pre_liftoff rejects a grasp whose other normal is within MIN_WEDGE_ANGLE of antiparallel to the
+        # flat finger's (a thin wedge: the squeeze it needs grows as 1 / angle), so that band of T is no reach
+        away = _angle_of(-poly.inward_normal(k))
+        thin: list[str] = []
         for iv in intervals:
             if iv.is_point or (iv.kind == "edge" and iv.index == k):
                 continue
             if iv.kind == "vertex":
-                families.append(ReachFamily(f, k, "vertex", iv.index, ((iv.lo, iv.hi),), h_range, (0.05 * Lo[0], 0.95 * Lo[1])))
-                families.append(ReachFamily(f, k, "tip-vertex", iv.index, ((iv.lo, iv.hi),), h_range, Lo))
+                pieces = _outside_band(iv.lo, iv.hi, away, MIN_WEDGE_ANGLE)
+                if not pieces:
+                    thin.append(f"vertex {iv.index} (normals {math.degrees(iv.lo):.2f}-{math.degrees(iv.hi):.2f} deg)")
+                for lo, hi in pieces:
+                    families.append(ReachFamily(f, k, "vertex", iv.index, ((lo, hi),), h_range, (0.05 * Lo[0], 0.95 * Lo[1])))
+                    families.append(ReachFamily(f, k, "tip-vertex", iv.index, ((lo, hi),), h_range, Lo))
             else:
                 nu = _angle_of(poly.inward_normal(iv.index))
+                if abs(_wrap(nu - away)) < MIN_WEDGE_ANGLE:
+                    thin.append(f"edge {iv.index} (normal {math.degrees(nu):.2f} deg)")
+                    continue
                 alpha = (nu - math.pi / 2, nu) if o == 2 else (nu, nu + math.pi / 2)  # pushes into the edge from outside
                 families.append(ReachFamily(f, k, "tip", iv.index, ((iv.lo, iv.hi), alpha), h_range, Lo))
                 length_j = _Line.of(poly, iv.index, o, ranges.thickness).length
                 families.append(ReachFamily(f, k, "flush", iv.index, (), h_range, (0.01 * size, Lo[1] - min_span * length_j)))
+        if not families:
+            out.append(FlatReach(f, k, True, f"with finger {f} flat on edge {k}, every contact of T is a thin wedge: "
+                                               f"{', '.join(thin)} within {math.degrees(MIN_WEDGE_ANGLE):g} deg of antiparallel to the "
+                                               f"flat finger's normal ({math.degrees(away):.2f} deg), whatever the hand (a squeeze "
+                                               f"of more than {1 / MIN_WEDGE_ANGLE:.0f} x the weight per finger)"))
+            continue
         pending.append((f, k, o, Lo, families))
         out.append(None)  # its place, filled below
     # Phase 1, every family with a small budget; phase 2, only while no pose has been found anywhere
