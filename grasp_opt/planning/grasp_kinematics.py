@@ -81,6 +81,15 @@ class _Line:
     def hinge(self, h: float) -> np.ndarray:
         return self.origin - h * self.direction
 
+    def clear_length(self, thickness: float, floor: float) -> float:
+        """How far (m, ``lam``) the link can run along the line before its lower side comes down to
+        the height ``floor`` (the support plus the clearance); infinite when the line does not descend."""
+        d = self.direction
+        if d[1] >= 0:
+            return math.inf
+        lowest = self.origin[1] - 0.5 * thickness * abs(d[0])  # the link's lower side at its hinge-side end
+        return float((lowest - floor) / -d[1])
+
 
 def _other_hinges(poly: ConvexPolygon, hand: PlanarHand, o: int, kind: str, feature: int, param: float | None,
                   hinge_f: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, float]]:

@@ -419,11 +419,7 @@ def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: H
         Lf = ranges.finger1_length if f == 1 else ranges.finger2_length
         Lo = ranges.finger1_length if o == 1 else ranges.finger2_length
         line = _Line.of(poly, k, f, ranges.thickness)
-        d = line.direction
-        lam_clear = math.inf
-        if d[1] < 0:
-            lowest = line.origin[1] - 0.5 * ranges.thickness * abs(d[0])
-            lam_clear = (lowest - support.height - clearance) / -d[1]
+        lam_clear = line.clear_length(ranges.thickness, support.height + clearance)
         span = min_span * line.length
         h_range = (max(0.01 * size, Lf[0] - lam_clear), Lf[1] - span)
         if span > lam_clear or h_range[0] > h_range[1]:

@@ -335,11 +335,7 @@ def _plan_edge(ctx: _Context, f: int, k: int, keep: str, lazy: bool = False) -> 
     th = hand.thickness
     line = _Line.of(poly, k, f, th)
     Lf = ctx.finger_length(f)
-    d = line.direction
-    lam_clear = math.inf
-    if d[1] < 0:
-        lowest = line.origin[1] - 0.5 * th * abs(d[0])
-        lam_clear = (lowest - ctx.support.height - ctx.clearance) / -d[1]
+    lam_clear = line.clear_length(th, ctx.support.height + ctx.clearance)
     h_lo = max(0.01 * ctx.size, Lf - lam_clear)
     h_hi = Lf - ctx.min_span * line.length
     if not h_lo <= h_hi:
@@ -430,10 +426,7 @@ def reach_grasps(polygon: ConvexPolygon, com: Sequence[float], mu: float, ranges
             fam = wit.family
             f, k, o = fam.finger, fam.edge, 3 - fam.finger
             line = _Line.of(poly, k, f, th)
-            lam_clear = math.inf
-            if line.direction[1] < 0:
-                lowest = line.origin[1] - 0.5 * th * abs(line.direction[0])
-                lam_clear = (lowest - support.height - clear) / -line.direction[1]
+            lam_clear = line.clear_length(th, support.height + clear)
             f_lo, f_hi = ranges.finger1_length if f == 1 else ranges.finger2_length
             o_lo, o_hi = ranges.finger1_length if o == 1 else ranges.finger2_length
             # the flat finger: over the whole edge if the clearance and the range allow (h + span <= L_f <= h + lam_clear)
