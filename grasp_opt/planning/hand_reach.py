@@ -100,12 +100,12 @@ def _wrap(angle: float) -> float:
     return math.pi - (math.pi - angle) % (2 * math.pi)
 
 
-def _outside_band(lo: float, hi: float, centre: float, half_width: float) -> list[tuple[float, float]]:
-    """The parts of the angle interval ``[lo, hi]`` (rad, ``hi - lo < pi``) at least ``half_width``
-    from ``centre`` (any turn of it), each of positive width."""
-    c = lo + 0.5 * (hi - lo) + _wrap(centre - (lo + 0.5 * (hi - lo)))  # centre's copy nearest the interval
-    pieces = [(lo, min(hi, c - half_width)), (max(lo, c + half_width), hi)]
-    return [(a, b) for a, b in pieces if b > a]
+def _within_band(lo: float, hi: float, centre: float, half_width: float) -> bool:
+    """Does the angle interval ``[lo, hi]`` (rad, ``hi - lo < pi``) lie within ``half_width`` of
+    ``centre`` (its copy nearest the interval)? Its ends then do, and so does all of it."""
+    mid = lo + 0.5 * (hi - lo)
+    c = mid + _wrap(centre - mid)
+    return c - half_width < lo and hi < c + half_width
 
 
 def _arc_planes(lo: float, hi: float) -> list[np.ndarray]:
@@ -446,19 +446,21 @@ def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: H
             continue
         families: list[ReachFamily] = []
         # pre_liftoff rejects a grasp whose other normal is within MIN_WEDGE_ANGLE of antiparallel to the
-        # flat finger's (a thin wedge: the squeeze it needs grows as 1 / angle), so that band of T is no reach
+        # flat finger's (a thin wedge: the squeeze it needs grows as 1 / angle). A contact feature whose
+        # whole part of T lies in that band is no reach. One with a part outside keeps its whole interval:
+        # trimming it would move the witness grid and with it every designed hand, and the wedge rule
+        # drops the thin poses downstream all the same.
         away = _angle_of(-poly.inward_normal(k))
         thin: list[str] = []
         for iv in intervals:
             if iv.is_point or (iv.kind == "edge" and iv.index == k):
                 continue
             if iv.kind == "vertex":
-                pieces = _outside_band(iv.lo, iv.hi, away, MIN_WEDGE_ANGLE)
-                if not pieces:
+                if _within_band(iv.lo, iv.hi, away, MIN_WEDGE_ANGLE):
                     thin.append(f"vertex {iv.index} (normals {math.degrees(iv.lo):.2f}-{math.degrees(iv.hi):.2f} deg)")
-                for lo, hi in pieces:
-                    families.append(ReachFamily(f, k, "vertex", iv.index, ((lo, hi),), h_range, (0.05 * Lo[0], 0.95 * Lo[1])))
-                    families.append(ReachFamily(f, k, "tip-vertex", iv.index, ((lo, hi),), h_range, Lo))
+                    continue
+                families.append(ReachFamily(f, k, "vertex", iv.index, ((iv.lo, iv.hi),), h_range, (0.05 * Lo[0], 0.95 * Lo[1])))
+                families.append(ReachFamily(f, k, "tip-vertex", iv.index, ((iv.lo, iv.hi),), h_range, Lo))
             else:
                 nu = _angle_of(poly.inward_normal(iv.index))
                 if abs(_wrap(nu - away)) < MIN_WEDGE_ANGLE:
