@@ -245,6 +245,13 @@ def plan_file_name(spec: dict[str, Any]) -> str:
 
 
 # --- replaying one in MuJoCo -------------------------------------------------------------------------
+#: The fields of :meth:`grasp_opt.replay.ReplayReport.as_dict` a replay's record keeps (with the
+#: replay's hand ``speed``; not the per-step arrays), in the record's order.
+REPLAY_FIELDS = ("agrees", "holds", "agrees_at_every_step", "slides", "transit_steps", "max_position_deviation",
+                 "max_position_deviation_relative", "max_angle_deviation", "final_position_deviation", "final_angle_deviation",
+                 "first_divergence", "missing_contacts", "extra_contacts", "max_penetration", "size", "speed", "simulated_time")
+
+
 def replay_one(record: dict[str, Any], speed: float | None = None) -> dict[str, Any]:
     """Replay the kept plan of a successful ``record`` in MuJoCo (:func:`grasp_opt.replay.replay_plan`)
     and return the replay's record: the largest deviation of the object's pose from the plan (m, x L,
@@ -257,15 +264,8 @@ def replay_one(record: dict[str, Any], speed: float | None = None) -> dict[str, 
         rep = replay_plan(record["plan_file"], speed=speed)
     except Exception as exc:  # a bug or a plan MuJoCo cannot take: recorded, the sweep goes on
         return {**key, "schema": REPLAY_SCHEMA, "error": f"{type(exc).__name__}: {exc}", "time_s": time.perf_counter() - t0}
-    return {**key, "schema": REPLAY_SCHEMA, "error": None, "agrees": rep.agrees, "holds": rep.holds,
-            "agrees_at_every_step": rep.agrees_at_every_step, "slides": [slide.as_dict() for slide in rep.slides],
-            "transit_steps": list(rep.transit_steps),
-            "max_position_deviation": rep.max_position_deviation, "max_position_deviation_relative": rep.max_position_deviation_relative,
-            "max_angle_deviation": rep.max_angle_deviation, "final_position_deviation": rep.final_position_deviation,
-            "final_angle_deviation": rep.final_angle_deviation, "first_divergence": rep.first_divergence,
-            "missing_contacts": list(rep.missing_contacts), "extra_contacts": list(rep.extra_contacts),
-            "max_penetration": rep.max_penetration, "size": rep.size, "speed": rep.settings.speed,
-            "simulated_time": rep.simulated_time, "time_s": time.perf_counter() - t0}
+    data = {**rep.as_dict(), "speed": rep.settings.speed}
+    return {**key, "schema": REPLAY_SCHEMA, "error": None, **{k: data[k] for k in REPLAY_FIELDS}, "time_s": time.perf_counter() - t0}
 
 
 # --- the report --------------------------------------------------------------------------------------
@@ -457,12 +457,22 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def replay_selection(records: list[dict[str, Any]], limit: int | None = None) -> list[dict[str, Any]]:
+    """The successful records whose plans are replayed: per mu (ascending), in polygon order, the
+    first ``limit`` (None: all; ``--validate-limit``)."""
+    chosen: list[dict[str, Any]] = []
+    for mu in sorted({r["mu"] for r in records}):
+        ok = sorted((r for r in records if r["mu"] == mu and r["success"]), key=lambda r: r["index"])
+        chosen += ok[:limit] if limit is not None else ok
+    return chosen
+
+
 def current_replays(records: list[dict[str, Any]], replays: list[dict[str, Any]]) -> dict[tuple[int, float], dict[str, Any]]:
     """The replay of each successful record's own plan, by (index, mu): the newest replay whose
     ``plan_id`` is the record's (records and replays written before plan ids match when both have
     none). A replay of an older plan of the key (re-planned by ``--redo``), or of a record that is
     no longer a success, is not one."""
-    wanted = {_key(r): r.get("plan_id") for r in records if r["success"]}
+    wanted = {_key(r): r.get("plan_id") for r in replay_selection(records)}
     out: dict[tuple[int, float], dict[str, Any]] = {}
     for rep in replays:  # in file order: a later replay of the same plan replaces an earlier one
         k = _key(rep)
@@ -475,10 +485,7 @@ def _replay_all(records: list[dict[str, Any]], path: Path, args: argparse.Namesp
     """Replay the successful plans of ``records`` (the first ``--validate-limit`` per mu) that have
     no replay in ``path`` yet, appending each; the replays of ``records``, or None if interrupted."""
     have = current_replays(records, [r for r in load_records(path, schema=REPLAY_SCHEMA) if r.get("seed") == args.seed])
-    chosen = []
-    for mu in sorted({r["mu"] for r in records}):
-        ok = sorted((r for r in records if r["mu"] == mu and r["success"]), key=lambda r: r["index"])
-        chosen += ok[:args.validate_limit] if args.validate_limit is not None else ok
+    chosen = replay_selection(records, args.validate_limit)
     todo = [r for r in chosen if _key(r) not in have and r.get("plan_file") and Path(r["plan_file"]).exists()]
     bar = tqdm(total=len(todo), unit="replay", disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
     try:

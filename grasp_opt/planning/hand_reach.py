@@ -381,7 +381,7 @@ def _witness(problem: _ReachProblem, p: tuple[float, ...], top: tuple) -> ReachW
 def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: HandRanges, support: Support | None = None, *,
                    joint_limits: tuple[float, float] = (-math.pi / 2, math.pi / 2), max_palm_tilt: float = math.pi / 2,
                    clearance: float | None = None, min_span: float = 0.25, tol: float = 1e-6,
-                   max_cells: int = MAX_CELLS) -> tuple[FlatReach, ...]:
+                   max_cells: int = MAX_CELLS, edges: dict[tuple[int, int], bool] | None = None) -> tuple[FlatReach, ...]:
     """For every (flat finger, edge) whose flat finger has a translation region (Fig. 14; the T of
     the whole edge, which holds every shorter window's), whether **any** hand in ``ranges`` —
     every palm length and finger lengths in their closed intervals, not a sample — can put the other
@@ -397,7 +397,8 @@ def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: H
     decide whether ``|w| = L_palm`` for some ``L_palm`` in its range. A branch and bound over the
     parameter with each constraint loosened by how much a cell can move it (``|d hinge| <= ell
     d psi``) proves the whole interval unreachable, or stops at a parameter where a pose exists
-    (a :class:`ReachWitness`)."""
+    (a :class:`ReachWitness`). ``edges``: :func:`~grasp_opt.planning.pre_liftoff.translation_edges`
+    of the scene when already computed."""
     from ..liftability import EdgePoint, Label, LiftabilityGrasp, friction_translation_region, translation_region
     from .contacts import TABLE
     from .grasp_candidates import _support_edge
@@ -412,7 +413,7 @@ def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: H
     n = poly.n_vertices
     out: list[FlatReach | None] = []
     pending: list[tuple[int, int, int, tuple[float, float], list[ReachFamily]]] = []
-    for (f, k), has_t in sorted(translation_edges(poly, com, mu, support).items()):
+    for (f, k), has_t in sorted((translation_edges(poly, com, mu, support) if edges is None else edges).items()):
         if not has_t:
             continue
         o = 3 - f

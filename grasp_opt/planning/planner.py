@@ -72,7 +72,7 @@ from .contacts import SUPPORT, TABLE, Support, support_contacts
 from .hand import HandConfiguration, PlanarHand
 from .hand_reach import FlatReach, reach_analysis
 from .hand_search import HandRanges, candidate_hands, default_ranges, rule_hand
-from .lifting import LiftingResult, LiftingStep, SimulationSettings, lift
+from .lifting import LiftingResult, LiftingStep, Outcome, SimulationSettings, lift
 from .pre_liftoff import InitialGrasp, RegionCache, _support_edge, plan_initial_grasps, reach_grasps, translation_edges
 from .strategies import STRATEGIES, com_over_edge, strategy_class
 
@@ -528,19 +528,22 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     def late() -> bool:
         return sim.deadline is not None and time.perf_counter() > sim.deadline
 
+    # The (flat finger, edge) pairs with a translation region whatever the hand (§3.1): a fact about
+    # the object, computed once for the reasons below (a given configuration needs none of them).
+    edges = translation_edges(poly, c, float(mu), support) if initial is None else None
     # Decided before any hand is tried: when the centre of mass is over none of the edges a flat
     # finger can take, the roll and the combined strategy cannot succeed (:func:`_roll_fact`, §3.2).
-    no_roll = initial is None and _roll_fact(poly, c, float(mu), support, set()) is not None
+    no_roll = initial is None and _roll_fact(poly, c, float(mu), support, set(), edges=edges) is not None
     trials: list[HandTrial] = []
     laid: set[tuple[int, int]] = set()  # (flat finger, edge) of every initial grasp lifted from
     best: tuple | None = None  # (hand, grasps, rejected, starts, attempts) reported
-    if initial is None and not any(translation_edges(poly, c, float(mu), support).values()):
+    if edges is not None and not any(edges.values()):
         # A fact about the object decides it before any hand is tried (Fig. 14): no search.
         common = dict(polygon=poly, com=c, mass=float(mass), hand=hands[0], hand_rule=given_rule if ranges is None else
                       f"{'default' if hand is None else 'given'} ranges ({ranges.describe()}): none tried", mu=float(mu), support=support,
                       support_edge=support_edge, strategies=order, grasps=(), rejected=(), initial_config=None, name=name,
                       hand_trials=(), hand_ranges=ranges)
-        return Plan(False, _no_grasp_reason(poly, c, float(mu), support, (), (), ranges), attempts=(), chosen=None, **common)
+        return Plan(False, _no_grasp_reason(poly, c, float(mu), support, (), (), ranges, edges=edges), attempts=(), chosen=None, **common)
     # Two passes over the hands: the default pose grid, then — only if no hand had an initial grasp —
     # the reach bound over the whole ranges (hand_reach.reach_analysis): a certificate that no hand
     # reaches T ends the search; else the hands designed from its poses (pre_liftoff.reach_grasps),
@@ -603,10 +606,10 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
             # Grasps exist, but perhaps none on an edge a roll can use (§3.2: the centre of mass over
             # it): the reach bound over the whole ranges for those (flat finger, edge) pairs proves
             # that no hand lays a finger there (a fact, :func:`_roll_fact`), or gives hands designed to.
-            needed = _roll_edges(poly, c, float(mu), support) - laid
+            needed = _roll_edges(poly, c, float(mu), support, edges=edges) - laid
             roll_reach = ()
             if needed and not any(com_over_edge(poly, c, k) for _, k in laid):
-                roll_reach = tuple(r for r in reach_analysis(poly, c, float(mu), ranges, support) if (r.finger, r.edge) in needed)
+                roll_reach = tuple(r for r in reach_analysis(poly, c, float(mu), ranges, support, edges=edges) if (r.finger, r.edge) in needed)
                 if roll_reach and not all(r.certified for r in roll_reach):
                     designed_hands = reach_grasps(poly, c, float(mu), ranges, support, reach=roll_reach, regions=regions)
                     passes = [("designed", len(trials) + i, h, g) for i, (h, g) in enumerate(designed_hands)]
@@ -614,7 +617,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
             widened = True
             designed_hands: list = []
             if ranges is not None:
-                reach = reach_analysis(poly, c, float(mu), ranges, support)
+                reach = reach_analysis(poly, c, float(mu), ranges, support, edges=edges)
                 if all(r.certified for r in reach):
                     break  # a fact over the whole ranges: no widened grid can find what no hand reaches
                 designed_hands = reach_grasps(poly, c, float(mu), ranges, support, reach=reach, regions=regions)
@@ -637,7 +640,8 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     if not attempts and reach is not None and ranges is not None and all(r.certified for r in reach):
         return Plan(False, _unreachable_reason(reach, ranges), attempts=(), chosen=None, **common)
     if not attempts:
-        return Plan(False, _no_grasp_reason(poly, c, float(mu), support, rejected, trials, ranges), attempts=(), chosen=None, **common)
+        return Plan(False, _no_grasp_reason(poly, c, float(mu), support, rejected, trials, ranges, edges=edges), attempts=(),
+                    chosen=None, **common)
     last = attempts[-1]
     start = "the given configuration" if last.grasp is None else f"initial grasp {last.grasp + 1} of {len(grasps)} ({_grasp_text(grasps[last.grasp])})"
     if last.success:
@@ -649,7 +653,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
         with_hands = "" if len(trials) == 1 else f" of each of {sum(t.grasps > 0 for t in trials)} hands with grasps ({len(trials)} tried)"
         reason = (f"no strategy ({', '.join(order)}) reached form closure from {tried}{with_hands} ({len(attempts)} attempts"
                   f"{'' if len(trials) == 1 else ' with the last hand'}); the last, {last.strategy} from {start}: {last.reason}")
-        fact = _roll_fact(poly, c, float(mu), support, laid, roll_reach) if initial is None else None
+        fact = _roll_fact(poly, c, float(mu), support, laid, roll_reach, edges=edges) if initial is None else None
         if fact is not None:
             reason = f"{fact}; {reason}"
     if not last.success and late():
@@ -683,7 +687,7 @@ def skip_strategy(strategy: str, tried: Sequence[LiftingResult], no_roll: bool) 
     if not tried:
         return False
     first = tried[0]
-    if not first.success and first.lift_off_step is None and len(first.steps) <= 2 and first.outcome.value in ("jam", "unstable"):
+    if not first.success and first.lift_off_step is None and len(first.steps) <= 2 and first.outcome in (Outcome.JAM, Outcome.UNSTABLE):
         return True
     if no_roll and strategy in ("roll", "combined"):
         return True
@@ -695,11 +699,13 @@ def skip_strategy(strategy: str, tried: Sequence[LiftingResult], no_roll: bool) 
 
 
 def _no_grasp_reason(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support, rejected: Sequence[InitialGrasp],
-                     trials: Sequence[HandTrial], ranges: HandRanges | None) -> str:
+                     trials: Sequence[HandTrial], ranges: HandRanges | None, *,
+                     edges: dict[tuple[int, int], bool] | None = None) -> str:
     """Why no hand had an initial grasp, as a fact where one decides it: no (finger, edge) has a
     translation region even with the finger along the whole edge (the widest window, Fig. 14), or
-    the hands tried do not reach the ones that exist."""
-    edges = translation_edges(poly, com, mu, support)
+    the hands tried do not reach the ones that exist. ``edges``: :func:`~.pre_liftoff.translation_edges`
+    of the scene when already computed."""
+    edges = translation_edges(poly, com, mu, support) if edges is None else edges
     if not any(edges.values()):
         why = "; ".join(f"finger {f} on edge {k}: {text}" for (f, k), text in sorted(_side_facts(poly, com, mu, support).items()))
         return (f"no feasible initial grasp (pre-liftoff, §3.1): no edge of the object has a translation region for either finger "
@@ -713,31 +719,34 @@ def _no_grasp_reason(poly: ConvexPolygon, com: np.ndarray, mu: float, support: S
             f"the last: {detail}")
 
 
-def _roll_edges(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support) -> set[tuple[int, int]]:
+def _roll_edges(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support, *,
+                edges: dict[tuple[int, int], bool] | None = None) -> set[tuple[int, int]]:
     """The (flat finger, edge) pairs a roll can start from: a translation region (§3.1) on an edge
-    the centre of mass projects inside (§3.2)."""
-    return {(f, k) for (f, k), ok in translation_edges(poly, com, mu, support).items() if ok and com_over_edge(poly, com, k)}
+    the centre of mass projects inside (§3.2). ``edges``: :func:`~.pre_liftoff.translation_edges`
+    of the scene when already computed."""
+    edges = translation_edges(poly, com, mu, support) if edges is None else edges
+    return {(f, k) for (f, k), ok in edges.items() if ok and com_over_edge(poly, com, k)}
 
 
 def _roll_fact(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support, laid: set[tuple[int, int]],
-               reach: Sequence[FlatReach] | None = None) -> str | None:
+               reach: Sequence[FlatReach] | None = None, *, edges: dict[tuple[int, int], bool] | None = None) -> str | None:
     """The fact that rules out the roll and the combined strategy, when one does. An object on a
     horizontal finger along an edge the centre of mass does not project inside tips off (§3.2's
     necessary condition, d1 and d5 of opposite signs: :func:`~grasp_opt.planning.strategies.roll_obstacle`),
     and an initial grasp lays a finger only on an edge with a translation region (§3.1). So: none of
     those edges has the centre of mass over it (whatever the hand); or some has, but no initial grasp
-    of the hands tried lies on it (``laid``: the (flat finger, edge) pairs lifted from). None otherwise."""
-    from .strategies import com_over_edge
-
-    pairs = sorted(key for key, ok in translation_edges(poly, com, mu, support).items() if ok)
-    edges = sorted({k for _, k in pairs})
-    if not edges:
+    of the hands tried lies on it (``laid``: the (flat finger, edge) pairs lifted from). None otherwise.
+    ``edges``: :func:`~.pre_liftoff.translation_edges` of the scene when already computed."""
+    edges = translation_edges(poly, com, mu, support) if edges is None else edges
+    pairs = sorted(key for key, ok in edges.items() if ok)
+    edge_indices = sorted({k for _, k in pairs})
+    if not edge_indices:
         return None
     covered = [(f, k) for f, k in pairs if com_over_edge(poly, com, k)]
-    listed = ", ".join(str(k) for k in edges)
+    listed = ", ".join(str(k) for k in edge_indices)
     if not covered:
         return (f"no roll is possible whatever the hand: the centre of mass projects inside none of the edges a flat finger has a "
-                f"translation region on (edge{'s' * (len(edges) > 1)} {listed}), so the object tips off a horizontal finger "
+                f"translation region on (edge{'s' * (len(edge_indices) > 1)} {listed}), so the object tips off a horizontal finger "
                 f"(§3.2: d1 and d5 must have opposite signs) and only the pusher strategy can reach form closure")
     if laid and not any(com_over_edge(poly, com, k) for _, k in laid):
         need = ", ".join(f"finger {f} on edge {k}" for f, k in covered)

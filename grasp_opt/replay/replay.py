@@ -75,7 +75,7 @@ class ReplayReport:
     slides: tuple[SlideRecord, ...] = ()
 
     def _far(self) -> np.ndarray:
-        return (self.deviations[:, 0] > self.settings.agreement_tolerance * self.size) | (self.deviations[:, 1] > self.settings.angle_tolerance)
+        return ~self.settings.within_agreement(self.deviations[:, 0], self.deviations[:, 1], self.size)
 
     @property
     def first_divergence(self) -> int | None:
@@ -135,8 +135,7 @@ class ReplayReport:
     def agrees_at_every_step(self) -> bool:
         """The replay follows the plan at every step, transit knots included (deviations within the
         settings' tolerances), and the final grasp holds."""
-        return (self.max_position_deviation_relative <= self.settings.agreement_tolerance
-                and self.max_angle_deviation <= self.settings.angle_tolerance and self.holds)
+        return self.settings.within_agreement(self.max_position_deviation, self.max_angle_deviation, self.size) and self.holds
 
     @property
     def agrees(self) -> bool:
@@ -144,8 +143,7 @@ class ReplayReport:
         guarded slide), every slide happened on time (:attr:`slides_on_time`), and the final grasp
         holds. Without a stalled slide this is :attr:`agrees_at_every_step`."""
         position, angle = self.max_compared_deviation
-        return (position <= self.settings.agreement_tolerance * self.size and angle <= self.settings.angle_tolerance
-                and self.slides_on_time and self.holds)
+        return self.settings.within_agreement(position, angle, self.size) and self.slides_on_time and self.holds
 
     def summary(self) -> list[str]:
         """A few lines for a person."""
@@ -349,7 +347,7 @@ def replay_plan(plan: Any, settings: ReplaySettings | None = None, *, speed: flo
         hand_errors.append(_fingertip_error(record, scene.hand_config(), record.steps[k].hand))
         names.append(tuple(c.name for c in contacts(scene)))
         if pending is not None:
-            if deviation[0] <= settings.agreement_tolerance * size and deviation[1] <= settings.angle_tolerance:
+            if settings.within_agreement(*deviation, size):
                 slides.append(pending.finish(k, float(scene.data.time), trajectory.configs))
                 pending = None
             else:

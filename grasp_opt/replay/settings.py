@@ -39,6 +39,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+import numpy as np
+
 from ..errors import ValidationError
 
 
@@ -108,6 +110,13 @@ class ReplaySettings:
         if self.servo_frequency * self.timestep > 0.05:
             raise ValidationError("replay.servo_frequency", f"is {self.servo_frequency:g} Hz with a {self.timestep:g} s step",
                                   "keep servo_frequency x timestep <= 0.05 (a stiffer servo needs a smaller step)")
+
+    def within_agreement(self, position: float | np.ndarray, angle: float | np.ndarray, size: float) -> bool | np.ndarray:
+        """Whether a deviation from the plan of ``position`` (m) and ``angle`` (rad) is within the
+        agreement tolerances for an object of size ``size`` (m, ``L``): ``position <= agreement_tolerance
+        x L`` and ``angle <= angle_tolerance`` (elementwise for arrays; a NaN deviation is not within)."""
+        inside = (np.asarray(position) <= self.agreement_tolerance * size) & (np.asarray(angle) <= self.angle_tolerance)
+        return bool(inside) if inside.ndim == 0 else inside
 
 
 __all__ = ["ReplaySettings"]

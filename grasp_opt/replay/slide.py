@@ -20,7 +20,7 @@ planned path.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -104,9 +104,7 @@ class SlideRecord:
 
     def as_dict(self) -> dict[str, object]:
         """JSON-ready data: every field, with ``stalled``."""
-        return {"step": self.step, "distance": self.distance, "pull": self.pull, "budget": self.budget, "waited": self.waited,
-                "rested": self.rested, "slid": self.slid, "caught_up": self.caught_up, "transit": list(self.transit),
-                "lag": self.lag, "duration": self.duration, "stalled": self.stalled}
+        return {**asdict(self), "transit": list(self.transit), "stalled": self.stalled}
 
 
 __all__ = ["PlannedSlide", "SlideRecord", "planned_slide", "slide_budget"]
