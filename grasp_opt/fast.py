@@ -229,7 +229,8 @@ class FastProgram:
         return solver
 
     # --- solving ------------------------------------------------------------------------------
-    def solve(self, problem: MotionProblem, check: bool = True, tolerance: float | None = None, **data: Any) -> FastResult:
+    def solve(self, problem: MotionProblem, check: bool = True, tolerance: float | None = None, energy: bool = True,
+              **data: Any) -> FastResult:
         """Solve ``problem`` (of this program's shape); ``data``: the formulation's extra load
         arguments. With ``check`` (the default) the verdict is certified from the canonical data
         through the program layer's one pipeline (:func:`grasp_opt.program.certify_claim`, with
@@ -238,7 +239,9 @@ class FastProgram:
         also carries the duality report, a per-mode program's the energy check. A claim that does
         not verify is SOLVER_FAILED (this path drives Clarabel only; ``grasp_opt.solve`` falls
         back to other backends). ``check=False`` returns Clarabel's raw claim, uncertified (for
-        timing the bare solve). A solver failure is a status, never raised."""
+        timing the bare solve). ``energy=False`` leaves a per-mode optimum's energy check out (it
+        is a report, no part of the verdict: the friction search reads only the verdict, the power
+        and the forces of its leaves). A solver failure is a status, never raised."""
         self._check_shape(problem)
         tolerance = validate_tolerance(tolerance)
         form, program = self.formulation, self._program
@@ -290,13 +293,13 @@ class FastProgram:
         program.x, program.z = x, z
         tangential = form.read_tangential(program.declaration) if self._tangential else None
         program.x = program.z = None
-        energy = None
-        if tangential is not None:
-            energy = duality.energy_check(problem, twist_ref, forces, tangential, tolerance=max(tol, 1e-6) * 10)
+        checked = None
+        if tangential is not None and energy:
+            checked = duality.energy_check(problem, twist_ref, forces, tangential, tolerance=max(tol, 1e-6) * 10)
         # At the centre of mass; shift_twist would add exact zeros when the reference is the com.
         twist = twist_ref if problem.reference is problem.com else shift_twist(twist_ref, problem.reference, problem.com)
         return _result(status=MotionStatus.OPTIMAL, twist=twist, normal_forces=forces, tangential_forces=tangential,
-                       objective=objective, duality=report, energy=energy, certificate=cert, **common)
+                       objective=objective, duality=report, energy=checked, certificate=cert, **common)
 
     @property
     def last_outcome(self) -> ProgramOutcome | None:

@@ -318,7 +318,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
         nonlocal solved
         selectors = mode_selectors(modes, mu, axes) if selectors is None else selectors
         if fast is not None:
-            result = fast.solve(problem, selectors=selectors)
+            result = fast.solve(problem, selectors=selectors, energy=False)  # only the verdict and the optimum are read
             status = _FAST_TO_PROGRAM.get(result.status)
             if status is not None:
                 solved += 1
@@ -568,7 +568,7 @@ def _solve_fast(program: Any, problem: MotionProblem, modes: tuple[Mode, ...], m
     """One per-mode program natively, certified by the program layer's pipeline
     (:meth:`grasp_opt.fast.FastProgram.solve`); False when it did not certify (the caller then
     goes through :func:`grasp_opt.program.run_program`, with its fallback backends)."""
-    result = program.solve(problem, selectors=mode_selectors(modes, mu, axes))
+    result = program.solve(problem, selectors=mode_selectors(modes, mu, axes), energy=False)  # a leaf keeps no energy report
     status = _FAST_TO_SOLVER.get(result.status)
     if status is None:
         return False
@@ -626,7 +626,8 @@ def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_
     from .modes import MAINTAINED_FRICTIONLESS as FREE
     from .modes import SEPARATING
 
-    if arrangement(problem, directions).central:
+    arr = arrangement(problem, directions)  # built once: the enumeration below takes it
+    if arr.central:
         # No hand moves: every face is a cone whose closure holds the zero twist, and the face of
         # rest (every contact maintained, sticking where it has friction) lies in every closure.
         # Its program decides everything: feasible, it is the least power (zero) and its least
@@ -651,7 +652,7 @@ def _search_faces(problem: MotionProblem, directions: int, refined: bool, solve_
 
     # In 3D a maintained contact's tangential refinement costs a dozen faces and LPs, far more than
     # the pattern's relaxation; in 2D it is one function, and the relaxation would cost more.
-    enum = enumerate_mode_faces(problem, directions, on_time, max_faces, feasible_pattern if problem.dim == 3 else None)
+    enum = enumerate_mode_faces(problem, directions, on_time, max_faces, feasible_pattern if problem.dim == 3 else None, arr)
     by_modes: dict[tuple[Mode, ...], tuple] = {}
     r0: list[Any] = []
     progress = _progress(len(enum.faces), start) if sys.stderr.isatty() else None

@@ -209,16 +209,20 @@ def _spread(lines: tuple[float, ...]) -> tuple[float, ...]:
 
 
 class _Face:
-    __slots__ = ("signs", "point", "hull", "closure")
+    __slots__ = ("signs", "point", "hull", "closure", "strict")
 
     def __init__(self, signs: np.ndarray, point: np.ndarray, hull: np.ndarray, closure: _Closure | None = None) -> None:
         self.signs, self.point, self.hull = signs, point, hull
         self.closure = closure  # its vertices and rays, enumerated when first needed
+        # (rows, values) of its strict functions (:func:`_strict`): its closure, its split's far point
+        # and its safe step read the same ones, and signs and point never change once made
+        self.strict: tuple[np.ndarray, np.ndarray] | None = None
 
 
 def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: Any = None,
                          max_faces: int | None = None,
-                         keep_normal_pattern: Callable[[np.ndarray], bool] | None = None) -> ModeEnumeration:
+                         keep_normal_pattern: Callable[[np.ndarray], bool] | None = None,
+                         arr: Arrangement | None = None) -> ModeEnumeration:
     """Every kinematically feasible face of ``problem``'s mode arrangement (module docstring),
     with its closed mode assignments. An empty result means (47) has no solution (JAM).
     ``on_time``: called before each function is added (a deadline check may raise there).
@@ -228,8 +232,10 @@ def enumerate_mode_faces(problem: MotionProblem, directions: int = 8, on_time: A
     signs (``+1`` separating, ``0`` maintained); a face it rejects is not refined by the
     tangential functions, so none of the faces with that normal pattern is returned (the friction
     search rejects the patterns whose relaxation is certified infeasible: about half the faces of
-    a 3D scene, and most of the enumeration's LPs)."""
-    arr = arrangement(problem, directions)
+    a 3D scene, and most of the enumeration's LPs).
+    ``arr``: ``arrangement(problem, directions)`` when the caller has already built it."""
+    if arr is None:
+        arr = arrangement(problem, directions)
     d = arr.rows.shape[1]
     tol = ZERO_TOL * arr.scale
     counter = [0, 0]
@@ -375,10 +381,12 @@ def _section(hull: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 
 def _strict(arr: Arrangement, face: _Face) -> tuple[np.ndarray, np.ndarray]:
-    """The face's strict functions: rows ``sign * rows`` and their values at p (> 0)."""
-    idx = np.flatnonzero((face.signs == 1) | (face.signs == -1))
-    sg = face.signs[idx].astype(float)
-    return sg[:, None] * arr.rows[idx], sg * (arr.rows[idx] @ face.point - arr.offsets[idx])
+    """The face's strict functions: rows ``sign * rows`` and their values at p (> 0), computed once per face."""
+    if face.strict is None:
+        idx = np.flatnonzero((face.signs == 1) | (face.signs == -1))
+        sg = face.signs[idx].astype(float)
+        face.strict = (sg[:, None] * arr.rows[idx], sg * (arr.rows[idx] @ face.point - arr.offsets[idx]))
+    return face.strict
 
 
 def _safe_step(arr: Arrangement, face: _Face, u: np.ndarray, tol: float) -> float:
@@ -536,7 +544,7 @@ def _reach_clarabel(G: np.ndarray, g: np.ndarray, c: np.ndarray, target: float, 
 def _face_modes(problem: MotionProblem, arr: Arrangement, face: _Face, q: np.ndarray, directions: int) -> tuple[tuple[Mode, ...], ...]:
     """The closed mode assignments of a face whose point is the twist ``q`` (module docstring)."""
     options: list[tuple[Mode, ...]] = []
-    _, v_tan = problem.relative_velocities(q)
+    v_tan = problem.relative_velocities(q)[1] if problem.dim == 3 else None  # only a 3D sliding direction reads it
     width = 2 * math.pi / directions
     for i in range(problem.n_contacts):
         if face.signs[i] == 1:
@@ -573,3 +581,18 @@ def below(faces_signs: np.ndarray, signs: np.ndarray, n_contacts: int, arr: Arra
     t_lower = faces_signs[:, tangential]
     t_ok = free[None, :] | (t_lower == 0) | (t_lower == signs[None, tangential])
     return normal_ok & t_ok.all(axis=1)
+
+
+def below_matrix(faces_signs: np.ndarray, n_contacts: int, arr: Arrangement) -> np.ndarray:
+    """:func:`below` for every pair at once: entry ``[j, k]`` says whether face ``j`` lies in the
+    closure of face ``k`` (the same boolean tests, elementwise; one array operation per enumeration
+    instead of one call per face the search visits)."""
+    lower, upper = faces_signs[:, None, :], faces_signs[None, :, :]
+    result = ((upper[..., :n_contacts] == 1) | (lower[..., :n_contacts] == 0)).all(axis=2)
+    tangential = arr.tangential_indices
+    if not tangential.size:
+        return result
+    free = (faces_signs[:, arr.contact[tangential]] == 1)[None, :, :]
+    t_lower = lower[..., tangential]
+    t_ok = free | (t_lower == 0) | (t_lower == upper[..., tangential])
+    return result & t_ok.all(axis=2)

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .mode_enumeration import UNSET, ModeEnumeration, ModeFace, below
+from .mode_enumeration import UNSET, ModeEnumeration, ModeFace, below_matrix
 from .modes import MAINTAINED_FRICTIONLESS, SEPARATING, Mode
 
 #: Relative margin (of max(|power|, 1 W)) within which a power counts as attaining a threshold.
@@ -51,6 +51,7 @@ class FaceSearch:
     relaxations: int = 0
     _minimal: list[int] | None = None
     _signs: np.ndarray | None = None
+    _below: np.ndarray | None = None  # [j, k]: face j lies in the closure of face k
 
     def _setup(self) -> None:
         faces = self.enumeration.faces
@@ -58,10 +59,11 @@ class FaceSearch:
         dims = np.array([f.dim for f in faces])
         n = self._n = int(np.sum(self.enumeration.arrangement.normal))
         self._order = sorted(range(len(faces)), key=lambda k: dims[k])
+        self._below = below_matrix(self._signs, n, self.enumeration.arrangement)
         minimal = []
         for k in self._order:
             lower = np.flatnonzero(dims < dims[k])
-            if lower.size == 0 or not np.any(below(self._signs[lower], self._signs[k], n, self.enumeration.arrangement)):
+            if lower.size == 0 or not np.any(self._below[lower, k]):
                 minimal.append(k)
         self._minimal = minimal
         self._dims = dims
@@ -115,7 +117,6 @@ class FaceSearch:
         """Solve every face whose closure's faces all attain ``threshold`` (item 2, 3 above)."""
         if self._minimal is None:
             self._setup()
-        arr, n = self.enumeration.arrangement, self._n
         limit = threshold + _margin(threshold)
         minimal = set(self._minimal)
         for k in sorted(self.pruned, key=lambda k: self._bound[k]):  # a raised threshold may reach a pruned face
@@ -129,7 +130,7 @@ class FaceSearch:
         for k in self._order:
             if k in minimal:
                 continue
-            if blockers and np.any(below(self._signs[blockers], self._signs[k], n, arr)):
+            if blockers and np.any(self._below[blockers, k]):
                 continue
             value = self.face_value(k)
             if value > limit or self.contains_r0(self.enumeration.faces[k]):

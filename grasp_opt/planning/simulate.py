@@ -165,6 +165,10 @@ class _Run:
         self.steps: list[LiftingStep] = []
         self.events: list[Event] = []
         self.strategy: Any = None
+        # The last motion problems solved, by their exact data (:func:`_motion_key`): while the object
+        # rests and only a link out of contact moves (a finger closing onto it at the palm, or the
+        # first squeeze of the next strategy from the same grasp) every step poses the same problem.
+        self.motions: dict[tuple, _Motion] = {}
 
     def run(self, pose: ObjectPose, config: HandConfiguration, strategy: Any) -> LiftingResult:
         """Step from ``(pose, config)`` under ``strategy`` until a stop, the deadline or the step budget."""
@@ -270,7 +274,14 @@ class _Run:
         """The forward object motion problem with these contacts, hand configuration and object pose."""
         scene = self.scene
         moving = with_hand_velocities(contacts, scene.hand, config, rates, scene.mu)
-        return _solve(_problem(moving, scene.obj, poly, com, scene.tol.gravity), scene.mu, scene.settings.solver)
+        key = _motion_key(moving, poly, com)
+        found = self.motions.get(key)
+        if found is None:
+            found = _solve(_problem(moving, scene.obj, poly, com, scene.tol.gravity), scene.mu, scene.settings.solver)
+            if len(self.motions) >= MOTIONS_KEPT:
+                self.motions.pop(next(iter(self.motions)))
+            self.motions[key] = found
+        return found
 
     def slide(self, here: _Here, loop: _LoopState, choice: HandMotion, result: _Motion) -> LiftingResult | None:
         """An UNSTABLE state whose primitive allows it: the guarded slide (recorded; the loop goes on
@@ -380,6 +391,21 @@ class _Run:
         return LiftingResult(outcome is Outcome.FORM_CLOSURE, outcome, reason, getattr(strategy, "name", type(strategy).__name__),
                              tuple(self.steps), tuple(self.events), form, scene.obj, scene.hand, scene.support, scene.settings,
                              scene.tol.penetration, scene.tol.contact, scene.tol.max_step)
+
+
+#: How many motion problems a run keeps by their data (the repeats are consecutive).
+MOTIONS_KEPT = 4
+
+
+def _motion_key(moving: Sequence[DetectedContact], poly: ConvexPolygon, com: np.ndarray) -> tuple:
+    """Every input of a step's motion problem beyond the run's fixed ones (mass, gravity, mu, solver):
+    the object (centre of mass, vertices) and each contact (name, link, kind, feature; point, inward
+    normal, hand velocity, gap and friction), the numbers to the bit. Equal keys pose the same problem,
+    and its solution is a function of the problem (the same programs solved in the same order)."""
+    return (np.asarray(com, float).tobytes(), np.asarray(poly.vertices, float).tobytes(),
+            tuple((c.name, c.link, c.kind, c.feature,
+                   np.concatenate([np.asarray(c.point, float), np.asarray(c.normal, float), np.asarray(c.hand_velocity, float),
+                                   [float(c.gap), float(c.mu)]]).tobytes()) for c in moving))
 
 
 def simulate(obj: LiftingObject, pose: ObjectPose, hand: PlanarHand, config: HandConfiguration, strategy: Any, *,
