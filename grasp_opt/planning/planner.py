@@ -32,6 +32,11 @@ regions of the flat finger's spans do not depend on the hand, so all the hands a
 plan share them (a :class:`~grasp_opt.planning.grasp_candidates.RegionCache`, exact keys: every
 hand finds the grasps it finds alone).
 
+**Mirror images.** In a scene symmetric about the vertical line through the centre of mass, with
+fingers of equal length, an initial grasp whose configuration is the mirror image of one that
+failed under every strategy is not lifted again: its runs would be the mirror images of the failed
+ones (:mod:`.mirror`). The reason of a failed plan counts such grasps.
+
 **Reasons.** A plan that cannot be found says what decides it where a fact does: no edge of the
 object has a translation region for either finger (Fig. 14; for the whole edge, the widest window
 any flat finger can make), or no hand in the ranges reaches one; else the last attempt's outcome,
@@ -73,6 +78,7 @@ from .hand import HandConfiguration, PlanarHand
 from .hand_reach import FlatReach, reach_analysis
 from .hand_search import HandRanges, candidate_hands, default_ranges, rule_hand
 from .lifting import LiftingResult, LiftingStep, Outcome, SimulationSettings, lift
+from .mirror import mirror_axis, mirrors
 from .pre_liftoff import InitialGrasp, RegionCache, _support_edge, plan_initial_grasps, reach_grasps, translation_edges
 from .strategies import STRATEGIES, com_over_edge, strategy_class
 
@@ -556,6 +562,9 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     roll_reach: tuple[FlatReach, ...] | None = None  # the reach bound for the roll's edges, when asked
     # T regions of flat-finger spans do not depend on the hand: computed once for all hands and passes
     regions = RegionCache()
+    # a mirror-symmetric scene: a start mirroring a failed one is not lifted again (mirror.py)
+    axis = mirror_axis(poly, c, support) if initial is None else None
+    size = float(np.max(np.linalg.norm(poly.vertices - c, axis=1)))
     while passes:
         kind, h_index, hand_k, designed = passes.pop(0)
         if late() and trials:
@@ -576,9 +585,14 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
         else:
             grasps, starts = (), [(None, initial)]
         attempts: list[Attempt] = []
+        failed_starts: list[HandConfiguration] = []
+        mirrored_starts = 0
         for index, config in starts:
             if late() and attempts:
                 break  # the last attempt's outcome says time_limit
+            if any(mirrors(hand_k, config, other, axis, size) for other in failed_starts):
+                mirrored_starts += 1  # its run would be the mirror image of a failed one (mirror.py)
+                continue
             tried: list[LiftingResult] = []
             for strategy in order:
                 if late() and attempts:
@@ -592,6 +606,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
                     break
             if attempts and attempts[-1].success:
                 break
+            failed_starts.append(config)
         success = bool(attempts) and attempts[-1].success
         trial = HandTrial(hand_k, len(grasps), len(attempts), success, attempts[-1].outcome if attempts else "no initial grasp")
         if kind == "widened":
@@ -599,7 +614,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
         else:
             trials.append(trial)
         if best is None or attempts:
-            best = (h_index, hand_k, grasps, rejected, starts, attempts)
+            best = (h_index, hand_k, grasps, rejected, starts, attempts, mirrored_starts)
         if success:
             break
         if not passes and initial is None and ranges is not None and roll_reach is None and any(t.grasps for t in trials):
@@ -624,7 +639,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
             passes = ([("designed", len(trials) + i, h, g) for i, (h, g) in enumerate(designed_hands)]
                       + [("widened", i, h, None) for i, h in enumerate(hands)])
 
-    h_index, hand_used, grasps, rejected, starts, attempts = best
+    h_index, hand_used, grasps, rejected, starts, attempts, mirrored_starts = best
     if ranges is None:
         hand_rule = given_rule
     else:
@@ -651,8 +666,10 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     else:
         tried = f"{len(starts)} initial grasp{'s' * (len(starts) != 1)}" if initial is None else "the given configuration"
         with_hands = "" if len(trials) == 1 else f" of each of {sum(t.grasps > 0 for t in trials)} hands with grasps ({len(trials)} tried)"
+        skipped = (f", {mirrored_starts} the mirror image{'s' * (mirrored_starts != 1)} of a failed one, not lifted again"
+                   if mirrored_starts else "")
         reason = (f"no strategy ({', '.join(order)}) reached form closure from {tried}{with_hands} ({len(attempts)} attempts"
-                  f"{'' if len(trials) == 1 else ' with the last hand'}); the last, {last.strategy} from {start}: {last.reason}")
+                  f"{'' if len(trials) == 1 else ' with the last hand'}{skipped}); the last, {last.strategy} from {start}: {last.reason}")
         fact = _roll_fact(poly, c, float(mu), support, laid, roll_reach, edges=edges) if initial is None else None
         if fact is not None:
             reason = f"{fact}; {reason}"
