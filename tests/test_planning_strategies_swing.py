@@ -43,9 +43,15 @@ class _RollWithoutSwing(RollStrategy):
     swings = False
 
 
+@dataclass(frozen=True)
+class _RollWithSwapOnly(RollStrategy):  # neither the swing nor the close-in: the wedge only swaps fingers
+    swings = False
+    closes_in = False
+
+
 @cache
-def lifted196(swing: bool):
-    strategy = RollStrategy(mu=0.0) if swing else _RollWithoutSwing(mu=0.0)
+def lifted196(swing: bool, close_in: bool = False):
+    strategy = RollStrategy(mu=0.0) if swing else _RollWithoutSwing(mu=0.0) if close_in else _RollWithSwapOnly(mu=0.0)
     return lift(THIN196, HAND196, GRASP196, strategy, mass=0.2, settings=SimulationSettings(mu=0.0))
 
 
@@ -71,10 +77,20 @@ def test_the_palm_swing_keeps_the_flat_finger_still_and_closes_the_palm_onto_it(
     assert np.linalg.norm(hand_velocity(hand, config, q, hinge, PALM)) <= 1e-12 * (1 + rate)
 
 
-def test_without_the_swing_the_thin_box_tips_over_the_corner():
+def test_with_the_swap_alone_the_thin_box_tips_over_the_corner():
     result = lifted196(False)
     assert not result.success and result.outcome.value == "unstable"
     assert result.final.phase.startswith("envelop")
+
+
+def test_without_the_swing_the_close_in_keeps_the_four_contacts_into_form_closure():
+    # the other remedy of the same wedge (strategies.closing_in): where finger 1 meets vertex 3 the
+    # four contacts are just short of form closure, and turning the fingers with all four kept closes it
+    result = lifted196(False, close_in=True)
+    assert result.success, result.reason
+    assert "close-in" in [s.phase for s in result.steps]
+    assert result.final.form_closure and len(result.final.contacts) >= 4
+    assert max(s.penetration for s in result.steps) <= result.penetration_tol
 
 
 def test_the_thin_box_is_enveloped_by_swinging_the_palm_onto_its_long_edge():

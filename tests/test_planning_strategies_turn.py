@@ -115,8 +115,9 @@ def test_a_wedged_envelopment_closes_the_other_finger_and_plans_with_friction():
     check_plan(data)  # with friction: the friction cones' edges at every lifted step (eq. 79)
     labels = [q["label"] for q in data["primitives"]]
     # the wedge is resolved by the palm swing about finger 1's hinge (or, where the swing is not
-    # admissible, by closing finger 1), after the envelopment began
-    remedy = next(label for label in labels if label in ("swing(finger1)", "envelop(finger1)"))
+    # admissible, by keeping the four contacts into form closure, or by closing finger 1), after the
+    # envelopment began
+    remedy = next(label for label in labels if label in ("swing(finger1)", "close-in", "envelop(finger1)"))
     assert labels.index(remedy) > labels.index("envelop")
 
 

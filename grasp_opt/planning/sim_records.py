@@ -5,8 +5,8 @@ contact) and the whole run (:class:`LiftingResult`); what a strategy sees at a s
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from enum import Enum
 from typing import TYPE_CHECKING, Any
 
@@ -199,7 +199,10 @@ class StepView:
     """What a strategy sees at a step: ``index``, ``time``, the :class:`Snapshot`, ``lifted`` (no
     support contact since lift-off), ``flat_link`` (the finger the object translates on, from the
     last motion), ``guard_hit`` (the label of the primitive whose guard just reached zero, or None),
-    all ``events`` so far, and the contact tolerance and object size (m)."""
+    all ``events`` so far, the contact tolerance and object size (m), and ``solve_motion``: the
+    state's forward motion problem (eq. 47, with the run's friction, gravity and mass) under other
+    hand rates — the simulator's own solve, so that a strategy can check what a candidate primitive
+    would do before choosing it (None: the view was built without it)."""
 
     index: int
     time: float
@@ -210,6 +213,7 @@ class StepView:
     events: tuple[Event, ...]
     contact_tol: float
     size: float
+    solve_motion: Callable[[Sequence[float]], _Motion] | None = field(default=None, compare=False, repr=False)
 
     @property
     def contacts(self) -> tuple[DetectedContact, ...]:

@@ -63,7 +63,7 @@ and the shared primitives); the concrete strategies are frozen dataclasses enter
 
 All three end with the *envelopment* ("closing the fingers around the object", §3.2): once the
 object touches the palm, every finger holding fewer than two contacts closes until the grasp has
-form closure (where the simulator stops). Two cases need more than that:
+form closure (where the simulator stops). These cases need more than that:
 
 * **the turn** (label ``turn(finger)``): both fingers lie flat without form closure — typically a
   triangle whose vertex slid into the palm-finger corner, which can still turn about that corner
@@ -88,6 +88,20 @@ form closure (where the simulator stops). Two cases need more than that:
   object on the flat finger and the corner. The moments about the corner do not change, and in
   these cases the two normals at the corner still span the weight. The palm closes until it lies
   on the object's long edge, and the envelopment then ends in form closure (instances 36, 56 and 196 of the generated set).
+* **the close-in** (label ``close-in``), tried at a wedge after the swing and before the swap, with
+  four contacts just short of form closure: their four wrenches have one self-stress ``W_n lambda = 0``
+  (:func:`form_margin`), and one component has the wrong sign (eq. 68 fails by a little: e.g. the
+  intersection of the palm's and the closing finger's normal lines lies just beyond the last contact
+  on the other finger). The closing finger's only ways on then turn the object fast about that
+  intersection, which jams with friction, and the swap lets two contacts go. With the palm still,
+  eq. 47 with every row an equality has one solution line, the fingers turning with all four
+  contacts kept (:func:`keeping_motion`); the close-in follows it in the sense that raises the margin
+  (:func:`closing_in`), when the simulator's own forward problem with friction keeps all four
+  (:func:`keeps_contacts`, through ``StepView.solve_motion``), form closure is predicted within
+  :data:`CLOSE_IN_REACH` and no contact penetrates by more than :data:`CLOSE_IN_DEPTH` of the contact
+  tolerance. Instance 126 at mu = 0.1 (a trapezoid on finger 2, the palm on vertex 0, finger 1 on
+  vertex 3: 0.0123 rad of finger 2 from margin -0.0066 to form closure) plans this way; before, the
+  swaps cycled until two contacts had no equilibrium.
 
 **The roll's sufficient condition** (§3.2, OCR "d1 and d3" read d1 and d5, the contacts on finger
 1). In this package's LPP (``cos psi`` to the right, ``d`` up; finger 1 on the right so
@@ -119,6 +133,7 @@ import numpy as np
 from ..conventions import cross2
 from ..errors import ValidationError
 from ..plane import perpendicular
+from ..status import Interaction, MotionStatus
 from .closure import escape_motion
 from .contacts import DetectedContact
 from .hand import FINGER1, FINGER2, PALM
@@ -353,6 +368,173 @@ def palm_swing(snapshot: Snapshot, flat: str, rate: float, wedged_rate: float = 
     return tuple(q)  # type: ignore[return-value]
 
 
+def _unit_wrenches(points: np.ndarray, normals: np.ndarray, com: np.ndarray, length: float) -> np.ndarray:
+    """The contacts' unit wrench columns ``(n_i, (r_i - com) x n_i / length)`` (3 x m; ``W_n`` of eq. 68,
+    moments over ``length``)."""
+    r = points - com
+    w = np.vstack([normals[:, 0], normals[:, 1], (r[:, 0] * normals[:, 1] - r[:, 1] * normals[:, 0]) / length])
+    return w / np.linalg.norm(w, axis=0)
+
+
+def form_margin(points: np.ndarray, normals: np.ndarray, com: np.ndarray, length: float) -> float | None:
+    """How far four frictionless contacts are from form closure (eq. 68), or None without four
+    contacts of rank 3. Four wrenches of rank 3 have one self-stress ``lambda`` (``W_n lambda = 0``, a
+    line), and they positively span the wrench space — form closure — iff ``lambda`` has one strict
+    sign: the margin is ``min_i(s lambda_i) / max_i |lambda_i|`` for the better sign ``s``, > 0 exactly in
+    form closure, < 0 when one contact's force would have to pull (its normal line on the wrong side
+    of the others' intersection). Dimensionless, in [-1, 1]."""
+    if len(points) != 4:
+        return None
+    w = _unit_wrenches(points, normals, com, length)
+    _, sv, vt = np.linalg.svd(w)
+    if sv[-1] <= 1e-9 * sv[0]:
+        return None
+    lam = vt[-1] / float(np.max(np.abs(vt[-1])))
+    return float(max(lam.min(), (-lam).min()))
+
+
+#: The step (rad of the fastest finger) of the finite difference that gives the sense in which the
+#: contact-keeping motion (:func:`keeping_motion`) raises :func:`form_margin`.
+MARGIN_PROBE = 1e-5
+
+
+#: The farthest (rad of the fastest finger, predicted to first order from :func:`form_margin`'s rate)
+#: form closure may lie along the contact-keeping motion for :func:`closing_in` to take it. The
+#: simulator steps the motion along its tangent and corrects the object's pose alone, so the hand drifts
+#: off the four-contact curve by the second order of the travel, and the steps shrink to keep the
+#: penetration within tolerance. On the generated set the wedges it closed were predicted
+#: 0.0003-0.094 rad away; from 0.15 rad (instance 143 at mu = 0.1, where its envelopment began) it did
+#: not get there in 60 steps, and the swaps first brought that wedge within reach.
+CLOSE_IN_REACH = 0.1
+
+
+#: The deepest penetration (a fraction of the contact tolerance: 0.05 is half the default
+#: penetration tolerance) of a contact at which :func:`closing_in` still keeps the four contacts. The
+#: simulator steps the motion along its tangent and corrects only the object's pose; four gaps and
+#: three pose coordinates leave one residual (along the contacts' self-stress), the hand's drift off
+#: the four-contact curve, of the second order in the step. It opens the contacts on some objects
+#: (harmless: they stay within the contact tolerance) and closes them on others (instance 143 at
+#: mu = 0.1: 1.2 um a step), where the steps would shrink to nothing at the penetration tolerance.
+CLOSE_IN_DEPTH = 0.05
+
+
+def keeping_motion(view: StepView) -> tuple[tuple[float, float, float, float, float], np.ndarray] | None:
+    """With the palm still, the finger rates that keep every contact of ``view`` (and the object's twist
+    ``(v_x, v_y, omega)`` at the centre of mass, m/s and rad/s), the fastest finger at 1 rad/s; None
+    unless exactly one such motion exists (up to scale).
+
+    Eq. 47 with every row an equality, ``W_n^T q = J_n theta_dot``, with the palm's rates zero: five
+    unknowns (the twist, the two finger rates) and one row per contact, so with four contacts of full
+    rank the motion is a line — the object rolling and sliding on the hand with all four contacts held.
+    Its sense is free (the caller picks it)."""
+    snap = view.snapshot
+    contacts = view.contacts
+    if len(contacts) != 4 or any(c.link not in (PALM, FINGER1, FINGER2) for c in contacts):
+        return None
+    size = view.size
+    rows = []
+    for c in contacts:
+        r = c.point - snap.com
+        hand = [float(c.normal @ hand_velocity(snap.hand, snap.config, closing(f, 1.0), c.point, c.link)) for f in (FINGER1, FINGER2)]
+        # unknowns in m/s: v, omega * size, theta_dot * size (the rows dimensionless, for the rank test)
+        rows.append([float(c.normal[0]), float(c.normal[1]), float(cross2(r, c.normal)) / size, -hand[0] / size, -hand[1] / size])
+    _, sv, vt = np.linalg.svd(np.array(rows))
+    if sv[-1] <= 1e-6 * sv[0]:
+        return None  # more than one way to keep the contacts (or a degenerate set): no single motion
+    y = vt[-1]  # a unit vector: the fingers still (a free motion, not one the hand drives) shows as ~0 here
+    if float(np.max(np.abs(y[3:]))) <= 1e-9:
+        return None
+    x = np.array([y[0], y[1], y[2] / size, y[3] / size, y[4] / size])  # v (m/s), omega, theta_dot (rad/s)
+    x = x / float(np.max(np.abs(x[3:])))  # the fastest finger at 1 rad/s
+    rates = (0.0, 0.0, 0.0, float(x[3]), float(x[4]))
+    return rates, x[:3]
+
+
+def _moved_contacts(view: StepView, rates: tuple[float, ...], twist: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Points, normals and centre of mass after ``h`` (s) of ``rates`` with the object moving at
+    ``twist``, to first order: a contact's point and normal follow the body they belong to (the
+    object's vertex and the link's face for ``link@vK``, the link's vertex and the object's edge else)."""
+    snap = view.snapshot
+    v, w = twist[:2], float(twist[2])
+    spin = {PALM: rates[2], FINGER1: rates[2] - rates[3], FINGER2: rates[2] + rates[4]}  # d(link angle)/dt
+    points, normals = [], []
+    for c in view.contacts:
+        on_link_face = "@v" in c.name and ":" not in c.name
+        if on_link_face:
+            points.append(c.point + h * (v + w * perpendicular(c.point - snap.com)))
+            turn = h * spin[c.link]
+        else:
+            points.append(c.point + h * hand_velocity(snap.hand, snap.config, rates, c.point, c.link))
+            turn = h * w
+        cs, sn = math.cos(turn), math.sin(turn)
+        normals.append(np.array([cs * c.normal[0] - sn * c.normal[1], sn * c.normal[0] + cs * c.normal[1]]))
+    return np.array(points), np.array(normals), snap.com + h * v
+
+
+def closing_in(view: StepView, rate: float, band: float = 0.0) -> tuple[float, float, float, float, float] | None:
+    """The contact-keeping motion (:func:`keeping_motion`) at ``rate`` in the sense that raises the
+    four contacts' :func:`form_margin` toward form closure, or None when there is no such motion or
+    neither sense raises it. The wedge of four contacts just short of form closure: the closing finger
+    is stopped (the only ways out turn the object fast about the intersection of two normal lines and
+    jam with friction), and backing it off lets two contacts go. Keeping all four while the hand's
+    fingers turn moves the normal lines until the grasp closes (eq. 68). Hand and object rise together
+    as needed to keep every point within ``band`` (m) of the support from descending (:func:`_carried_rise`)."""
+    if min(c.gap for c in view.contacts) < -CLOSE_IN_DEPTH * view.contact_tol:
+        return None  # the hand has drifted off the four-contact curve into the object: let contacts go
+    found = keeping_motion(view)
+    if found is None:
+        return None
+    rates, twist = found
+    snap = view.snapshot
+    points = np.array([c.point for c in view.contacts])
+    normals = np.array([c.normal for c in view.contacts])
+    now = form_margin(points, normals, snap.com, view.size)
+    if now is None:
+        return None
+    best, gain = None, 0.0
+    for sense in (1.0, -1.0):
+        q = tuple(sense * x for x in rates)
+        moved = form_margin(*_moved_contacts(view, q, sense * twist, MARGIN_PROBE), view.size)
+        if moved is not None and moved - now > gain:
+            best, gain = sense, moved - now
+    if best is None or -now > CLOSE_IN_REACH * gain / MARGIN_PROBE:
+        return None  # no sense closes it, or form closure is farther than the first-order motion holds
+    q = [best * rate * x for x in rates]
+    q[1] = _carried_rise(snap, tuple(q), best * rate * twist, band)
+    return tuple(q)  # type: ignore[return-value]
+
+
+def _carried_rise(snapshot: Snapshot, rates: tuple[float, ...], twist: np.ndarray, band: float) -> float:
+    """The upward speed (m/s) to add to the hand and the object together so that no point of either
+    within ``band`` of the support descends under ``rates`` and the object's ``twist``. A translation
+    of everything changes no relative velocity, so the contacts and the forward problem are the same."""
+    s = snapshot.support
+    if s is None:
+        return 0.0
+    v, w = twist[:2], float(twist[2])
+    need = 0.0
+    for p in snapshot.polygon.vertices:
+        if float(p[1] - s.height) < band:
+            need = max(need, -float(v[1] + w * (p[0] - snapshot.com[0])))
+    for link, (vertices, _) in snapshot.hand.bodies(snapshot.config).items():
+        for p in vertices:
+            if float(p[1] - s.height) < band:
+                need = max(need, -float(hand_velocity(snapshot.hand, snapshot.config, rates, p, link)[1]))
+    return need
+
+
+def keeps_contacts(view: StepView, rates: tuple[float, ...]) -> bool:
+    """Does the state's forward motion problem (``view.solve_motion``, the simulator's, with friction)
+    under ``rates`` have a solution that maintains every contact? False without the probe. With friction
+    the problem may pick another contact mode than the kinematic one a strategy designed (a wedge
+    that releases two contacts instead), so the design is checked before it is chosen."""
+    if view.solve_motion is None:
+        return False
+    motion = view.solve_motion(rates)
+    return (motion.status is MotionStatus.OPTIMAL and motion.interactions is not None
+            and all(i is Interaction.MAINTAINED for i in motion.interactions))
+
+
 #: A push counts as "through the corner" (:func:`pushes_through_corner`) when its normal line passes
 #: the corner vertex within this fraction of its distance from it. On the generated set the thin
 #: boxes gave 0.002-0.035 (instances 196, 36 and 56). The edge-spanning wedge that closing the flat
@@ -475,6 +657,8 @@ class Strategy(ABC):
     #: strategy: its envelopment starts with the object just off the support, where the far hinge's
     #: arc sweeps the support.
     swings: ClassVar[bool] = True
+    #: May the envelopment resolve a wedge of four contacts by keeping them (:func:`closing_in`)?
+    closes_in: ClassVar[bool] = True
 
     def start(self) -> Memory:
         return Memory()
@@ -516,6 +700,11 @@ class Strategy(ABC):
                     if admissible(view, rates, ratio):
                         return HandMotion(rates, f"swing({finger})"), replace(memory, phase="envelop", swaps=memory.swaps + 1,
                                                                             swing=(finger, palm, view.snapshot.config.theta_p)), None
+            # four contacts just short of form closure: keep them all while the fingers turn the normal
+            # lines into form closure (closing_in) rather than let two go
+            rates = closing_in(view, self.rate, 0.1 * view.size) if self.closes_in else None
+            if rates is not None and admissible(view, rates, ratio) and keeps_contacts(view, rates):
+                return HandMotion(rates, "close-in"), replace(memory, phase="envelop", swaps=memory.swaps + 1), None
             # else (no corner, or the swing is not admissible) close the other finger, which can move it
             for finger in (FINGER1, FINGER2):
                 # close the other finger and back the wedged one off (with friction a wedge also
@@ -765,6 +954,7 @@ def strategy(name: str | Strategy, **options: Any) -> Strategy:
     return strategy_class(name)(**options)
 
 
-__all__ = ["CombinedStrategy", "MAX_SWAPS", "MAX_SWING", "Memory", "PusherStrategy", "ROLL_MARGIN", "RollStrategy", "SPEED_RATIO", "SPEED_RATIO_FRICTIONLESS", "STRATEGIES", "Strategy", "admissible", "clearance", "closing", "CORNER_PUSH", "pushes_through_corner",
+__all__ = ["CLOSE_IN_DEPTH", "CLOSE_IN_REACH", "MARGIN_PROBE", "closing_in", "form_margin", "keeping_motion", "keeps_contacts",
+           "CombinedStrategy", "MAX_SWAPS", "MAX_SWING", "Memory", "PusherStrategy", "ROLL_MARGIN", "RollStrategy", "SPEED_RATIO", "SPEED_RATIO_FRICTIONLESS", "STRATEGIES", "Strategy", "admissible", "clearance", "closing", "CORNER_PUSH", "pushes_through_corner",
            "com_over_edge", "envelop", "escape_text", "flat_pair", "lpp_cut", "moment_arm", "other", "palm_swing", "register", "rise_rate",
            "roll_obstacle", "strategy", "strategy_class", "touches_palm", "turning_finger"]
