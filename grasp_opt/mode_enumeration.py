@@ -573,26 +573,19 @@ def below(faces_signs: np.ndarray, signs: np.ndarray, n_contacts: int, arr: Arra
     """Which of ``faces_signs`` (F x H) lie in the closure of the face with ``signs``: each
     normal zero stays zero; under a maintained contact, each tangential sign stays or becomes zero;
     under a separating one anything goes."""
-    normal_ok = ((signs[None, :n_contacts] == 1) | (faces_signs[:, :n_contacts] == 0)).all(axis=1)
-    tangential = arr.tangential_indices
-    if not tangential.size:
-        return normal_ok
-    free = signs[arr.contact[tangential]] == 1  # the owner separates in the upper face
-    t_lower = faces_signs[:, tangential]
-    t_ok = free[None, :] | (t_lower == 0) | (t_lower == signs[None, tangential])
-    return normal_ok & t_ok.all(axis=1)
+    return below_matrix(faces_signs, signs[None, :], n_contacts, arr)[:, 0]
 
 
-def below_matrix(faces_signs: np.ndarray, n_contacts: int, arr: Arrangement) -> np.ndarray:
-    """:func:`below` for every pair at once: entry ``[j, k]`` says whether face ``j`` lies in the
-    closure of face ``k`` (the same boolean tests, elementwise; one array operation per enumeration
-    instead of one call per face the search visits)."""
-    lower, upper = faces_signs[:, None, :], faces_signs[None, :, :]
+def below_matrix(lower_signs: np.ndarray, upper_signs: np.ndarray, n_contacts: int, arr: Arrangement) -> np.ndarray:
+    """:func:`below` for every pair: entry ``[j, k]`` says whether face ``j`` of ``lower_signs``
+    (F x H) lies in the closure of face ``k`` of ``upper_signs`` (G x H). Memory F x G x H booleans:
+    callers with many faces pass a block of columns at a time."""
+    lower, upper = lower_signs[:, None, :], upper_signs[None, :, :]
     result = ((upper[..., :n_contacts] == 1) | (lower[..., :n_contacts] == 0)).all(axis=2)
     tangential = arr.tangential_indices
     if not tangential.size:
         return result
-    free = (faces_signs[:, arr.contact[tangential]] == 1)[None, :, :]
+    free = (upper_signs[:, arr.contact[tangential]] == 1)[None, :, :]
     t_lower = lower[..., tangential]
     t_ok = free | (t_lower == 0) | (t_lower == upper[..., tangential])
     return result & t_ok.all(axis=2)

@@ -29,11 +29,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .mode_enumeration import UNSET, ModeEnumeration, ModeFace, below_matrix
+from .mode_enumeration import UNSET, Arrangement, ModeEnumeration, ModeFace, below, below_matrix
 from .modes import MAINTAINED_FRICTIONLESS, SEPARATING, Mode
 
 #: Relative margin (of max(|power|, 1 W)) within which a power counts as attaining a threshold.
 POWER_MARGIN = 1e-7
+#: The face order is kept as an F x F table up to this many faces (4 MB); above it, each test is
+#: one :func:`~grasp_opt.mode_enumeration.below` call, as the table would grow with F squared.
+BELOW_TABLE_FACES = 2048
+#: Booleans per block of the table's columns (the F x block x H intermediate of ``below_matrix``).
+BELOW_BLOCK = 1 << 22
+
+
+def _below_table(signs: np.ndarray, n_contacts: int, arr: Arrangement) -> np.ndarray | None:
+    """The F x F face order ``[j, k]`` (face j in the closure of face k), built a block of columns at
+    a time, or None past :data:`BELOW_TABLE_FACES` faces."""
+    faces = len(signs)
+    if faces > BELOW_TABLE_FACES:
+        return None
+    block = max(1, BELOW_BLOCK // max(1, faces * signs.shape[1]))
+    return np.concatenate([below_matrix(signs, signs[k:k + block], n_contacts, arr) for k in range(0, faces, block)], axis=1) \
+        if faces else np.zeros((0, 0), bool)
 
 
 @dataclass
@@ -59,14 +75,20 @@ class FaceSearch:
         dims = np.array([f.dim for f in faces])
         n = self._n = int(np.sum(self.enumeration.arrangement.normal))
         self._order = sorted(range(len(faces)), key=lambda k: dims[k])
-        self._below = below_matrix(self._signs, n, self.enumeration.arrangement)
+        self._below = _below_table(self._signs, n, self.enumeration.arrangement)
         minimal = []
         for k in self._order:
             lower = np.flatnonzero(dims < dims[k])
-            if lower.size == 0 or not np.any(self._below[lower, k]):
+            if lower.size == 0 or not np.any(self._lies_below(lower, k)):
                 minimal.append(k)
         self._minimal = minimal
         self._dims = dims
+
+    def _lies_below(self, rows, k: int) -> np.ndarray:
+        """Which faces of ``rows`` lie in the closure of face ``k`` (the table's column, or :func:`below`)."""
+        if self._below is not None:
+            return self._below[rows, k]
+        return below(self._signs[rows], self._signs[k], self._n, self.enumeration.arrangement)
 
     def face_value(self, k: int) -> float:
         """Face ``k``'s least power over its closed mode assignments (solved once)."""
@@ -130,7 +152,7 @@ class FaceSearch:
         for k in self._order:
             if k in minimal:
                 continue
-            if blockers and np.any(self._below[blockers, k]):
+            if blockers and np.any(self._lies_below(blockers, k)):
                 continue
             value = self.face_value(k)
             if value > limit or self.contains_r0(self.enumeration.faces[k]):

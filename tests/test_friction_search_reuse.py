@@ -6,14 +6,16 @@ it, and a lifting run's repeated motion problem against a fresh solve."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from helpers import examples
 from hypothesis import given, settings
 from strategies import frictional_pushes_2d, mode_scenes, small_frictional_grasps_3d
 
+from grasp_opt import mode_search
 from grasp_opt.formulation import get_formulation
 from grasp_opt.friction import _fast_per_mode
 from grasp_opt.geometry import ConvexPolygon
-from grasp_opt.mode_enumeration import below, below_matrix, enumerate_mode_faces
+from grasp_opt.mode_enumeration import below, enumerate_mode_faces
 from grasp_opt.modes import STICKING, candidate_modes, mode_selectors
 from grasp_opt.planning import PlanarHand
 from grasp_opt.planning.contacts import TABLE
@@ -27,34 +29,58 @@ from grasp_opt.solvers.registry import get as get_backend
 from grasp_opt.status import MotionStatus
 
 
-def _assert_below_matrix_is_below(problem) -> None:
+def _closure_by_definition(lower: np.ndarray, upper: np.ndarray, n: int, arr) -> bool:
+    """Face ``lower`` lies in the closure of face ``upper``, from the definition, contact by contact:
+    a normal zero stays zero; under a maintained contact (normal sign 0 in ``upper``) each
+    tangential sign stays or becomes zero; under a separating one anything goes."""
+    for i in range(n):
+        if upper[i] != 1 and lower[i] != 0:
+            return False
+    for t in arr.tangential_indices:
+        if upper[arr.contact[t]] == 1:
+            continue
+        if lower[t] != 0 and lower[t] != upper[t]:
+            return False
+    return True
+
+
+def _assert_below_matrix_is_below(problem, monkeypatch) -> None:
     enum = enumerate_mode_faces(problem)
     if not enum.faces:
         return
-    signs = np.array([f.signs for f in enum.faces], dtype=np.int8)
+    signs = np.array([f.signs for f in enum.faces], dtype=np.int8)[:40]
     n = int(np.sum(enum.arrangement.normal))
-    matrix = below_matrix(signs, n, enum.arrangement)
+    monkeypatch.setattr(mode_search, "BELOW_BLOCK", 3 * signs.shape[1] * len(signs))  # blocks of 3 columns
+    table = mode_search._below_table(signs, n, enum.arrangement)
     for k in range(len(signs)):
-        assert np.array_equal(matrix[:, k], below(signs, signs[k], n, enum.arrangement))
-    assert np.all(np.diag(matrix))  # a face lies in its own closure
+        column = below(signs, signs[k], n, enum.arrangement)
+        assert np.array_equal(table[:, k], column)
+        for j in range(len(signs)):
+            assert column[j] == _closure_by_definition(signs[j], signs[k], n, enum.arrangement)
+    assert np.all(np.diag(table))  # a face lies in its own closure
+    monkeypatch.setattr(mode_search, "BELOW_TABLE_FACES", len(signs) - 1)
+    assert mode_search._below_table(signs, n, enum.arrangement) is None  # past the cap, no table
 
 
 @settings(max_examples=examples(0.5), deadline=None)
 @given(frictional_pushes_2d())
 def test_the_pairwise_closure_order_is_the_per_face_test_2d(problem):
-    _assert_below_matrix_is_below(problem)
+    with pytest.MonkeyPatch.context() as mp:
+        _assert_below_matrix_is_below(problem, mp)
 
 
 @settings(max_examples=examples(0.3), deadline=None)
 @given(mode_scenes(2))
 def test_the_pairwise_closure_order_is_the_per_face_test_on_mode_scenes(scene):
-    _assert_below_matrix_is_below(scene.problem)
+    with pytest.MonkeyPatch.context() as mp:
+        _assert_below_matrix_is_below(scene.problem, mp)
 
 
 @settings(max_examples=examples(0.2), deadline=None)
 @given(small_frictional_grasps_3d())
 def test_the_pairwise_closure_order_is_the_per_face_test_3d(problem):
-    _assert_below_matrix_is_below(problem)
+    with pytest.MonkeyPatch.context() as mp:
+        _assert_below_matrix_is_below(problem, mp)
 
 
 @settings(max_examples=examples(0.5), deadline=None)
