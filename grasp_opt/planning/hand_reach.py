@@ -24,6 +24,7 @@ import numpy as np
 
 from ..geometry import ConvexPolygon
 from ..plane import perpendicular as _turn
+from ..plane import wrap_angle
 from .contacts import Support
 from .hand_search import HandRanges
 
@@ -95,16 +96,11 @@ def _angle_of(v: np.ndarray) -> float:
     return float(math.atan2(v[1], v[0]))
 
 
-def _wrap(angle: float) -> float:
-    """``angle`` (rad) wrapped into ``(-pi, pi]``."""
-    return math.pi - (math.pi - angle) % (2 * math.pi)
-
-
 def _within_band(lo: float, hi: float, centre: float, half_width: float) -> bool:
     """Does the angle interval ``[lo, hi]`` (rad, ``hi - lo < pi``) lie within ``half_width`` of
     ``centre`` (its copy nearest the interval)? Its ends then do, and so does all of it."""
     mid = lo + 0.5 * (hi - lo)
-    c = mid + _wrap(centre - mid)
+    c = mid + wrap_angle(centre - mid)
     return c - half_width < lo and hi < c + half_width
 
 
@@ -464,7 +460,7 @@ def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: H
                 families.append(ReachFamily(f, k, "tip-vertex", iv.index, ((iv.lo, iv.hi),), h_range, Lo))
             else:
                 nu = _angle_of(poly.inward_normal(iv.index))
-                if abs(_wrap(nu - away)) < MIN_WEDGE_ANGLE:
+                if _within_band(nu, nu, away, MIN_WEDGE_ANGLE):
                     thin.append(f"edge {iv.index} (normal {math.degrees(nu):.2f} deg)")
                     continue
                 alpha = (nu - math.pi / 2, nu) if o == 2 else (nu, nu + math.pi / 2)  # pushes into the edge from outside

@@ -31,12 +31,15 @@ from .hand import HandConfiguration, PlanarHand
 MIRROR_TOLERANCE = 1e-6
 
 
-def mirror_axis(polygon: ConvexPolygon, com: np.ndarray, support: Support, tol: float = MIRROR_TOLERANCE) -> float | None:
+def mirror_axis(polygon: ConvexPolygon, com: np.ndarray, support: Support, tol: float = MIRROR_TOLERANCE,
+                size: float | None = None) -> float | None:
     """The x (m) of the vertical line through ``com`` about which the polygon (its vertex set), the
-    centre of mass and the support are symmetric, or None when they are not."""
+    centre of mass and the support are symmetric, or None when they are not. ``size`` (m; default
+    the largest distance of a vertex from ``com``) scales the tolerance."""
     a = float(com[0])
     v = np.asarray(polygon.vertices, float)
-    size = float(np.max(np.linalg.norm(v - np.asarray(com, float), axis=1)))
+    if size is None:
+        size = float(np.max(np.linalg.norm(v - np.asarray(com, float), axis=1)))
     reflected = np.column_stack([2 * a - v[:, 0], v[:, 1]])
     gaps = np.linalg.norm(reflected[:, None, :] - v[None, :, :], axis=2).min(axis=1)
     if float(gaps.max()) > tol * size:

@@ -563,8 +563,8 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     # T regions of flat-finger spans do not depend on the hand: computed once for all hands and passes
     regions = RegionCache()
     # a mirror-symmetric scene: a start mirroring a failed one is not lifted again (mirror.py)
-    axis = mirror_axis(poly, c, support) if initial is None else None
     size = float(np.max(np.linalg.norm(poly.vertices - c, axis=1)))
+    axis = mirror_axis(poly, c, support, size=size) if initial is None else None
     while passes:
         kind, h_index, hand_k, designed = passes.pop(0)
         if late() and trials:

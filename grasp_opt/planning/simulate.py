@@ -166,8 +166,8 @@ class _Run:
         self.events: list[Event] = []
         self.strategy: Any = None
         # The last motion problems solved, by their exact data (:func:`_motion_key`): while the object
-        # rests and only a link out of contact moves (a finger closing onto it at the palm, or the
-        # first squeeze of the next strategy from the same grasp) every step poses the same problem.
+        # rests and only a link out of contact moves (a finger closing onto it at the palm) every step
+        # poses the same problem; a strategy's probes (StepView.solve_motion) share them.
         self.motions: dict[tuple, _Motion] = {}
 
     def run(self, pose: ObjectPose, config: HandConfiguration, strategy: Any) -> LiftingResult:

@@ -188,23 +188,33 @@ def envelop(view: StepView, rate: float) -> HandMotion | None:
     return HandMotion(tuple(q), "envelop")  # type: ignore[arg-type]
 
 
-def rise_rate(snapshot: Snapshot, rates: tuple[float, ...], band: float) -> float:
+def rise_rate(snapshot: Snapshot, rates: tuple[float, ...], band: float, twist: np.ndarray | None = None,
+              settle: bool = True) -> float:
     """The palm's upward speed (m/s) that keeps every point of the hand and of the object within
-    ``band`` of the support from descending under ``rates`` (the object taken as carried by the
-    palm, as it is during the roll), plus a gentle return toward ``band / 2``."""
+    ``band`` of the support from descending under ``rates`` — the object carried by the palm, as it
+    is during the roll, or moving at ``twist`` (``(v_x, v_y, omega)`` at the centre of mass) — plus,
+    with ``settle``, a gentle return toward ``band / 2``. A common upward translation of hand and
+    object changes no relative velocity, so the contacts and the motion problem stay the same."""
     s = snapshot.support
     if s is None:
         return 0.0
     hand, config = snapshot.hand, snapshot.config
-    points = [(p, PALM) for p in snapshot.polygon.vertices]
-    for link, (vertices, _) in hand.bodies(config).items():
-        points += [(p, link) for p in vertices]
     need, lowest = 0.0, math.inf
-    for p, link in points:
+    for p in snapshot.polygon.vertices:
         height = float(p[1] - s.height)
         lowest = min(lowest, height)
         if height < band:
-            need = max(need, -float(hand_velocity(hand, config, rates, p, link)[1]))
+            up = (float(twist[1] + twist[2] * (p[0] - snapshot.com[0])) if twist is not None
+                  else float(hand_velocity(hand, config, rates, p, PALM)[1]))
+            need = max(need, -up)
+    for link, (vertices, _) in hand.bodies(config).items():
+        for p in vertices:
+            height = float(p[1] - s.height)
+            lowest = min(lowest, height)
+            if height < band:
+                need = max(need, -float(hand_velocity(hand, config, rates, p, link)[1]))
+    if not settle:
+        return need
     spin = abs(rates[2]) + abs(rates[3]) + abs(rates[4])
     return need + max(0.0, band / 2 - lowest) * spin
 
@@ -311,7 +321,8 @@ SPEED_RATIO = 5.0
 #: to end along its diagonal, the closing finger pushing through the palm-finger corner (instance
 #: 196: 589 rad/s under a finger closing at 1 rad/s, after which the finger loses the object).
 SPEED_RATIO_FRICTIONLESS = 50.0
-#: At most this many envelopment steps close the finger that holds two contacts instead of a wedged one.
+#: At most this many envelopment steps resolve a wedge (the palm swing's first step, the close-in, or
+#: closing the finger that holds two contacts instead of the wedged one).
 MAX_SWAPS = 60
 #: The palm swing (:func:`palm_swing`) turns the hand at most this much (rad) before it gives up on
 #: a new palm contact: the palm cannot close on the object past the flat finger.
@@ -478,7 +489,7 @@ def closing_in(view: StepView, rate: float, band: float = 0.0) -> tuple[float, f
     is stopped (the only ways out turn the object fast about the intersection of two normal lines and
     jam with friction), and backing it off lets two contacts go. Keeping all four while the hand's
     fingers turn moves the normal lines until the grasp closes (eq. 68). Hand and object rise together
-    as needed to keep every point within ``band`` (m) of the support from descending (:func:`_carried_rise`)."""
+    as needed to keep every point within ``band`` (m) of the support from descending (:func:`rise_rate`)."""
     if min(c.gap for c in view.contacts) < -CLOSE_IN_DEPTH * view.contact_tol:
         return None  # the hand has drifted off the four-contact curve into the object: let contacts go
     found = keeping_motion(view)
@@ -500,27 +511,8 @@ def closing_in(view: StepView, rate: float, band: float = 0.0) -> tuple[float, f
     if best is None or -now > CLOSE_IN_REACH * gain / MARGIN_PROBE:
         return None  # no sense closes it, or form closure is farther than the first-order motion holds
     q = [best * rate * x for x in rates]
-    q[1] = _carried_rise(snap, tuple(q), best * rate * twist, band)
+    q[1] = rise_rate(snap, tuple(q), band, twist=best * rate * twist, settle=False)
     return tuple(q)  # type: ignore[return-value]
-
-
-def _carried_rise(snapshot: Snapshot, rates: tuple[float, ...], twist: np.ndarray, band: float) -> float:
-    """The upward speed (m/s) to add to the hand and the object together so that no point of either
-    within ``band`` of the support descends under ``rates`` and the object's ``twist``. A translation
-    of everything changes no relative velocity, so the contacts and the forward problem are the same."""
-    s = snapshot.support
-    if s is None:
-        return 0.0
-    v, w = twist[:2], float(twist[2])
-    need = 0.0
-    for p in snapshot.polygon.vertices:
-        if float(p[1] - s.height) < band:
-            need = max(need, -float(v[1] + w * (p[0] - snapshot.com[0])))
-    for link, (vertices, _) in snapshot.hand.bodies(snapshot.config).items():
-        for p in vertices:
-            if float(p[1] - s.height) < band:
-                need = max(need, -float(hand_velocity(snapshot.hand, snapshot.config, rates, p, link)[1]))
-    return need
 
 
 def keeps_contacts(view: StepView, rates: tuple[float, ...]) -> bool:
@@ -638,7 +630,7 @@ class Memory:
     sense: int = 0
     last: tuple[str, float] | None = None
     target: float | None = None
-    swaps: int = 0  # envelopment steps that closed the other finger, the closing one being wedged
+    swaps: int = 0  # envelopment steps that resolved a wedge (swing, close-in, swap), at most MAX_SWAPS
     turn: tuple[str, int] | None = None  # the envelopment's turn: (the finger closing, palm contacts when it began; -1: done)
     swing: tuple[str, int, float] | None = None  # the palm swing: (the flat finger, palm contacts when it began (-1: done), palm angle then)
 
@@ -666,6 +658,11 @@ class Strategy(ABC):
     @abstractmethod
     def next(self, view: StepView, memory: Any) -> Decision:
         """The primitive for the next step, the new memory and, when the motion is None (stop), why."""
+
+    def _band(self, view: StepView) -> float:
+        """How close (m) to the support a point may come before the hand rises: the strategy's
+        ``clearance`` when it has one, else a tenth of the object's size."""
+        return getattr(self, "clearance", None) or 0.1 * view.size
 
     def _envelop(self, view: StepView, memory: Memory) -> Decision:
         palm = sum(c.link == PALM for c in view.contacts)
@@ -702,7 +699,7 @@ class Strategy(ABC):
                                                                             swing=(finger, palm, view.snapshot.config.theta_p)), None
             # four contacts just short of form closure: keep them all while the fingers turn the normal
             # lines into form closure (closing_in) rather than let two go
-            rates = closing_in(view, self.rate, 0.1 * view.size) if self.closes_in else None
+            rates = closing_in(view, self.rate, self._band(view)) if self.closes_in else None
             if rates is not None and admissible(view, rates, ratio) and keeps_contacts(view, rates):
                 return HandMotion(rates, "close-in"), replace(memory, phase="envelop", swaps=memory.swaps + 1), None
             # else (no corner, or the swing is not admissible) close the other finger, which can move it
@@ -840,7 +837,7 @@ class RollStrategy(Strategy):
     name = "roll"
 
     def next(self, view: StepView, memory: Memory) -> Decision:
-        band = self.clearance or 0.1 * view.size
+        band = self._band(view)
         if memory.phase == "envelop" or (touches_palm(view) and memory.phase in ("roll", "overroll")):
             return self._after_palm(view, memory, self.overroll, band)
         lift = self._lift(view, memory, self.liftoff, self.lift_clearance or 0.01 * view.size)
@@ -866,7 +863,7 @@ class CombinedStrategy(Strategy):
     name = "combined"
 
     def next(self, view: StepView, memory: Memory) -> Decision:
-        band = self.clearance or 0.1 * view.size
+        band = self._band(view)
         if memory.phase in ("roll", "overroll") and touches_palm(view) or memory.phase == "overroll":
             return self._after_palm(view, memory, self.overroll, band)
         if touches_palm(view):

@@ -75,6 +75,7 @@ class ReplayReport:
     slides: tuple[SlideRecord, ...] = ()
 
     def _far(self) -> np.ndarray:
+        """Per step: farther from the plan than the tolerances (a NaN deviation counts as far)."""
         return ~self.settings.within_agreement(self.deviations[:, 0], self.deviations[:, 1], self.size)
 
     @property
