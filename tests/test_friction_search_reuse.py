@@ -44,7 +44,12 @@ def _closure_by_definition(lower: np.ndarray, upper: np.ndarray, n: int, arr) ->
     return True
 
 
-def _assert_below_matrix_is_below(problem, monkeypatch) -> None:
+def _assert_below_matrix_is_below(problem) -> None:
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        _check_face_order(problem, monkeypatch)
+
+
+def _check_face_order(problem, monkeypatch) -> None:
     enum = enumerate_mode_faces(problem)
     if not enum.faces:
         return
@@ -65,22 +70,19 @@ def _assert_below_matrix_is_below(problem, monkeypatch) -> None:
 @settings(max_examples=examples(0.5), deadline=None)
 @given(frictional_pushes_2d())
 def test_the_pairwise_closure_order_is_the_per_face_test_2d(problem):
-    with pytest.MonkeyPatch.context() as mp:
-        _assert_below_matrix_is_below(problem, mp)
+    _assert_below_matrix_is_below(problem)
 
 
 @settings(max_examples=examples(0.3), deadline=None)
 @given(mode_scenes(2))
 def test_the_pairwise_closure_order_is_the_per_face_test_on_mode_scenes(scene):
-    with pytest.MonkeyPatch.context() as mp:
-        _assert_below_matrix_is_below(scene.problem, mp)
+    _assert_below_matrix_is_below(scene.problem)
 
 
 @settings(max_examples=examples(0.2), deadline=None)
 @given(small_frictional_grasps_3d())
 def test_the_pairwise_closure_order_is_the_per_face_test_3d(problem):
-    with pytest.MonkeyPatch.context() as mp:
-        _assert_below_matrix_is_below(problem, mp)
+    _assert_below_matrix_is_below(problem)
 
 
 @settings(max_examples=examples(0.5), deadline=None)
