@@ -58,7 +58,7 @@ class _WithoutCloseIn(CombinedStrategy):
 @cache
 def lifted126(close_in: bool):
     seen: list = []
-    strategy = _Recording(mu=MU, seen=seen) if close_in else _WithoutCloseIn(mu=MU)
+    strategy = _Recording(seen=seen) if close_in else _WithoutCloseIn()
     return lift(TRAPEZOID126, HAND126, GRASP126, strategy, mass=0.2, settings=SimulationSettings(mu=MU)), seen
 
 

@@ -51,7 +51,7 @@ class _RollWithSwapOnly(RollStrategy):  # neither the swing nor the close-in: th
 
 @cache
 def lifted196(swing: bool, close_in: bool = False):
-    strategy = RollStrategy(mu=0.0) if swing else _RollWithoutSwing(mu=0.0) if close_in else _RollWithSwapOnly(mu=0.0)
+    strategy = RollStrategy() if swing else _RollWithoutSwing() if close_in else _RollWithSwapOnly()
     return lift(THIN196, HAND196, GRASP196, strategy, mass=0.2, settings=SimulationSettings(mu=0.0))
 
 

@@ -44,11 +44,8 @@ def lift(polygon: ConvexPolygon | Sequence[Sequence[float]], hand: PlanarHand, c
          support: Support | None = TABLE, settings: SimulationSettings | None = None, **options: Any) -> LiftingResult:
     """Simulate the lifting phase of the world ``polygon`` (centre of mass ``com``, default its
     centroid; ``mass`` kg) held by ``hand`` at ``config``, under ``strategy_name`` (``"pusher"``,
-    ``"roll"``, ``"combined"`` with the strategy's ``options``, or a :class:`Strategy`). A strategy given by name
-    gets the simulation's friction ``settings.mu`` as its ``mu`` unless the options give one."""
+    ``"roll"``, ``"combined"`` with the strategy's ``options``, or a :class:`Strategy`)."""
     obj, pose = LiftingObject.placed(polygon, com, mass)
-    if isinstance(strategy_name, str) and settings is not None and "mu" not in options:
-        options = {**options, "mu": settings.mu}  # the strategy's wedge test (strategies.admissible) depends on it
     return simulate(obj, pose, hand, config, strategy(strategy_name, **options), support=support, settings=settings)
 
 

@@ -199,7 +199,8 @@ class StepView:
     """What a strategy sees at a step: ``index``, ``time``, the :class:`Snapshot`, ``lifted`` (no
     support contact since lift-off), ``flat_link`` (the finger the object translates on, from the
     last motion), ``guard_hit`` (the label of the primitive whose guard just reached zero, or None),
-    all ``events`` so far, the contact tolerance and object size (m), and ``solve_motion``: the
+    all ``events`` so far, the contact tolerance and object size (m), the run's friction ``mu``
+    (the envelopment's wedge test bounds the object's speed by it), and ``solve_motion``: the
     state's forward motion problem (eq. 47, with the run's friction, gravity and mass) under other
     hand rates — the simulator's own solve, so that a strategy can check what a candidate primitive
     would do before choosing it (None: the view was built without it)."""
@@ -213,6 +214,7 @@ class StepView:
     events: tuple[Event, ...]
     contact_tol: float
     size: float
+    mu: float = 0.0
     solve_motion: Callable[[Sequence[float]], _Motion] | None = field(default=None, compare=False, repr=False)
 
     @property

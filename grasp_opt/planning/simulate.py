@@ -262,7 +262,7 @@ class _Run:
         scene = self.scene
         view = StepView(here.k, here.time, scene.snapshot(here.pose, here.config, here.poly, here.contacts), here.lifted,
                         loop.flat or _flat_link(here.contacts, None), loop.guard_hit, tuple(self.events) + tuple(here.events),
-                        scene.tol.contact, scene.obj.size, lambda rates: self.motion(here, np.asarray(rates, float)))
+                        scene.tol.contact, scene.obj.size, scene.mu, lambda rates: self.motion(here, np.asarray(rates, float)))
         loop.guard_hit = None
         return view
 

@@ -644,7 +644,6 @@ class Strategy(ABC):
 
     name: ClassVar[str] = "strategy"
     rate: float = 1.0  # rad/s
-    mu: float = 0.0  # the friction of the simulation (lift() sets it): the envelopment's wedge test depends on it
     #: May the envelopment swing the palm (:func:`palm_swing`) after the roll? Not in the pusher
     #: strategy: its envelopment starts with the object just off the support, where the far hinge's
     #: arc sweeps the support.
@@ -666,6 +665,8 @@ class Strategy(ABC):
 
     def _envelop(self, view: StepView, memory: Memory) -> Decision:
         palm = sum(c.link == PALM for c in view.contacts)
+        # frictionless, the simulator follows faster ways out than with friction: a looser bound
+        ratio = SPEED_RATIO if view.mu > 0 else SPEED_RATIO_FRICTIONLESS
         if memory.turn is not None and memory.turn[1] >= 0:
             finger, before = memory.turn
             if palm <= before and view.snapshot.on(finger):
@@ -678,12 +679,10 @@ class Strategy(ABC):
                 # go on until the palm lands on the object's next edge (a new palm contact)
                 for back in ((-self.rate, 0.0) if view.snapshot.on(other(flat)) else (0.0, -self.rate)):
                     rates = palm_swing(view.snapshot, flat, self.rate, back)
-                    if admissible(view, rates, SPEED_RATIO if self.mu > 0 else SPEED_RATIO_FRICTIONLESS):
+                    if admissible(view, rates, ratio):
                         return HandMotion(rates, f"swing({flat})"), memory, None
             memory = replace(memory, swing=(flat, -1, start))
         motion = envelop(view, self.rate)
-        # frictionless, the simulator follows faster ways out than with friction: a looser bound
-        ratio = SPEED_RATIO if self.mu > 0 else SPEED_RATIO_FRICTIONLESS
         if motion is not None and memory.swaps < MAX_SWAPS and not admissible(view, motion.rates, ratio):
             # the closing finger is wedged (eq. 47 has no solution: the object cannot make way, e.g. its
             # edge spans the gap between the palm and that finger). First the palm swing (palm_swing):
@@ -809,7 +808,6 @@ class PusherStrategy(Strategy):
     """The pusher strategy (Fig. 21): the pusher closes at ``rate`` (rad/s), the flat finger holds."""
 
     rate: float = 1.0
-    mu: float = 0.0
     name = "pusher"
     swings = False
 
@@ -833,7 +831,6 @@ class RollStrategy(Strategy):
     lift_clearance: float | None = None
     clearance: float | None = None
     overroll: float = 0.1
-    mu: float = 0.0
     name = "roll"
 
     def next(self, view: StepView, memory: Memory) -> Decision:
@@ -859,7 +856,6 @@ class CombinedStrategy(Strategy):
     rate: float = 1.0
     clearance: float | None = None
     overroll: float = 0.1
-    mu: float = 0.0
     name = "combined"
 
     def next(self, view: StepView, memory: Memory) -> Decision:
