@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from grasp_opt.geometry import ConvexPolygon
-from grasp_opt.planning import pre_liftoff
+from grasp_opt.planning import grasp_candidates
 from grasp_opt.planning.hand import PlanarHand
 from grasp_opt.planning.hand_search import default_ranges
 from grasp_opt.planning.pre_liftoff import MIN_WEDGE_ANGLE, plan_initial_grasps, reach_grasps, squeeze, wedge_angle
@@ -41,7 +41,7 @@ def _other_normal(poly: ConvexPolygon, grasp) -> np.ndarray:
 def decagon_unfiltered():
     """The decagon's grid grasps with the rule off (every wedge kept)."""
     mp = pytest.MonkeyPatch()
-    mp.setattr(pre_liftoff, "MIN_WEDGE_ANGLE", 0.0)
+    mp.setattr(grasp_candidates, "MIN_WEDGE_ANGLE", 0.0)
     try:
         return plan_initial_grasps(ConvexPolygon(DECAGON), DECAGON_HAND)
     finally:
@@ -87,7 +87,7 @@ def test_no_designed_hand_pushes_the_trapezoid_through_a_thin_wedge(monkeypatch)
     ranges = default_ranges(poly)
     kept = reach_grasps(poly, com, 0.0, ranges)
     assert all(wedge_angle(g) >= MIN_WEDGE_ANGLE for _, g in kept)
-    monkeypatch.setattr(pre_liftoff, "MIN_WEDGE_ANGLE", 0.0)
+    monkeypatch.setattr(grasp_candidates, "MIN_WEDGE_ANGLE", 0.0)
     unfiltered = reach_grasps(poly, com, 0.0, ranges)
     assert any(wedge_angle(g) < MIN_WEDGE_ANGLE for _, g in unfiltered)  # the rule is what removed it
 
@@ -114,7 +114,7 @@ def test_the_reach_bound_proves_the_trapezoids_only_translation_region_a_thin_we
         for psi in (iv.lo, iv.hi):
             assert abs((psi - away + math.pi) % (2 * math.pi) - math.pi) <= MIN_WEDGE_ANGLE + 1e-9
     mp = pytest.MonkeyPatch()
-    mp.setattr(pre_liftoff, "MIN_WEDGE_ANGLE", 0.0)
+    mp.setattr(grasp_candidates, "MIN_WEDGE_ANGLE", 0.0)
     try:
         unfiltered = {(r.finger, r.edge): r for r in reach_analysis(poly, com, 0.0, ranges)}
     finally:

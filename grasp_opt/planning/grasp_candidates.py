@@ -7,7 +7,9 @@ detected contacts, T of the detected contacts)."""
 
 from __future__ import annotations
 
+import math
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,6 +34,20 @@ from .grasp_kinematics import _angle, _configuration, _Line, _link, _link_direct
 from .grasp_ranking import _robustness
 from .grasp_records import InitialGrasp
 from .hand import PALM, PlanarHand
+
+#: The least wedge angle (rad) of an initial grasp (:mod:`.pre_liftoff`'s docstring, "Thin wedges"):
+#: below it the squeeze needs more than ~57 x the object's weight per finger.
+MIN_WEDGE_ANGLE = math.radians(1.0)
+
+
+def wedge_between(flat: Sequence[np.ndarray], other: Sequence[np.ndarray]) -> float:
+    """The angle (rad, in [0, pi]) by which the ``other`` finger's contact normals miss being
+    antiparallel to the ``flat`` finger's (its first normal) — the smallest over them; pi when
+    either is empty."""
+    if not len(flat) or not len(other):
+        return math.pi
+    away = -np.asarray(flat[0], float)  # atan2 of the cross and dot products: exact near 0, where acos loses half the digits
+    return min(abs(math.atan2(float(away[0] * n[1] - away[1] * n[0]), float(away @ n))) for n in map(np.asarray, other))
 
 #: How much denser the widened search's grids are (plan_initial_grasps' ``widen``).
 WIDEN = 4
@@ -211,6 +227,9 @@ def _realize(ctx: _Context, line: _Line, f: int, o: int, cand: _Candidate, reaso
     points = _perimeter_points(poly, cand, other)
     if any(region.label_at(p) is not Label.T for p in points):
         reasons["outside T of the detected contacts"] += 1
+        return None
+    if wedge_between([c.normal for c in flat], [c.normal for c in other]) < MIN_WEDGE_ANGLE:
+        reasons[f"thin wedge (the fingers' normals within {math.degrees(MIN_WEDGE_ANGLE):g} deg of antiparallel)"] += 1
         return None
     rob = _robustness(ctx, o, grasp, region, cand, points, other, config)
     return InitialGrasp(f, k, True, "", cand.kind, tuple(points), _angle(other[0].normal), config, contacts, grasp, region, rob, cand.feature)

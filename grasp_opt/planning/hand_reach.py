@@ -397,9 +397,9 @@ def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: H
     of the scene when already computed."""
     from ..liftability import EdgePoint, Label, LiftabilityGrasp, friction_translation_region, translation_region
     from .contacts import TABLE
-    from .grasp_candidates import _support_edge
+    from .grasp_candidates import MIN_WEDGE_ANGLE, _support_edge
     from .grasp_kinematics import _Line
-    from .pre_liftoff import MIN_WEDGE_ANGLE, translation_edges
+    from .pre_liftoff import translation_edges
 
     support = TABLE if support is None else support
     poly = polygon
@@ -442,7 +442,7 @@ def reach_analysis(polygon: ConvexPolygon, com: np.ndarray, mu: float, ranges: H
                                                f"{clearance:.3g} m above the support, at most {reach_max:.4g} m of the edge: Fig. 14)"))
             continue
         families: list[ReachFamily] = []
-        # pre_liftoff rejects a grasp whose other normal is within MIN_WEDGE_ANGLE of antiparallel to the
+        # step 4 (grasp_candidates._realize) rejects a grasp whose other normal is within MIN_WEDGE_ANGLE of antiparallel to the
         # flat finger's (a thin wedge: the squeeze it needs grows as 1 / angle). A contact feature whose
         # whole part of T lies in that band is no reach. One with a part outside keeps its whole interval:
         # trimming it would move the witness grid and with it every designed hand, and the wedge rule

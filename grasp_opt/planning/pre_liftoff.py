@@ -144,7 +144,6 @@ Their names are importable from here as before.
 
 from __future__ import annotations
 
-import math
 import time as _time
 from collections import Counter
 from collections.abc import Sequence
@@ -163,7 +162,7 @@ from ..liftability import (
     translation_region,
 )
 from .contacts import TABLE, TOLERANCE, Support
-from .grasp_candidates import RegionCache, _Candidate, _candidates, _Context, _realize, _support_edge
+from .grasp_candidates import MIN_WEDGE_ANGLE, RegionCache, _Candidate, _candidates, _Context, _realize, _support_edge, wedge_between
 from .grasp_kinematics import _Line, close_finger, tilted_flat_finger
 from .grasp_ranking import MARGIN_ROUNDOFF as MARGIN_ROUNDOFF
 from .grasp_ranking import _best_lazily, _with_self_correction, self_correcting_tilts
@@ -171,30 +170,15 @@ from .grasp_records import JOINT_LIMITS, KINDS, InitialGrasp, Robustness
 from .grasp_squeeze import SqueezeCheck, squeeze, squeeze_rates
 from .hand import PlanarHand
 
-#: The least wedge angle (rad) of an initial grasp (module docstring, "Thin wedges"): below it the
-#: squeeze needs more than ~57 x the object's weight per finger.
-MIN_WEDGE_ANGLE = math.radians(1.0)
-
 
 def wedge_angle(grasp: InitialGrasp) -> float:
     """The angle (rad, in [0, pi]) by which the other finger's contact normals miss being
     antiparallel to the flat finger's — the smallest over its contacts (two for ``"flush"``); pi
     when the grasp records no contact normals. Lifting by squeezing needs about ``m g / angle`` on
-    each finger (module docstring, "Thin wedges")."""
-    flat = [np.asarray(c.normal, float) for c in grasp.contacts if c.link == grasp.flat_link]
-    other = [np.asarray(c.normal, float) for c in grasp.contacts if c.link == grasp.other_link]
-    if not flat or not other:
-        return math.pi
-    away = -flat[0]  # atan2 of the cross and dot products: exact near 0, where acos loses half the digits
-    return min(abs(math.atan2(float(away[0] * n[1] - away[1] * n[0]), float(away @ n))) for n in other)
-
-
-def _thin_wedge(grasp: InitialGrasp | None, reasons: Counter) -> bool:
-    """True (and counted in ``reasons``) when ``grasp`` is a thin wedge (:data:`MIN_WEDGE_ANGLE`)."""
-    if grasp is None or wedge_angle(grasp) >= MIN_WEDGE_ANGLE:
-        return False
-    reasons[f"thin wedge (the fingers' normals within {math.degrees(MIN_WEDGE_ANGLE):g} deg of antiparallel)"] += 1
-    return True
+    each finger (module docstring, "Thin wedges"); a candidate below :data:`MIN_WEDGE_ANGLE` is
+    rejected with the other checks of step 4."""
+    return wedge_between([c.normal for c in grasp.contacts if c.link == grasp.flat_link],
+                         [c.normal for c in grasp.contacts if c.link == grasp.other_link])
 
 
 def plan_initial_grasps(polygon: ConvexPolygon, hand: PlanarHand, com: Sequence[float] | None = None, mu: float = 0.0,
@@ -376,7 +360,7 @@ def _plan_edge(ctx: _Context, f: int, k: int, keep: str, lazy: bool = False) -> 
     found: dict[tuple, list[tuple[float, InitialGrasp]]] = {}
     for cand in candidates:
         grasp = _realize(ctx, line, f, o, cand, reasons)
-        if grasp is not None and not _thin_wedge(grasp, reasons):
+        if grasp is not None:
             found.setdefault((grasp.kind, grasp.feature) if keep == "best" else (grasp.kind, grasp.feature, len(found)), []).append(
                 (grasp.robustness.score, grasp))
     if not found:
@@ -450,7 +434,7 @@ def reach_grasps(polygon: ConvexPolygon, com: Sequence[float], mu: float, ranges
                 ctx.cache = regions
             cand = _Candidate(fam.kind, fam.feature, float(wit.h), np.asarray(wit.hinge_o, float), np.asarray(wit.direction_o, float))
             grasp = _realize(ctx, line, f, o, cand, Counter())
-            if grasp is None or _thin_wedge(grasp, Counter()):
+            if grasp is None:
                 continue
             key = (f, k, fam.kind, fam.feature)
             if key not in best_of or grasp.score > best_of[key][0]:
