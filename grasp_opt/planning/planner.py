@@ -80,7 +80,7 @@ from .hand_search import HandRanges, candidate_hands, default_ranges, rule_hand
 from .lifting import LiftingResult, LiftingStep, Outcome, SimulationSettings, lift
 from .mirror import mirror_axis, mirrors
 from .pre_liftoff import InitialGrasp, RegionCache, _support_edge, plan_initial_grasps, reach_grasps, translation_edges
-from .strategies import STRATEGIES, com_over_edge, strategy_class
+from .strategies import AT_PALM_PHASES, STRATEGIES, com_over_edge, strategy_class
 
 #: The default hand's palm length, as a multiple of the object's width (its x extent at rest).
 PALM_FACTOR = 1.6
@@ -539,7 +539,7 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     edges = translation_edges(poly, c, float(mu), support) if initial is None else None
     # Decided before any hand is tried: when the centre of mass is over none of the edges a flat
     # finger can take, the roll and the combined strategy cannot succeed (:func:`_roll_fact`, §3.2).
-    no_roll = initial is None and _roll_fact(poly, c, float(mu), support, set(), edges=edges) is not None
+    no_roll = edges is not None and any(edges.values()) and not _roll_edges(poly, c, float(mu), support, edges=edges)
     trials: list[HandTrial] = []
     laid: set[tuple[int, int]] = set()  # (flat finger, edge) of every initial grasp lifted from
     best: tuple | None = None  # (hand, grasps, rejected, starts, attempts) reported
@@ -678,11 +678,6 @@ def plan(polygon: ConvexPolygon | Sequence[Sequence[float]], com: Sequence[float
     return Plan(last.success, reason, attempts=tuple(attempts), chosen=len(attempts) - 1, **common)
 
 
-#: The phases of a lifting run after the object has reached the palm (the roll's over-roll and the envelopment).
-AT_PALM = ("overroll", "envelop", "envelop(finger1)", "envelop(finger2)", "turn(finger1)", "turn(finger2)",
-           "swing(finger1)", "swing(finger2)")
-
-
 def skip_strategy(strategy: str, tried: Sequence[LiftingResult], no_roll: bool) -> bool:
     """Whether ``strategy`` cannot succeed from an initial grasp where the runs ``tried`` (in the
     paper's order) failed, so its simulation is skipped. Three cases (the first two follow from
@@ -710,7 +705,7 @@ def skip_strategy(strategy: str, tried: Sequence[LiftingResult], no_roll: bool) 
         return True
     if strategy == "combined":
         rolls = [r for r in tried if r.strategy == "roll"]
-        if rolls and not rolls[-1].success and any(s.phase in AT_PALM for s in rolls[-1].steps):
+        if rolls and not rolls[-1].success and any(s.phase in AT_PALM_PHASES for s in rolls[-1].steps):
             return True
     return False
 
@@ -759,7 +754,7 @@ def _roll_fact(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Support
     edge_indices = sorted({k for _, k in pairs})
     if not edge_indices:
         return None
-    covered = [(f, k) for f, k in pairs if com_over_edge(poly, com, k)]
+    covered = sorted(_roll_edges(poly, com, mu, support, edges=edges))
     listed = ", ".join(str(k) for k in edge_indices)
     if not covered:
         return (f"no roll is possible whatever the hand: the centre of mass projects inside none of the edges a flat finger has a "
@@ -795,6 +790,6 @@ def _side_facts(poly: ConvexPolygon, com: np.ndarray, mu: float, support: Suppor
     return {key: text for key, text in facts.items() if text is not None}
 
 
-__all__ = ["AT_PALM", "Attempt", "COORDINATES", "DEFAULT_TIME_LIMIT", "FINGER_FACTOR", "HandRanges", "HandTrial", "MAX_GRASPS_SEARCHED", "MAX_HANDS",
+__all__ = ["Attempt", "COORDINATES", "DEFAULT_TIME_LIMIT", "FINGER_FACTOR", "HandRanges", "HandTrial", "MAX_GRASPS_SEARCHED", "MAX_HANDS",
            "PALM_FACTOR", "PAPER_ORDER", "Plan", "Primitive", "default_hand",
            "lpp_trajectory", "plan", "primitives", "resting_pose", "skip_strategy", "strategy_order"]

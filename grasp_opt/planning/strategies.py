@@ -321,6 +321,11 @@ SPEED_RATIO = 5.0
 #: to end along its diagonal, the closing finger pushing through the palm-finger corner (instance
 #: 196: 589 rad/s under a finger closing at 1 rad/s, after which the finger loses the object).
 SPEED_RATIO_FRICTIONLESS = 50.0
+#: The labels of the primitives a run takes once the object has reached the palm (the roll's
+#: over-roll and the envelopment's): the planner's skip rule (``planner.skip_strategy``) reads a run's
+#: phases against them.
+AT_PALM_PHASES = ("overroll", "envelop", "envelop(finger1)", "envelop(finger2)", "turn(finger1)", "turn(finger2)",
+                  "swing(finger1)", "swing(finger2)", "close-in")
 #: At most this many envelopment steps resolve a wedge (the palm swing's first step, the close-in, or
 #: closing the finger that holds two contacts instead of the wedged one).
 MAX_SWAPS = 60
@@ -947,7 +952,7 @@ def strategy(name: str | Strategy, **options: Any) -> Strategy:
     return strategy_class(name)(**options)
 
 
-__all__ = ["CLOSE_IN_DEPTH", "CLOSE_IN_REACH", "MARGIN_PROBE", "closing_in", "form_margin", "keeping_motion", "keeps_contacts",
+__all__ = ["AT_PALM_PHASES", "CLOSE_IN_DEPTH", "CLOSE_IN_REACH", "MARGIN_PROBE", "closing_in", "form_margin", "keeping_motion", "keeps_contacts",
            "CombinedStrategy", "MAX_SWAPS", "MAX_SWING", "Memory", "PusherStrategy", "ROLL_MARGIN", "RollStrategy", "SPEED_RATIO", "SPEED_RATIO_FRICTIONLESS", "STRATEGIES", "Strategy", "admissible", "clearance", "closing", "CORNER_PUSH", "pushes_through_corner",
            "com_over_edge", "envelop", "escape_text", "flat_pair", "lpp_cut", "moment_arm", "other", "palm_swing", "register", "rise_rate",
            "roll_obstacle", "strategy", "strategy_class", "touches_palm", "turning_finger"]
