@@ -101,8 +101,13 @@ class ForceClosureLP(Formulation):
 def unit_load(problem: MotionProblem, length: float) -> np.ndarray:
     """``-g_ext`` with its moment rows divided by ``length``, normalised to unit length (zeros
     for a zero external wrench)."""
-    w = -np.array(problem.external_wrench, dtype=float)
-    w[problem.dim:] /= float(length)
+    return unit_load_of(problem.external_wrench, problem.dim, length)
+
+
+def unit_load_of(external_wrench: np.ndarray, dim: int, length: float) -> np.ndarray:
+    """:func:`unit_load` of the external wrench ``g_ext`` of a ``dim``-dimensional problem."""
+    w = -np.array(external_wrench, dtype=float)
+    w[dim:] /= float(length)
     norm = float(np.linalg.norm(w))
     return w / norm if norm > 0 else w
 

@@ -15,14 +15,18 @@ __all__ = ["perpendicular", "rotate", "rotation_matrix", "unit", "wrap_angle"]
 
 
 def perpendicular(v: np.ndarray) -> np.ndarray:
-    """``v`` turned by +90 degrees: ``(-v_y, v_x)`` (so ``cross2(v, perpendicular(v)) = |v|^2``)."""
-    return np.array([-v[1], v[0]])
+    """``v`` turned by +90 degrees: ``(-v_y, v_x)`` (so ``cross2(v, perpendicular(v)) = |v|^2``);
+    each row of an array of vectors (``(..., 2)``)."""
+    v = np.asarray(v)
+    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
 
 
-def rotate(v: np.ndarray, angle: float) -> np.ndarray:
-    """``v`` rotated counter-clockwise by ``angle`` (rad)."""
+def rotate(v: np.ndarray, angle: float | np.ndarray) -> np.ndarray:
+    """``v`` rotated counter-clockwise by ``angle`` (rad); each row of an array of vectors
+    (``(..., 2)``), by one angle or by an angle per row."""
+    v = np.asarray(v)
     c, s = np.cos(angle), np.sin(angle)
-    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
 
 
 def rotation_matrix(angle: float) -> np.ndarray:

@@ -69,7 +69,7 @@ from ..contacts import Contact
 from ..conventions import cross2, default_gravity, wrench
 from ..errors import ValidationError
 from ..formulation import get_formulation
-from ..formulations.force_closure_lp import unit_load
+from ..formulations.force_closure_lp import unit_load, unit_load_of
 from ..formulations.form_closure_lp import full_rank, scaled_wrench_normal, verdict
 from ..plane import rotate as _rotate
 from ..problem import MotionProblem
@@ -306,29 +306,20 @@ def gravity_closure_by_bases(points: np.ndarray, normals: np.ndarray, com: np.nd
     if mu > 0:
         normals = _unit_rows(normals)  # the contacts given friction (DetectedContact.with_velocity re-normalises)
         alpha = float(np.arctan(mu))
-        edges = [_rotate_rows(normals, alpha), _rotate_rows(normals, -alpha)]
+        edges = [_rotate(normals, alpha), _rotate(normals, -alpha)]
         normals = _unit_rows(np.stack(edges, axis=1).reshape(-1, 2))  # per contact its "+" then its "-" edge
         points = np.repeat(points, 2, axis=0)
     r = points - com
     rv = np.concatenate([r, vertices - com])
     length = max(float(np.max(np.sqrt(rv[:, 0] * rv[:, 0] + rv[:, 1] * rv[:, 1]))), 1e-9)  # MotionProblem.object_size
-    W = np.vstack([normals[:, 0], normals[:, 1], r[:, 0] * normals[:, 1] - r[:, 1] * normals[:, 0]])  # W_n (eq. 43) about com
+    W = np.vstack([normals[:, 0], normals[:, 1], cross2(r, normals)])  # W_n (eq. 43) about com
     W[2:] /= length
-    load = -wrench(mass * gravity, com, com)  # -g_ext, as unit_load
-    load[2:] /= length
-    norm = float(np.linalg.norm(load))
-    return _bases_verdict(W, load / norm if norm > 0 else load)
+    return _bases_verdict(W, unit_load_of(wrench(mass * gravity, com, com), 2, length))
 
 
 def _unit_rows(v: np.ndarray) -> np.ndarray:
     """Each row divided by its Euclidean norm (the arithmetic of Contact's normalisation)."""
     return v / np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])[:, None]
-
-
-def _rotate_rows(v: np.ndarray, angle: float) -> np.ndarray:
-    """Each row turned counter-clockwise by ``angle`` (rad; the arithmetic of plane.rotate)."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]])
 
 
 @lru_cache(maxsize=64)

@@ -48,20 +48,21 @@ def rates_vector(rates: HandConfiguration | Sequence[float] | np.ndarray | None)
 
 def point_jacobian(hand: PlanarHand, config: HandConfiguration, point: Sequence[float] | np.ndarray, link: str) -> np.ndarray:
     """``J`` (2 x 5): the velocity of ``link``'s material point at the world ``point`` is
-    ``J @ (x_dot, y_dot, theta_p_dot, theta1_dot, theta2_dot)``. ``link = "support"``: zeros."""
+    ``J @ (x_dot, y_dot, theta_p_dot, theta1_dot, theta2_dot)``; for points ``(..., 2)``, one
+    ``J`` per point (``(..., 2, 5)``). ``link = "support"``: zeros."""
     p = np.asarray(point, dtype=float)
-    J = np.zeros((2, 5))
+    J = np.zeros(p.shape[:-1] + (2, 5))
     if link == SUPPORT:
         return J
     if link not in LINKS:
         raise ValidationError("link", f"is {link!r}", f"give one of {', '.join((*LINKS, SUPPORT))}")
-    J[:, 0] = (1.0, 0.0)
-    J[:, 1] = (0.0, 1.0)
-    J[:, 2] = _perp(p - hand.pivot(config, PALM))
+    J[..., 0, 0] = 1.0
+    J[..., 1, 1] = 1.0
+    J[..., :, 2] = _perp(p - hand.pivot(config, PALM))
     if link == FINGER1:
-        J[:, 3] = -_perp(p - hand.pivot(config, FINGER1))
+        J[..., :, 3] = -_perp(p - hand.pivot(config, FINGER1))
     elif link == FINGER2:
-        J[:, 4] = _perp(p - hand.pivot(config, FINGER2))
+        J[..., :, 4] = _perp(p - hand.pivot(config, FINGER2))
     return J
 
 

@@ -10,9 +10,10 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..geometry import ConvexPolygon
+from ..plane import perpendicular
 from .contacts import SUPPORT, Bodies, Support, faces
-from .hand import FINGER1, FINGER2, HandConfiguration, PlanarHand
-from .jacobian import rates_vector
+from .hand import HandConfiguration, PlanarHand
+from .jacobian import point_jacobian, rates_vector
 
 
 def _bodies(hand: PlanarHand, config: HandConfiguration, support: Support | None) -> dict[str, np.ndarray]:
@@ -30,28 +31,13 @@ def _max_speed(poly: ConvexPolygon, com: np.ndarray, twist: np.ndarray | None, h
     (:func:`~grasp_opt.planning.jacobian.hand_velocity`: ``J @ rates``, one matrix product per point)."""
     speed = 0.0
     if twist is not None:
-        r = poly.vertices - com
-        v = twist[:2] + twist[2] * np.column_stack([-r[:, 1], r[:, 0]])  # v + omega perp(r)
+        v = twist[:2] + twist[2] * perpendicular(poly.vertices - com)  # v + omega perp(r)
         speed = max(speed, float(np.max(np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1]))))
     q = rates_vector(rates)
-    palm, (h1, h2) = config.palm_centre, hand.hinges(config)
     for link, (vertices, _) in (hand.bodies(config) if bodies is None else bodies).items():
-        J = np.zeros((len(vertices), 2, 5))  # point_jacobian at every vertex
-        J[:, 0, 0] = 1.0
-        J[:, 1, 1] = 1.0
-        J[:, :, 2] = _perp_rows(vertices - palm)
-        if link == FINGER1:
-            J[:, :, 3] = -_perp_rows(vertices - h1)
-        elif link == FINGER2:
-            J[:, :, 4] = _perp_rows(vertices - h2)
-        v = np.matmul(J, q)
+        v = np.matmul(point_jacobian(hand, config, vertices, link), q)
         speed = max(speed, float(np.max(np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1]))))
     return speed
-
-
-def _perp_rows(r: np.ndarray) -> np.ndarray:
-    """Each row turned by +90 degrees (plane.perpendicular)."""
-    return np.column_stack([-r[:, 1], r[:, 0]])
 
 
 def _limit_dt(config: HandConfiguration, rates: np.ndarray, limits: Mapping[str, tuple[float, float]], dt: float) -> tuple[float, str | None]:
