@@ -16,33 +16,17 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import time
 from collections import Counter
-from collections.abc import Callable, Sequence
-from dataclasses import replace
+from collections.abc import Sequence
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from grasp_opt import MotionProblem, solve  # noqa: E402
-from grasp_opt.bench.problems import random_pushes_2d  # noqa: E402
+from grasp_opt import solve  # noqa: E402
+from grasp_opt.bench.problems import frictionless, random_pushes_2d  # noqa: E402
+from grasp_opt.bench.timing import least_times  # noqa: E402
 from grasp_opt.friction import solve_with_friction  # noqa: E402
-
-
-def least_time(call: Callable[[], object], repeat: int) -> float:
-    """The least wall time (s) of ``repeat`` calls."""
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        call()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
-def frictionless(problem: MotionProblem) -> MotionProblem:
-    """The same grasp with every friction coefficient zero."""
-    return replace(problem, contacts=tuple(replace(c, mu=0.0) for c in problem.contacts))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -56,8 +40,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         plain = frictionless(problem)
         verdicts[solve_with_friction(problem).status.value] += 1  # warm: caches built, programs canonicalized
         solve(plain)
-        ratios.append(least_time(lambda p=problem: solve_with_friction(p), args.repeat)
-                      / least_time(lambda p=plain: solve(p), args.repeat))
+        ratios.append(least_times(lambda p=problem: solve_with_friction(p), args.repeat)[2]
+                      / least_times(lambda p=plain: solve(p), args.repeat)[2])
     print(f"{len(ratios)} pushes (seed {args.seed}; {', '.join(f'{k} {v}' for k, v in sorted(verdicts.items()))}): "
           f"friction / frictionless time, median {statistics.median(ratios):.2f}, "
           f"range {min(ratios):.2f}-{max(ratios):.2f}")

@@ -33,7 +33,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from grasp_opt.bench.problems import frictionless  # noqa: E402
 from grasp_opt.bench.records import ResumableRun  # noqa: E402
+from grasp_opt.bench.timing import least_times  # noqa: E402
 
 DEFAULT_OUT = ROOT / "benchmarks" / "results" / "friction_scenes.jsonl"
 EXAMPLES = ("pushed_box_3d_friction.toml", "cube_lift_3d.toml", "pushed_box_friction.toml", "incline.toml",
@@ -64,22 +66,6 @@ def scenes() -> dict[str, Any]:
     return out
 
 
-def _frictionless(problem: Any) -> Any:
-    from grasp_opt import Contact, MotionProblem
-
-    contacts = tuple(Contact(c.name, c.point, c.normal, 0.0, c.hand_velocity) for c in problem.contacts)
-    return MotionProblem(contacts, problem.mass, problem.com, problem.gravity, problem.shape, problem.reference, problem.name)
-
-
-def _timed(call: Any, repeat: int) -> tuple[Any, float, float]:
-    result, cpu, wall = None, math.inf, math.inf
-    for _ in range(repeat):
-        c0, w0 = time.process_time(), time.perf_counter()
-        result = call()
-        cpu, wall = min(cpu, time.process_time() - c0), min(wall, time.perf_counter() - w0)
-    return result, cpu, wall
-
-
 def run_one(name: str, problem: Any, method: str, repeat: int) -> dict[str, Any]:
     """One scene by one method: warm (one untimed solve first), the least of ``repeat`` solves."""
     import grasp_opt
@@ -88,10 +74,10 @@ def run_one(name: str, problem: Any, method: str, repeat: int) -> dict[str, Any]
         return grasp_opt.solve_with_friction(problem, enumeration=method, time_limit=600.0 if method == "dfs" else None)
 
     call()
-    result, cpu, wall = _timed(call, 1 if method == "dfs" else repeat)
-    frictionless = _frictionless(problem)
-    grasp_opt.solve(frictionless)
-    _, plain_cpu, _ = _timed(lambda: grasp_opt.solve(frictionless), repeat)
+    result, cpu, wall = least_times(call, 1 if method == "dfs" else repeat)
+    plain = frictionless(problem)
+    grasp_opt.solve(plain)
+    _, plain_cpu, _ = least_times(lambda: grasp_opt.solve(plain), repeat)
     refinements = re.search(r"(\d+) IPOPT refinements", result.message or "")
     return {"scene": name, "method": method, "dim": problem.dim, "n_contacts": problem.n_contacts, "repeat": repeat,
             "cpu_s": cpu, "wall_s": wall, "status": result.status.value,

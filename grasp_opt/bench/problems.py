@@ -39,7 +39,7 @@ from __future__ import annotations
 import math
 import zlib
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -66,6 +66,11 @@ class Scene:
 
 
 # --- geometry ---------------------------------------------------------------------------------
+
+
+def frictionless(problem: MotionProblem) -> MotionProblem:
+    """The same grasp with every friction coefficient zero (the frictionless baseline of a friction benchmark)."""
+    return replace(problem, contacts=tuple(replace(c, mu=0.0) for c in problem.contacts))
 
 
 def random_polygon(rng: np.random.Generator, vertices: int, size: float = 0.1) -> ConvexPolygon:

@@ -490,4 +490,5 @@ def deepest_overlap(polygon: ConvexPolygon, bodies: Bodies, support: Support | N
     depth = _overlap(links[FINGER1], links[FINGER2])
     if depth > tol:
         d[f"{FINGER1}|{FINGER2}"] = -depth
-    return max(0.0, -min(d.values(), default=0.0)), tuple(d)
+    report = Interference(d, tol)
+    return report.depth, report.penetrating

@@ -24,7 +24,8 @@ from .sim_state import ObjectPose, Snapshot, hand_step, se2_step
 @dataclass
 class _Trial:
     """A candidate end state of a step: pose, hand, object polygon, contacts, deepest overlap (m) and
-    the pairs overlapping, the guard's value there and its force closure (None until asked)."""
+    the pairs overlapping, the guard's value there, its force closure and the watched contacts released
+    there (None until asked)."""
 
     pose: ObjectPose
     config: HandConfiguration
@@ -34,6 +35,7 @@ class _Trial:
     pairs: tuple[str, ...]
     guard: float | None
     closed: bool | None = None
+    released: tuple[str, ...] | None = None  # ForceWatch.released here (None until asked)
 
 
 @dataclass(frozen=True)
@@ -52,13 +54,11 @@ class ForceWatch:
         """The watched contacts still present at ``t`` (by name: a contact gone is a change of the
         contact set, reported by its own events) whose normal force there is zero. No optimal
         answer at ``t`` releases nothing: that is the closure test's to decide."""
-        names = {c.name for c in t.contacts} & set(self.zero_at)
-        if not names:
-            return ()
-        loads = self.loads_at(t)
-        if loads is None:
-            return ()
-        return tuple(sorted(n for n in names if loads.get(n, 0.0) <= self.threshold))
+        if t.released is None:  # kept on the trial: the bisection and the step's end event both ask
+            names = {c.name for c in t.contacts} & set(self.zero_at)
+            loads = self.loads_at(t) if names else None
+            t.released = () if loads is None else tuple(sorted(n for n in names if loads.get(n, 0.0) <= self.threshold))
+        return t.released
 
 
 def drift_corrected(scene: _Scene, pose: ObjectPose, config: HandConfiguration, maintained: Mapping[str, DetectedContact],

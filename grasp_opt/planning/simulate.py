@@ -129,6 +129,17 @@ from .sim_state import HandMotion, LiftingObject, ObjectPose, Snapshot, hand_ste
 IDLE = (0.0,) * 5
 
 
+@dataclass(frozen=True)
+class _ForceTrend:
+    """A step's maintained normal forces (N) by name, its contacts' names, hand rates and length (s):
+    with the next step's forces, the linear trend of a force that may reach zero (item 6 (d))."""
+
+    loads: dict[str, float]
+    names: frozenset[str]
+    rates: tuple[float, ...]
+    dt: float
+
+
 @dataclass
 class _LoopState:
     """What the loop carries from one state to the next (everything else is recomputed per state)."""
@@ -148,12 +159,7 @@ class _LoopState:
     poly: ConvexPolygon | None = None  # the object there and its contacts, when the step's trial state found them
     contacts: tuple[DetectedContact, ...] | None = None
     phase: str | None = None  # the label of the last primitive
-    # the last step's maintained normal forces (N) by name, its contacts' names, rates and length (s):
-    # the linear trend of a force that may reach zero within the next step (item 6 (d))
-    loads: dict[str, float] = field(default_factory=dict)
-    load_names: frozenset[str] = frozenset()
-    load_rates: tuple[float, ...] = ()
-    load_dt: float = 0.0
+    trend: _ForceTrend | None = None  # the last step's forces, for a force that may reach zero in the next one
 
 
 class _Run:
@@ -297,7 +303,7 @@ class _Run:
                                  f"down {link} toward the palm"))
         self.record(here, choice.label, choice.rates, result, 0.0, loop.flat, slide=True)
         loop.pose = slid
-        loop.load_names = frozenset()  # a slide is no step of the hand's: no force trend across it
+        loop.trend = None  # a slide is no step of the hand's: no force trend across it
         return None
 
     def motion_stop(self, here: _Here, loop: _LoopState, choice: HandMotion, result: _Motion) -> LiftingResult | None:
@@ -339,7 +345,7 @@ class _Run:
                              choice.label, choice.rates, result)
         self.record(here, choice.label, choice.rates, result, taken, loop.flat)
         loop.time += taken
-        loop.loads, loop.load_names, loop.load_rates, loop.load_dt = loads, frozenset(here.names), choice.rates, taken
+        loop.trend = _ForceTrend(loads, frozenset(here.names), choice.rates, taken)
         if stop == "guard":
             loop.guard_hit = choice.label
         released = watch.released(trial) if stop == "release" and watch is not None else ()
@@ -358,9 +364,10 @@ class _Run:
         forces = np.asarray(result.forces, float)
         loads = {c.name: float(f) for c, f in zip(here.contacts, forces, strict=True) if c.name in maintained}
         threshold = LOADED_FRACTION * float(np.max(np.abs(forces), initial=0.0))
-        if loop.load_names != frozenset(here.names) or loop.load_rates != choice.rates:
+        trend = loop.trend
+        if trend is None or trend.names != frozenset(here.names) or trend.rates != choice.rates:
             return loads, None
-        zero_at = force_zero_times(loop.loads, loads, loop.load_dt, threshold)
+        zero_at = force_zero_times(trend.loads, loads, trend.dt, threshold)
         if not zero_at:
             return loads, None
 
