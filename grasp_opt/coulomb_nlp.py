@@ -398,7 +398,10 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
             continue
         if len(tried) - 1 >= max_refinements or modes in starts:
             continue
-        if starts.get((SECTOR_BISECTION, modes), -math.inf) >= min(best, settled):
+        # The ceiling: the best exact power known, where the leaves without sliding count already
+        # (exact as relaxed): a leaf that can only tie it is left to IPOPT (ties list alternatives).
+        ceiling = min(best, settled)
+        if starts.get((SECTOR_BISECTION, modes), -math.inf) >= ceiling:
             continue  # proved earlier against a ceiling at least the present one
         sol = _as_exact(problem, twist, c_n, c_t, bound)
         decided = False
@@ -411,9 +414,6 @@ def exact_leaves(problem: MotionProblem, feasible: Sequence[tuple], mu: np.ndarr
                 # structure's, which therefore need not respect this leaf's bound.
                 floor = bound if convex is None or convex.status == FIXED_TWIST else -math.inf
                 sol = convex if verdict == "optimal" and accepted(convex, floor, c_n)[0] else None
-        # The ceiling: the best exact power known, where the leaves without sliding count already
-        # (exact as relaxed): a leaf that can only tie it is left to IPOPT (ties list alternatives).
-        ceiling = min(best, settled)
         if sol is None and not decided and sector_bisection is not None and bound < ceiling - tol:
             proof = sector_bisection((modes, status, bound, c_n, c_t, twist), ceiling + tol)
             bisected = starts.setdefault(_BISECTION_COUNTS, [0, 0, 0])

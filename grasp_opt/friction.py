@@ -408,9 +408,10 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             visit(())
         elif root.status is not ProgramStatus.INFEASIBLE:
             # Not "solved += _search_faces(...)": that reads `solved` before the call, and loses the
-            # programs the search's callbacks count into it.
+            # programs the search's callbacks count into it. r0 (the least motion of (47) alone) is
+            # the least motion of the mode that assigns no contact.
             enumeration_lps = _search_faces(problem, directions, dim == 3 and refine and cone == "soc", solve_leaf, leaves,
-                                            known_twists, lambda: _least_motion_of_47(problem, chooser, preset),
+                                            known_twists, lambda: _representative_twist(problem, chooser, preset, (None,) * problem.n_contacts),
                                             on_time, relax_leaf, mu, refinements, exact_leaves, max_faces)
             solved += enumeration_lps
             if not any(leaf[0] == (None,) * n for leaf in leaves):
@@ -821,12 +822,6 @@ def sliding_directions(problem: MotionProblem, modes: tuple[Mode, ...]) -> tuple
         d = m.tangent_direction
         out.append(None if d is None else sum(di * ai for di, ai in zip(d, tangent_basis(c.normal), strict=True)))
     return tuple(out)
-
-
-def _least_motion_of_47(problem: MotionProblem, chooser: Backend | None, preset: str) -> np.ndarray | None:
-    """``r0``, the least-motion twist of (47) alone: the least motion of the mode that assigns no
-    contact (:func:`_representative_twist`: its KKT conditions, else the certified QP)."""
-    return _representative_twist(problem, chooser, preset, (None,) * problem.n_contacts)
 
 
 def _representative_twist(problem: MotionProblem, chooser: Backend | None, preset: str, modes: tuple[Mode | None, ...],

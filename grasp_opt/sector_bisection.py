@@ -124,11 +124,11 @@ def bisect_sectors(problem: MotionProblem, modes: tuple[Mode, ...], root: Node, 
     programs = infeasible = above = 0
     while stack:
         parent, node, depth = stack.pop()
+        if depth >= max_depth:
+            return Bisection(False, programs, infeasible, above, f"a branch still open after {max_depth} halvings")
         contact = widest_gap(problem, parent, node)
         if contact is None:
             return Bisection(False, programs, infeasible, above, "sectors at the narrowest width still admit a point")
-        if depth >= max_depth:
-            return Bisection(False, programs, infeasible, above, f"a branch still open after {max_depth} halvings")
         for child in halves(parent, contact):
             if programs >= max_programs:
                 return Bisection(False, programs, infeasible, above, f"more than {max_programs} programs")
