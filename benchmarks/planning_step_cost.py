@@ -40,7 +40,7 @@ from typing import Any
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))  # run as a script or loaded by path
-from _jsonl import append_record, load_records, progress_bar  # noqa: E402
+from _jsonl import ResumableRun  # noqa: E402
 
 DEFAULT_OUT = HERE / "results" / "planning_step_cost.jsonl"
 #: Slow successes of the friction sweep (#118, #84 at mu 0.1), a frictionless one with three
@@ -48,7 +48,7 @@ DEFAULT_OUT = HERE / "results" / "planning_step_cost.jsonl"
 DEFAULT_CASES = ("118:0.1", "63:0", "0:0.1", "84:0.1", "11:0.1", "5:0.1", "1:0", "10:0", "13:0")
 SCHEMA = 1
 #: A record's fields about the run, not the plan: left out of the comparison.
-RUN_FIELDS = frozenset({"schema", "repeat", "side", "code", "cpu_s", "friction_s"})
+RUN_FIELDS = frozenset({"schema", "repeat", "side", "code", "revision", "cpu_s", "friction_s"})
 
 
 # --- the worker: one plan, every simulation of it --------------------------------------------
@@ -123,6 +123,21 @@ def _run(code: Path, index: int, mu: float) -> dict[str, Any]:
         return json.loads(out.read_text())
 
 
+def _revision(code: Path) -> str:
+    """The checkout's commit and a digest of its uncommitted changes to tracked files (``"unknown"``
+    outside git): what a record's numbers were measured with."""
+    import hashlib
+
+    def git(*words: str) -> bytes:
+        return subprocess.run(["git", "-C", str(code), *words], capture_output=True, check=True).stdout
+
+    try:
+        head = git("rev-parse", "HEAD").decode().strip()
+        return f"{head}+{hashlib.sha256(git('diff', 'HEAD')).hexdigest()[:12]}"
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
 # --- the driver ------------------------------------------------------------------------------
 def _case(text: str) -> tuple[int, float]:
     index, mu = text.split(":")
@@ -146,21 +161,23 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.baseline is None or not (args.baseline / "grasp_opt" / "__init__.py").exists():
         parser.error("give --baseline, a checkout holding grasp_opt/ (e.g. git clone -q /work/main /tmp/base)")
-    if args.fresh and args.out.exists():
-        args.out.unlink()
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    done = {(r["index"], r["mu"], r["repeat"], r["side"]): r for r in load_records(args.out) if r.get("schema") == SCHEMA}
     sides = (("baseline", args.baseline.resolve()), ("current", ROOT))
+    revision = {side: _revision(code) for side, code in sides}
+    # the code's revision is part of the key: records of another baseline, or of the code before an
+    # edit, are not reused for this comparison
+    run = ResumableRun.open(args.out, key=lambda r: (r["index"], r["mu"], r["repeat"], r["side"], r.get("revision")), schema=SCHEMA,
+                            fresh=args.fresh)
     jobs = [(_case(c), k, side, code) for c in args.cases for k in range(args.repeats) for side, code in sides]
-    todo = [job for job in jobs if (*job[0], job[1], job[2]) not in done]
-    bar = progress_bar(len(todo), "plan", shown=not args.no_progress, desc="plans")
-    for (index, mu), k, side, code in todo:
-        bar.set_description(f"#{index} mu={mu:g} {side}")
-        record = {"schema": SCHEMA, "index": index, "mu": mu, "repeat": k, "side": side, **_run(code, index, mu)}
-        append_record(args.out, record)
-        done[(index, mu, k, side)] = record
-        bar.update(1)
-    bar.close()
+    todo = run.still_to_do(jobs, lambda job: (*job[0], job[1], job[2], revision[job[2]]), "plan")
+    with run.loop(len(todo), "plan", shown=not args.no_progress, desc="plans") as bar:
+        for (index, mu), k, side, code in todo:
+            bar.set_description(f"#{index} mu={mu:g} {side}")
+            run.keep({"schema": SCHEMA, "index": index, "mu": mu, "repeat": k, "side": side, "revision": revision[side],
+                      **_run(code, index, mu)})
+            bar.update(1)
+    if run.interrupted:
+        return run.exit_code()
+    done = {(r["index"], r["mu"], r["repeat"], r["side"]): r for r in run.records if r.get("revision") == revision[r["side"]]}
     failed = False
     print("CPU s per plan (median of the repeats) baseline -> current, and the ratio; 'without friction': the")
     print("plan's time outside solve_with_friction (what the simulation itself costs), per simulated step in ms")
