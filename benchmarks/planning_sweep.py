@@ -57,7 +57,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # run as a script or loaded by path
-from _jsonl import append_record, load_records  # noqa: E402
+from _jsonl import ResumableRun, append_record, load_records  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "results" / "planning_sweep.jsonl"
@@ -443,7 +443,7 @@ def main(argv: list[str] | None = None) -> int:
                if r.get("seed") == args.seed and r["index"] < n and r["mu"] in args.mu]
     replays = None
     if args.validate or args.report_only:
-        replays = _replay_all(records, replays_path, args, tqdm) if args.validate and not args.report_only else \
+        replays = _replay_all(records, replays_path, args) if args.validate and not args.report_only else \
             list(current_replays(records, [r for r in load_records(replays_path, schema=REPLAY_SCHEMA)
                                            if r.get("seed") == args.seed and r["index"] < n and r["mu"] in args.mu]).values())
         if replays is None:
@@ -472,7 +472,7 @@ def current_replays(records: list[dict[str, Any]], replays: list[dict[str, Any]]
     ``plan_id`` is the record's (records and replays written before plan ids match when both have
     none). A replay of an older plan of the key (re-planned by ``--redo``), or of a record that is
     no longer a success, is not one."""
-    wanted = {_key(r): r.get("plan_id") for r in replay_selection(records)}
+    wanted = {_key(r): r.get("plan_id") for r in records if r["success"]}
     out: dict[tuple[int, float], dict[str, Any]] = {}
     for rep in replays:  # in file order: a later replay of the same plan replaces an earlier one
         k = _key(rep)
@@ -481,25 +481,25 @@ def current_replays(records: list[dict[str, Any]], replays: list[dict[str, Any]]
     return out
 
 
-def _replay_all(records: list[dict[str, Any]], path: Path, args: argparse.Namespace, tqdm) -> list[dict[str, Any]] | None:
+def _replay_all(records: list[dict[str, Any]], path: Path, args: argparse.Namespace) -> list[dict[str, Any]] | None:
     """Replay the successful plans of ``records`` (the first ``--validate-limit`` per mu) that have
-    no replay in ``path`` yet, appending each; the replays of ``records``, or None if interrupted."""
-    have = current_replays(records, [r for r in load_records(path, schema=REPLAY_SCHEMA) if r.get("seed") == args.seed])
+    no replay in ``path`` yet, appending each (a :class:`ResumableRun` keyed by the plan replayed);
+    the replays of ``records``, or None if interrupted."""
+    run = ResumableRun.open(path, key=lambda r: (r.get("seed"), *_key(r), r.get("plan_id")), schema=REPLAY_SCHEMA)
     chosen = replay_selection(records, args.validate_limit)
-    todo = [r for r in chosen if _key(r) not in have and r.get("plan_file") and Path(r["plan_file"]).exists()]
-    bar = tqdm(total=len(todo), unit="replay", disable=args.no_progress or not todo, file=sys.stderr, dynamic_ncols=True)
-    try:
+    planned = [r for r in chosen if r.get("plan_file") and Path(r["plan_file"]).exists()]
+    todo = run.still_to_do(planned, lambda r: (r.get("seed"), *_key(r), r.get("plan_id")), "replay")
+    with run.loop(len(todo), "replay", shown=not args.no_progress and bool(todo)) as bar:
         for r in todo:
             rep = replay_one(r, args.validate_speed)
-            append_record(path, rep)
-            have[_key(rep)] = rep
+            run.keep(rep)
             bar.update(1)
             bar.set_postfix_str(f"{r['family']} mu={r['mu']:g}: " + ("error" if rep.get("error") else
                                                                      f"{rep['max_position_deviation_relative']:.2g} L"))
-    except KeyboardInterrupt:
-        bar.close()
+    if run.interrupted:
+        run.exit_code()  # says how to resume
         return None
-    bar.close()
+    have = current_replays(records, [r for r in run.records if r.get("seed") == args.seed])
     return [have[_key(r)] for r in chosen if _key(r) in have]
 
 
