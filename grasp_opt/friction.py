@@ -323,7 +323,7 @@ def solve_with_friction(problem: MotionProblem, solver: str | None = None, prese
             if status is not None:
                 solved += 1
                 tangential = None if result.tangential_forces is None else np.asarray(result.tangential_forces, float).reshape(n, -1)
-                twist = None if result.twist is None else shift_twist(result.twist, problem.com, problem.reference)  # it is at the com
+                twist = None if result.twist is None else _at_reference(problem, result.twist)
                 return _Verdict(status, result.certificate, result.objective, result.normal_forces, tangential, twist)
         outcome = run(form, modes, selectors)
         if outcome.status is not ProgramStatus.OPTIMAL or not hasattr(form, "read_tangential"):
@@ -576,7 +576,7 @@ def _solve_fast(program: Any, problem: MotionProblem, modes: tuple[Mode, ...], m
     proofs[modes] = result.certificate
     attempts.extend(result.attempts)
     if status is SolverStatus.OPTIMAL:
-        twist = result.twist if problem.reference is problem.com else shift_twist(result.twist, problem.com, problem.reference)
+        twist = _at_reference(problem, result.twist)
         leaves.append((modes, status, float(result.objective), result.normal_forces,
                        np.asarray(result.tangential_forces, float).reshape(problem.n_contacts, -1), twist))
     else:
@@ -822,6 +822,11 @@ def sliding_directions(problem: MotionProblem, modes: tuple[Mode, ...]) -> tuple
         d = m.tangent_direction
         out.append(None if d is None else sum(di * ai for di, ai in zip(d, tangent_basis(c.normal), strict=True)))
     return tuple(out)
+
+
+def _at_reference(problem: MotionProblem, twist: np.ndarray) -> np.ndarray:
+    """A fast program's twist (at the centre of mass) moved to the problem's reference point."""
+    return twist if problem.reference is problem.com else shift_twist(twist, problem.com, problem.reference)
 
 
 def _representative_twist(problem: MotionProblem, chooser: Backend | None, preset: str, modes: tuple[Mode | None, ...],

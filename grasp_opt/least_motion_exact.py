@@ -65,15 +65,15 @@ def least_motion_of_mode(problem: MotionProblem, selectors: dict[str, np.ndarray
     maintained = selectors["maintained"] > 0
     sticking = selectors["sticking"] > 0
     sliding = selectors["sliding"] > 0
-    eq_keys = [k[:-2] for k in rows if k.startswith("sticking_tangent") and k.endswith("_T")]
-    A_eq = np.vstack([rows["maintained_normal_T"][maintained], *(rows[k + "_T"][sticking] for k in eq_keys)])
-    b_eq = np.concatenate([rows["maintained_normal_velocity"][maintained], *(rows[k + "_velocity"][sticking] for k in eq_keys)])
-    in_keys = [k[:-2] for k in ("sliding_forward_T", "sliding_lo_T", "sliding_hi_T") if k in rows]
-    sector = sliding & np.any(selectors["sector_lo"] != 0, axis=1) if "sliding_lo_T" in rows else sliding
+    sticks = [k[:-2] for k in rows if k.startswith("sticking_tangent") and k.endswith("_T")]  # a row kind per tangent axis
+    A_eq = np.vstack([rows["maintained_normal_T"][maintained], *(rows[k + "_T"][sticking] for k in sticks)])
+    b_eq = np.concatenate([rows["maintained_normal_velocity"][maintained], *(rows[k + "_velocity"][sticking] for k in sticks)])
+    sides = [k for k in ("sliding_lo", "sliding_hi") if k + "_T" in rows]  # a 3D sector's two sides
+    sector = sliding & np.any(selectors["sector_lo"] != 0, axis=1) if sides else sliding
     A_in = np.vstack([problem.wrench_normal.T[~maintained], rows["sliding_forward_T"][sliding],
-                      *(rows[k + "_T"][sector] for k in in_keys[1:])])
+                      *(rows[k + "_T"][sector] for k in sides)])
     b_in = np.concatenate([problem.hand_normal_velocity[~maintained], rows["sliding_forward_velocity"][sliding],
-                           *(rows[k + "_velocity"][sector] for k in in_keys[1:])])
+                           *(rows[k + "_velocity"][sector] for k in sides)])
     velocity_scale = max(float(np.max(np.abs(np.concatenate((b_eq, b_in))), initial=0.0)), 1e-3)
     tol = KKT_TOLERANCE * velocity_scale
     inverse = np.linalg.inv(metric)
